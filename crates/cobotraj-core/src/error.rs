@@ -1,0 +1,77 @@
+//! The one error type of the core. Every fallible function returns `Result<_, PlanError>`;
+//! the binding maps each variant to one Python class under `cobotraj.PlanningError`.
+
+/// What went wrong, with the index of the offending point (or joint, or argument) where there is one.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// Malformed input: NaN/inf, wrong sizes, too few points, non-positive limits.
+    #[error("{message}")]
+    InvalidInput { message: String, index: Option<usize> },
+    /// A point the robot cannot reach at all.
+    #[error("{message}")]
+    UnreachablePoint { message: String, index: usize },
+    /// A point reachable only outside the joint ranges.
+    #[error("{message}")]
+    JointRange { message: String, index: usize, joint: usize },
+    /// A point at or too near a kinematic singularity.
+    #[error("{message}")]
+    Singularity { message: String, index: usize, condition: f64 },
+    /// A bug: a broken internal invariant (the binding also maps caught panics here).
+    #[error("{message}")]
+    Internal { message: String },
+}
+
+pub type Result<T> = std::result::Result<T, PlanError>;
+
+impl PlanError {
+    pub fn invalid(message: impl Into<String>) -> Self {
+        PlanError::InvalidInput { message: message.into(), index: None }
+    }
+
+    pub fn invalid_at(index: usize, message: impl Into<String>) -> Self {
+        PlanError::InvalidInput { message: message.into(), index: Some(index) }
+    }
+
+    pub fn internal(message: impl Into<String>) -> Self {
+        PlanError::Internal { message: message.into() }
+    }
+
+    /// The point (or element) index the error is about, if any.
+    pub fn index(&self) -> Option<usize> {
+        match self {
+            PlanError::InvalidInput { index, .. } => *index,
+            PlanError::UnreachablePoint { index, .. }
+            | PlanError::JointRange { index, .. }
+            | PlanError::Singularity { index, .. } => Some(*index),
+            PlanError::Internal { .. } => None,
+        }
+    }
+
+    pub fn message(&self) -> &str {
+        match self {
+            PlanError::InvalidInput { message, .. }
+            | PlanError::UnreachablePoint { message, .. }
+            | PlanError::JointRange { message, .. }
+            | PlanError::Singularity { message, .. }
+            | PlanError::Internal { message } => message,
+        }
+    }
+}
+
+/// Reject a limit that is not a finite positive number; `name` is the argument's name.
+pub fn check_positive(name: &str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(PlanError::invalid(format!("{name} must be a finite number > 0, got {value}")))
+    }
+}
+
+/// Reject a value that is not finite or is negative; `name` is the argument's name.
+pub fn check_non_negative(name: &str, value: f64) -> Result<()> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(PlanError::invalid(format!("{name} must be a finite number >= 0, got {value}")))
+    }
+}

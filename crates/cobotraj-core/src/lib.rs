@@ -1,0 +1,16 @@
+//! cobotraj-core: trajectory planning for collaborative robots after the seed paper
+//! ("Trajectory Planning of High Precision Collaborative Robots"), stage by stage.
+//!
+//! ```text
+//! path ─► lookahead ─► profile ─► kinematics ─► timing ─► bspline ─► certify ─► trajectory
+//! ```
+//! Units everywhere: mm, rad, s. Pure Rust; the Python binding lives in `cobotraj-py`.
+
+pub mod cartesian;
+pub mod error;
+pub mod lookahead;
+pub mod path;
+pub mod profile;
+pub mod tolerances;
+
+pub use error::{PlanError, Result};

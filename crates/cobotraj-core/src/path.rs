@@ -1,0 +1,179 @@
+//! The input path: validation, merging of repeated points, and the reference path.
+//!
+//! A path is a polyline of points in mm. Consecutive points closer than
+//! [`DUPLICATE_MM`](crate::tolerances::DUPLICATE_MM) are merged before anything divides by a
+//! segment length; `input_to_merged` keeps the map back to the caller's indices so that every
+//! result can be reported per input point.
+
+use crate::error::{PlanError, Result};
+use crate::tolerances::DUPLICATE_MM;
+
+pub type Point = [f64; 3];
+
+/// A validated polyline of at least two distinct points (mm).
+#[derive(Debug, Clone)]
+pub struct Polyline {
+    /// The distinct points, in order.
+    pub points: Vec<Point>,
+    /// `lengths[i]` is the length of segment `i` (points `i` → `i + 1`), mm. Always > DUPLICATE_MM.
+    pub lengths: Vec<f64>,
+    /// `units[i]` is the unit direction of segment `i`.
+    pub units: Vec<Point>,
+    /// For every input point, the index of the merged point it became.
+    pub input_to_merged: Vec<usize>,
+}
+
+pub fn distance(a: &Point, b: &Point) -> f64 {
+    ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
+}
+
+impl Polyline {
+    /// Validate `points` (every coordinate finite) and merge consecutive duplicates.
+    ///
+    /// Errors: a non-finite coordinate (names the point index and axis), fewer than two
+    /// distinct points.
+    pub fn new(points: &[Point]) -> Result<Self> {
+        if points.is_empty() {
+            return Err(PlanError::invalid("the path is empty: give at least two distinct points"));
+        }
+        for (i, p) in points.iter().enumerate() {
+            for (axis, &c) in p.iter().enumerate() {
+                if !c.is_finite() {
+                    let name = ["x", "y", "z"][axis];
+                    return Err(PlanError::invalid_at(
+                        i,
+                        format!("point {i} has a non-finite coordinate {name} = {c}"),
+                    ));
+                }
+            }
+        }
+        let mut merged: Vec<Point> = Vec::with_capacity(points.len());
+        let mut lengths = Vec::with_capacity(points.len());
+        let mut units = Vec::with_capacity(points.len());
+        let mut input_to_merged = Vec::with_capacity(points.len());
+        merged.push(points[0]);
+        input_to_merged.push(0);
+        for p in &points[1..] {
+            let last = merged[merged.len() - 1];
+            let l = distance(&last, p);
+            if l > DUPLICATE_MM {
+                units.push([(p[0] - last[0]) / l, (p[1] - last[1]) / l, (p[2] - last[2]) / l]);
+                lengths.push(l);
+                merged.push(*p);
+            }
+            input_to_merged.push(merged.len() - 1);
+        }
+        if merged.len() < 2 {
+            return Err(PlanError::invalid(format!(
+                "the path has {} point(s) but fewer than two distinct ones (points closer than {DUPLICATE_MM} mm are one point)",
+                points.len()
+            )));
+        }
+        Ok(Polyline { points: merged, lengths, units, input_to_merged })
+    }
+
+    pub fn n_points(&self) -> usize {
+        self.points.len()
+    }
+
+    pub fn n_segments(&self) -> usize {
+        self.lengths.len()
+    }
+
+    /// Spread a per-merged-point array back to one value per input point.
+    pub fn to_input<T: Copy>(&self, merged: &[T]) -> Vec<T> {
+        self.input_to_merged.iter().map(|&m| merged[m]).collect()
+    }
+}
+
+enum Primitive {
+    Line { from: [f64; 2], to: [f64; 2] },
+    /// Anticlockwise arc: centre, radius, start and end angle in degrees.
+    Arc { centre: [f64; 2], r: f64, from_deg: f64, to_deg: f64 },
+}
+
+/// The reference closed path of DESIGN.md ("The reference scenario"): 686 points in the z = 0
+/// plane (mm), anticlockwise, the last equal to the first. Primitive `k` is split into `n_k`
+/// equal intervals and a point is taken at the start of each.
+pub fn reference_path() -> Vec<Point> {
+    use Primitive::*;
+    let table: [(Primitive, usize); 13] = [
+        (Line { from: [260.0, -140.0], to: [420.0, -140.0] }, 100),
+        (Arc { centre: [420.0, -100.0], r: 40.0, from_deg: -90.0, to_deg: 0.0 }, 39),
+        (Line { from: [460.0, -100.0], to: [460.0, 40.0] }, 87),
+        (Arc { centre: [400.0, 40.0], r: 60.0, from_deg: 0.0, to_deg: 90.0 }, 59),
+        (Line { from: [400.0, 100.0], to: [340.0, 100.0] }, 37),
+        (Arc { centre: [340.0, 90.0], r: 10.0, from_deg: 90.0, to_deg: 180.0 }, 10),
+        (Line { from: [330.0, 90.0], to: [330.0, 50.0] }, 25),
+        (Line { from: [330.0, 50.0], to: [280.0, 50.0] }, 31),
+        (Line { from: [280.0, 50.0], to: [280.0, 110.0] }, 37),
+        (Arc { centre: [240.0, 110.0], r: 40.0, from_deg: 0.0, to_deg: 180.0 }, 78),
+        (Line { from: [200.0, 110.0], to: [200.0, -100.0] }, 131),
+        (Arc { centre: [240.0, -100.0], r: 40.0, from_deg: 180.0, to_deg: 270.0 }, 39),
+        (Line { from: [240.0, -140.0], to: [260.0, -140.0] }, 12),
+    ];
+    let mut out = Vec::with_capacity(686);
+    for (prim, n) in table.iter() {
+        for j in 0..*n {
+            let f = j as f64 / *n as f64;
+            out.push(match prim {
+                Line { from, to } => {
+                    [from[0] + (to[0] - from[0]) * f, from[1] + (to[1] - from[1]) * f, 0.0]
+                }
+                Arc { centre, r, from_deg, to_deg } => {
+                    let th = (from_deg + (to_deg - from_deg) * f).to_radians();
+                    [centre[0] + r * th.cos(), centre[1] + r * th.sin(), 0.0]
+                }
+            });
+        }
+    }
+    out.push(out[0]);
+    out
+}
+
+/// A reproducible benchmark path of `n` points (n ≥ 2): an Archimedean spiral of ten turns in
+/// the z = 0 plane, centre (330, 0) mm, radius from 60 to 140 mm (inside the paper arm's reach).
+pub fn spiral(n: usize) -> Vec<Point> {
+    let n = n.max(2);
+    (0..n)
+        .map(|i| {
+            let f = i as f64 / (n - 1) as f64;
+            let (th, r) = (f * 10.0 * std::f64::consts::TAU, 60.0 + 80.0 * f);
+            [330.0 + r * th.cos(), r * th.sin(), 0.0]
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reference_path_has_686_points_and_closes() {
+        let p = reference_path();
+        assert_eq!(p.len(), 686);
+        assert_eq!(p[0], p[685]);
+        // Consecutive primitives join: no gap larger than the longest interval (about 2.1 mm).
+        let poly = Polyline::new(&p).unwrap();
+        assert_eq!(poly.n_points(), 686);
+        assert!(poly.lengths.iter().all(|&l| l > 0.2 && l < 2.2));
+    }
+
+    #[test]
+    fn duplicates_are_merged_and_mapped() {
+        let pts = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1e-9, 0.0], [2.0, 0.0, 0.0]];
+        let poly = Polyline::new(&pts).unwrap();
+        assert_eq!(poly.n_points(), 3);
+        assert_eq!(poly.input_to_merged, vec![0, 0, 1, 1, 2]);
+    }
+
+    #[test]
+    fn bad_paths_are_rejected_with_index() {
+        assert!(Polyline::new(&[]).is_err());
+        assert!(Polyline::new(&[[1.0, 2.0, 3.0]]).is_err());
+        assert!(Polyline::new(&[[1.0, 2.0, 3.0], [1.0, 2.0, 3.0]]).is_err());
+        let e = Polyline::new(&[[0.0; 3], [1.0, f64::NAN, 0.0]]).unwrap_err();
+        assert_eq!(e.index(), Some(1));
+        assert!(e.message().contains("y = NaN"));
+    }
+}

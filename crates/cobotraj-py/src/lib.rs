@@ -1,0 +1,20 @@
+//! `cobotraj._core`: the thin pyo3 binding of `cobotraj-core`. It converts numpy arrays, releases
+//! the GIL around all work, and maps core errors to the Python exception classes; no maths here.
+
+mod cartesian;
+mod convert;
+mod errors;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    m.add_function(wrap_pyfunction!(cartesian::lookahead, m)?)?;
+    m.add_function(wrap_pyfunction!(cartesian::cartesian_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(cartesian::reference_path, m)?)?;
+    m.add_function(wrap_pyfunction!(cartesian::spiral_path, m)?)?;
+    m.add_class::<cartesian::Profile>()?;
+    m.add_class::<cartesian::CartesianPlan>()?;
+    Ok(())
+}

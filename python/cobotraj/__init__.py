@@ -1,0 +1,42 @@
+"""cobotraj: certified, jerk-continuous trajectories for collaborative robots.
+
+The pipeline follows the paper "Trajectory Planning of High Precision Collaborative Robots":
+velocity look-ahead at the break points, cubic ACC/DEC profiles in Cartesian space, inverse
+kinematics, joint-space timing and quintic B-splines, with every limit certified.
+
+Units everywhere: mm, rad, s. Arrays are float64; a path is (N, 3).
+"""
+
+from .cartesian import (
+    CartesianPlan,
+    Profile,
+    cartesian_plan,
+    lookahead,
+    reference_path,
+    spiral_path,
+)
+from .errors import (
+    InternalError,
+    InvalidInput,
+    JointRangeError,
+    PlanningError,
+    SingularityError,
+    UnreachablePoint,
+)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "CartesianPlan",
+    "Profile",
+    "cartesian_plan",
+    "lookahead",
+    "reference_path",
+    "spiral_path",
+    "PlanningError",
+    "InvalidInput",
+    "UnreachablePoint",
+    "JointRangeError",
+    "SingularityError",
+    "InternalError",
+]

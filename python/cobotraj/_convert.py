@@ -1,0 +1,46 @@
+"""Conversion of user input to what the Rust core takes: float64 arrays of the right shape and
+plain floats. Values (NaN, inf, non-positive limits) are checked in the core; here only types
+and shapes, so that the message can name the argument as the user wrote it."""
+
+from __future__ import annotations
+
+import numbers
+from typing import Any
+
+import numpy as np
+
+from .errors import invalid
+
+
+def as_points(points: Any, name: str = "points") -> np.ndarray:
+    """An (N, 3) float64 array of points in mm from any array-like of real numbers."""
+    try:
+        arr = np.asarray(points)
+    except (ValueError, TypeError) as exc:  # ragged lists and the like
+        raise invalid(f"{name} must be an (N, 3) array of numbers: {exc}") from None
+    if arr.dtype.kind not in "fiu":
+        raise invalid(
+            f"{name} must hold real numbers (float or int), got dtype {arr.dtype}"
+        )
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise invalid(f"{name} must have shape (N, 3) (x, y, z in mm), got shape {arr.shape}")
+    if arr.shape[0] == 0:
+        raise invalid(f"{name} is empty: give at least two distinct points")
+    return np.ascontiguousarray(arr, dtype=np.float64)
+
+
+def as_float(value: Any, name: str) -> float:
+    """A Python float from a real scalar (bool and non-numbers are rejected)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise invalid(f"{name} must be a real number, got {value!r}")
+    return float(value)
+
+
+def as_optional_float(value: Any, name: str) -> float | None:
+    return None if value is None else as_float(value, name)
+
+
+def as_method(method: Any) -> str:
+    if method not in ("two_pass", "iterative"):
+        raise invalid(f'method must be "two_pass" or "iterative", got {method!r}')
+    return str(method)
