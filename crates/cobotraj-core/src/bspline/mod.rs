@@ -1,0 +1,630 @@
+//! Stage 5: the quintic B-spline fit of the joint trajectories (paper §3.2, Eqs. 16-22).
+//!
+//! For every column (joint) the degree-5 B-spline through `(t_i, q_i)`, `i = 0..n`, with the
+//! velocity and acceleration prescribed at both ends, exactly as
+//! `scipy.interpolate.make_interp_spline(t, q, k=5, bc_type=([(1, v0), (2, a0)], [(1, v1), (2, a1)]))`
+//! builds it:
+//!
+//! * knots `t_0` six-fold, the interior times `t_1 .. t_(n-2)`, `t_(n-1)` six-fold: `n + 10` knots
+//!   and `n + 4` control points. This is the paper's knot vector (the normalised `u_i` defined
+//!   after Eq. 17) scaled back from `[0, 1]` to time — the same spline, with derivatives directly in time.
+//! * `n` interpolation rows (Eq. 18) plus the four end rows of Eq. 22, ordered as scipy orders
+//!   them: `q'(t_0)`, `q''(t_0)`, the `n` values, `q'(t_(n-1))`, `q''(t_(n-1))`. In that order
+//!   the collocation matrix has two sub- and two super-diagonals only.
+//! * the banded matrix is the same for every column, so it is factored once ([`banded`], LAPACK
+//!   `dgbtf2`) and all columns are solved as one multi-column right-hand side. No dense matrix.
+//!
+//! Evaluation is de Boor's: span search (binary, with a fast path for sorted times), the
+//! Cox–de Boor triangle of the non-zero basis functions of every degree 0..5 on the span
+//! (Eqs. 16-17), and the derivative control points of Eq. 21, so that the `r`-th derivative is
+//! the degree-`(5-r)` sum of Eq. 20. Everything that depends only on the span (reciprocal knot
+//! differences, derivative control points) is computed once per span visited.
+
+pub mod banded;
+
+use crate::error::{PlanError, Result};
+use banded::BandMatrix;
+
+/// The degree `k` of the spline.
+pub const DEGREE: usize = 5;
+const K: usize = DEGREE;
+/// Number of basis functions that are non-zero on one span (the order `k + 1`).
+const ORDER: usize = K + 1;
+/// Lower and upper bandwidth of the collocation matrix in scipy's row order. scipy hands LAPACK
+/// `kl = ku = k`; the entries outside our narrower band are exact zeros there, so partial
+/// pivoting picks the same rows.
+const KL: usize = 2;
+const KU: usize = 2;
+
+/// The Cox–de Boor triangle on span `l`: `tri[d][i] = N_(l-d+i, d)(x)`, `0 <= i <= d <= k`.
+/// Also used, per column, for the derivative control points: `dcp[r][i] = d^(r)_(l-k+r+i)`.
+type Table = [[f64; ORDER]; ORDER];
+
+/// One degree-5 B-spline per column, on a common knot vector.
+///
+/// Outside `[t_0, t_(n-1)]` every evaluation is *clamped*: it returns the value and derivatives
+/// at the nearer end (the robot holds the end state), never an extrapolation of the end piece.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuinticSpline {
+    /// `n + 10` knots: `t_0` six-fold, `t_1 .. t_(n-2)`, `t_(n-1)` six-fold.
+    knots: Vec<f64>,
+    /// Control points `d_j` (Eq. 18), row-major `(n + 4) x columns`.
+    coeffs: Vec<f64>,
+    columns: usize,
+}
+
+/// Fit the quintic B-spline through `(t_i, q_i)` with the end velocities and accelerations of
+/// Eq. 22, column by column (the same result as scipy's `make_interp_spline(k=5, ...)`).
+///
+/// * `t`: the `n >= 2` times, strictly increasing, finite.
+/// * `q`: row-major `n x p` values (one column per joint).
+/// * `v0`, `a0`, `v1`, `a1`: length `p` each, the first and second derivatives at `t_0` and
+///   `t_(n-1)` (zeros for a start and stop at rest).
+pub fn fit_quintic(
+    t: &[f64],
+    q: &[f64],
+    v0: &[f64],
+    a0: &[f64],
+    v1: &[f64],
+    a1: &[f64],
+) -> Result<QuinticSpline> {
+    let n = t.len();
+    let p = v0.len();
+    validate(t, q, p, &[("v0", v0), ("a0", a0), ("v1", v1), ("a1", a1)])?;
+    let knots = knot_vector(t);
+    let nt = n + 4;
+    let m = nt - 1;
+
+    // The collocation matrix in scipy's row order (see the module docs).
+    let mut band = BandMatrix::<KL, KU>::zeros(nt);
+    // Rows 0 and 1: q'(t_0) = d^(1)_1 and q''(t_0) = d^(2)_2 (Eq. 22, expanded by Eq. 21).
+    for r in 1..=2 {
+        let w = eq21_weights(&knots, r, r);
+        for (c, &wc) in w.iter().enumerate().take(r + 1) {
+            band.set(r - 1, c, wc)?;
+        }
+    }
+    // Row 2: q(t_0) = d_0, the only basis function that is non-zero at a (k+1)-fold end knot.
+    band.set(2, 0, 1.0)?;
+    // Rows 2 + i: q(t_i) = sum_j d_j N_(j,k)(t_i) (Eq. 18), on the span l = k + i that starts at
+    // t_i (scipy's choice); N_(l,k)(t_l) = 0, so the row has five entries, columns i .. i + 4.
+    let recips = KnotRecips::new(&knots);
+    for i in 1..n - 1 {
+        for (c, &b) in basis_at_knot(&knots, &recips, K + i).iter().enumerate() {
+            band.set(2 + i, i + c, b)?;
+        }
+    }
+    // Row n + 1: q(t_(n-1)) = d_m.
+    band.set(n + 1, m, 1.0)?;
+    // Rows n + 2 and n + 3: q'(t_(n-1)) = d^(1)_m and q''(t_(n-1)) = d^(2)_m (Eqs. 21-22).
+    for r in 1..=2 {
+        let w = eq21_weights(&knots, m, r);
+        for (c, &wc) in w.iter().enumerate().take(r + 1) {
+            band.set(n + 1 + r, m - r + c, wc)?;
+        }
+    }
+    let lu = band.factor().map_err(|e| {
+        PlanError::invalid(format!(
+            "the quintic collocation matrix is singular (time steps too small or too uneven): {}",
+            e.message()
+        ))
+    })?;
+
+    // Right-hand sides in the same row order, row-major (n + 4) x p: solved in place, they
+    // become the control points in the layout the spline keeps.
+    let mut coeffs = Vec::with_capacity(nt * p);
+    coeffs.extend_from_slice(v0);
+    coeffs.extend_from_slice(a0);
+    coeffs.extend_from_slice(q);
+    coeffs.extend_from_slice(v1);
+    coeffs.extend_from_slice(a1);
+    lu.solve_rows_in_place(&mut coeffs, p)?;
+    if let Some(at) = coeffs.iter().position(|d| !d.is_finite()) {
+        let (j, c) = (at / p, at % p);
+        return Err(PlanError::invalid_at(
+            c,
+            format!(
+                "the quintic fit of column {c} overflowed (control point {j} = {}): time steps too small or too uneven",
+                coeffs[at]
+            ),
+        ));
+    }
+    Ok(QuinticSpline { knots, coeffs, columns: p })
+}
+
+/// [`fit_quintic`] with zero end velocities and accelerations (start and stop at rest).
+pub fn fit_quintic_at_rest(t: &[f64], q: &[f64], columns: usize) -> Result<QuinticSpline> {
+    let zeros = vec![0.0; columns];
+    fit_quintic(t, q, &zeros, &zeros, &zeros, &zeros)
+}
+
+/// The input checks of [`fit_quintic`]: sizes, finiteness, strictly increasing times.
+fn validate(t: &[f64], q: &[f64], p: usize, ends: &[(&str, &[f64])]) -> Result<()> {
+    let n = t.len();
+    // scipy needs n >= 2 as well (with n = 1 it fails building the collocation matrix).
+    if n < 2 {
+        return Err(PlanError::invalid(format!(
+            "a quintic B-spline fit needs at least 2 points, got {n}"
+        )));
+    }
+    for &(name, v) in ends {
+        if v.len() != p {
+            return Err(PlanError::invalid(format!(
+                "v0, a0, v1, a1 must have one entry per column: v0 has {p}, {name} has {}",
+                v.len()
+            )));
+        }
+    }
+    if n.checked_mul(p) != Some(q.len()) {
+        return Err(PlanError::invalid(format!(
+            "q must be row-major {n} x {p}, got len {}",
+            q.len()
+        )));
+    }
+    for (i, &ti) in t.iter().enumerate() {
+        if !ti.is_finite() {
+            return Err(PlanError::invalid_at(i, format!("t[{i}] is not finite: {ti}")));
+        }
+        if i > 0 && ti <= t[i - 1] {
+            return Err(PlanError::invalid_at(
+                i,
+                format!(
+                    "times must be strictly increasing: t[{}] = {}, t[{i}] = {ti}",
+                    i - 1,
+                    t[i - 1]
+                ),
+            ));
+        }
+    }
+    // q is non-empty only when p > 0 (its length is n p), so the divisions are safe.
+    if let Some(idx) = q.iter().position(|v| !v.is_finite()) {
+        let (i, c) = (idx / p, idx % p);
+        return Err(PlanError::invalid_at(i, format!("q[{i}][{c}] is not finite: {}", q[idx])));
+    }
+    for &(name, v) in ends {
+        if let Some(c) = v.iter().position(|x| !x.is_finite()) {
+            return Err(PlanError::invalid_at(c, format!("{name}[{c}] is not finite: {}", v[c])));
+        }
+    }
+    Ok(())
+}
+
+/// scipy's `_augknt(t, 5)`: `t_0` and `t_(n-1)` six-fold around the interior times — the
+/// paper's normalised knots `u_i` (defined after Eq. 17) times the duration, plus `t_0`.
+fn knot_vector(t: &[f64]) -> Vec<f64> {
+    let (first, last) = (t[0], t[t.len() - 1]);
+    let mut knots = Vec::with_capacity(t.len() + 2 * K);
+    knots.extend(std::iter::repeat_n(first, K));
+    knots.extend_from_slice(t);
+    knots.extend(std::iter::repeat_n(last, K));
+    knots
+}
+
+/// The weights of `d_(j-r) .. d_j` in the derivative control point `d^(r)_j`, `r <= 2`, by the
+/// recursion of Eq. 21: `d^(l)_i = (k-l+1) (d^(l-1)_i - d^(l-1)_(i-1)) / (u_(i+k-l+1) - u_i)`.
+fn eq21_weights(knots: &[f64], j: usize, r: usize) -> [f64; 3] {
+    // w[i]: the weights of d_(j-r) .. d_j in d^(l)_(j-r+i); level l = 0 is the identity.
+    let mut w = [[0.0; 3]; 3];
+    for (i, wi) in w.iter_mut().enumerate().take(r + 1) {
+        wi[i] = 1.0;
+    }
+    for l in 1..=r {
+        // Descending, so that w[i - 1] still holds level l - 1 when w[i] is updated.
+        for i in (l..=r).rev() {
+            let ji = j - r + i;
+            let f = (K - l + 1) as f64 / (knots[ji + K - l + 1] - knots[ji]);
+            let (lower, upper) = w.split_at_mut(i);
+            for (a, &b) in upper[0].iter_mut().zip(&lower[i - 1]).take(r + 1) {
+                *a = f * (*a - b);
+            }
+        }
+    }
+    w[r]
+}
+
+/// The reciprocal knot differences `1 / (t_(a+w) - t_a)` for the widths `w = 1..5` (zero where
+/// the difference is zero: such entries are never used on a real span).
+///
+/// Why: the basis functions at the knots (the collocation rows) need 11 divisions each, in a
+/// chain five levels deep; as reciprocals computed in one independent pass over the knots they
+/// cost 5 divisions per point and leave the chain with multiplications only (measured on the
+/// 686-point rows: 41 -> 33 µs; the in-place update of [`basis_at_knot`] then took it to 11 µs).
+struct KnotRecips {
+    len: usize,
+    inv: Vec<f64>,
+}
+
+impl KnotRecips {
+    fn new(knots: &[f64]) -> Self {
+        let len = knots.len();
+        let mut inv = vec![0.0; K * len];
+        for w in 1..=K {
+            let row = &mut inv[(w - 1) * len..w * len];
+            for ((v, &hi), &lo) in row.iter_mut().zip(&knots[w..]).zip(knots) {
+                let d = hi - lo;
+                *v = if d > 0.0 { 1.0 / d } else { 0.0 };
+            }
+        }
+        KnotRecips { len, inv }
+    }
+
+    /// `1 / (t_(a+w) - t_a)`.
+    #[inline(always)]
+    fn get(&self, w: usize, a: usize) -> f64 {
+        self.inv[(w - 1) * self.len + a]
+    }
+}
+
+/// The non-zero degree-5 basis functions at the knot `x = t_l`, on span `l`: `N_(l-5+c, 5)(t_l)`
+/// for `c = 0..5` (`N_(l,5)(t_l) = 0` is left out).
+///
+/// This is the Cox–de Boor recursion (Eqs. 16-17) in the form and operation order of scipy's
+/// `_deBoor_D` — degree `j` from degree `j - 1` by `w = N_(., j-1) / (t_(l+m) - t_(l+m-j))`,
+/// `N_(l-j+m-1, j) += w (t_(l+m) - x)`, `N_(l-j+m, j) = w (x - t_(l+m-j))` — except that the
+/// division is a multiplication by the precomputed reciprocal (so an entry may differ from
+/// scipy's in the last bit). At `x = t_l` the last function of every degree `j >= 1` is an
+/// exact zero (its factor `x - t_l` vanishes), so the `m = j` terms add exact zeros and are
+/// skipped.
+fn basis_at_knot(knots: &[f64], recips: &KnotRecips, l: usize) -> [f64; K] {
+    let x = knots[l];
+    // In place, one degree after the other, with the running `saved` term (as in Piegl and
+    // Tiller's A2.2; the same operations as scipy's, without copying the previous degree).
+    let mut nb = [0.0; K];
+    // Degree 1: N_(l-1,1)(t_l) = (t_(l+1) - x) / (t_(l+1) - t_l), N_(l,1)(t_l) = 0.
+    nb[0] = recips.get(1, l) * (knots[l + 1] - x);
+    for j in 2..=K {
+        let mut saved = 0.0;
+        for r in 0..j - 1 {
+            // scipy's term m = r + 1: w = N / (t_(l+m) - t_(l+m-j)).
+            let w = nb[r] * recips.get(j, l + r + 1 - j);
+            nb[r] = saved + w * (knots[l + r + 1] - x);
+            saved = w * (x - knots[l + r + 1 - j]);
+        }
+        nb[j - 1] = saved;
+    }
+    nb
+}
+
+/// The Cox–de Boor triangle (Eqs. 16-17) at `x` on span `l` (`knots[l] <= x <= knots[l+1]`),
+/// with the reciprocal knot differences `inv[j][m] = 1 / (t_(l+m) - t_(l+m-j))` of the span
+/// precomputed: `tri[d][i] = N_(l-d+i, d)(x)`. Every such knot difference spans
+/// `[knots[l], knots[l+1]]` and so is positive: the 0/0 of Eq. 17 never arises on a real span.
+#[inline(always)]
+fn cox_de_boor(knots: &[f64], l: usize, x: f64, inv: &Table) -> Table {
+    let mut right = [0.0; ORDER];
+    let mut left = [0.0; ORDER];
+    for m in 1..=K {
+        right[m] = knots[l + m] - x;
+        left[m] = x - knots[l + 1 - m];
+    }
+    // One running row updated in place with the `saved` term (Piegl and Tiller's A2.2), each
+    // value also written to its table row. Why not `tri[j] = nb` after each degree: the wide
+    // loads of that copy cannot forward from the narrow stores just made, and that stall was
+    // measured to dominate evaluation.
+    let mut tri = [[0.0; ORDER]; ORDER];
+    let mut nb = [0.0; ORDER];
+    nb[0] = 1.0;
+    tri[0][0] = 1.0;
+    for j in 1..=K {
+        let mut saved = 0.0;
+        for r in 0..j {
+            // scipy's term m = r + 1: w = N / (t_(l+m) - t_(l+m-j)).
+            let w = nb[r] * inv[j][r + 1];
+            let v = saved + w * right[r + 1];
+            nb[r] = v;
+            tri[j][r] = v;
+            saved = w * left[j - r];
+        }
+        nb[j] = saved;
+        tri[j][j] = saved;
+    }
+    tri
+}
+
+/// The knot-dependent constants of one span: the reciprocal knot differences of the triangle
+/// and the factors `(k - r + 1) / (u_(j+k-r+1) - u_j)` of Eq. 21.
+struct SpanConsts {
+    /// The span's knot index `l = s + k`.
+    l: usize,
+    /// `tri_inv[j][m] = 1 / (t_(l+m) - t_(l+m-j))`, `1 <= m <= j <= k`.
+    tri_inv: Table,
+    /// `dfac[r][i]`: the Eq. 21 factor of `d^(r)_(l-k+r+i)`, `1 <= r <= max_deriv`.
+    dfac: Table,
+    max_deriv: usize,
+}
+
+impl SpanConsts {
+    fn new(knots: &[f64], s: usize, max_deriv: usize) -> Self {
+        let l = s + K;
+        let mut tri_inv = [[0.0; ORDER]; ORDER];
+        for (j, row) in tri_inv.iter_mut().enumerate().skip(1) {
+            for (m, v) in row.iter_mut().enumerate().take(j + 1).skip(1) {
+                *v = 1.0 / (knots[l + m] - knots[l + m - j]);
+            }
+        }
+        let mut dfac = [[0.0; ORDER]; ORDER];
+        for (r, row) in dfac.iter_mut().enumerate().take(max_deriv + 1).skip(1) {
+            for (i, v) in row.iter_mut().enumerate().take(ORDER - r) {
+                // d^(r)_j with j = l-k+r+i: denominator u_(j+k-r+1) - u_j (Eq. 21).
+                *v = (K - r + 1) as f64 / (knots[l + 1 + i] - knots[l - K + r + i]);
+            }
+        }
+        SpanConsts { l, tri_inv, dfac, max_deriv }
+    }
+
+    /// The triangle at `x` (clamped into the span by the caller).
+    fn triangle(&self, knots: &[f64], x: f64) -> Table {
+        cox_de_boor(knots, self.l, x, &self.tri_inv)
+    }
+
+    /// The derivative control points of Eq. 21 for one column, levels `0..=max_deriv`, from the
+    /// six control points `d_(l-k) .. d_l` of the span.
+    fn derivative_control_points(&self, d: [f64; ORDER]) -> Table {
+        let mut dcp = [[0.0; ORDER]; ORDER];
+        dcp[0] = d;
+        for r in 1..=self.max_deriv {
+            for i in 0..ORDER - r {
+                dcp[r][i] = self.dfac[r][i] * (dcp[r - 1][i + 1] - dcp[r - 1][i]);
+            }
+        }
+        dcp
+    }
+}
+
+/// The `r`-th derivative from the triangle and the derivative control points: Eq. 20,
+/// `q^(r)(x) = sum_i d^(r)_(l-k+r+i) N_(l-k+r+i, k-r)(x)`.
+#[inline(always)]
+fn derivative(tri: &Table, dcp: &Table, r: usize) -> f64 {
+    let mut v = 0.0;
+    for i in 0..ORDER - r {
+        v += dcp[r][i] * tri[K - r][i];
+    }
+    v
+}
+
+impl QuinticSpline {
+    /// Rebuild a spline from its parts (e.g. after pickling): `knots` as [`Self::knots`] gives
+    /// them (end knots six-fold, interior knots strictly increasing), `control_points` row-major
+    /// `(knots.len() - 6) x columns`.
+    pub fn from_parts(knots: Vec<f64>, control_points: Vec<f64>, columns: usize) -> Result<Self> {
+        if knots.len() < 2 * ORDER {
+            return Err(PlanError::invalid(format!(
+                "a quintic B-spline needs at least {} knots, got {}",
+                2 * ORDER,
+                knots.len()
+            )));
+        }
+        let nt = knots.len() - ORDER;
+        if let Some(i) = knots.iter().position(|x| !x.is_finite()) {
+            return Err(PlanError::invalid_at(i, format!("knot {i} is not finite: {}", knots[i])));
+        }
+        if knots[..K].iter().any(|&x| x != knots[K]) || knots[nt + 1..].iter().any(|&x| x != knots[nt]) {
+            return Err(PlanError::invalid("the first and the last knot must each be repeated 6 times"));
+        }
+        if let Some(i) = (K + 1..=nt).find(|&i| knots[i] <= knots[i - 1]) {
+            return Err(PlanError::invalid_at(
+                i,
+                format!("interior knots must be strictly increasing: knot {} = {}, knot {i} = {}", i - 1, knots[i - 1], knots[i]),
+            ));
+        }
+        if nt.checked_mul(columns) != Some(control_points.len()) {
+            return Err(PlanError::invalid(format!(
+                "control points must be row-major {nt} x {columns}, got len {}",
+                control_points.len()
+            )));
+        }
+        if let Some(i) = control_points.iter().position(|x| !x.is_finite()) {
+            return Err(PlanError::invalid_at(i, format!("control point entry {i} is not finite")));
+        }
+        Ok(QuinticSpline { knots, coeffs: control_points, columns })
+    }
+
+    /// The knot vector (`n + 10` entries, scipy's `BSpline.t`).
+    pub fn knots(&self) -> &[f64] {
+        &self.knots
+    }
+
+    /// The control points, row-major `(n + 4) x columns` (scipy's `BSpline.c`).
+    pub fn control_points(&self) -> &[f64] {
+        &self.coeffs
+    }
+
+    /// The number of columns (joints).
+    pub fn columns(&self) -> usize {
+        self.columns
+    }
+
+    /// The number of control points, `n + 4`.
+    pub fn n_control_points(&self) -> usize {
+        self.knots.len() - ORDER
+    }
+
+    /// The number of polynomial pieces, `n - 1`.
+    pub fn n_spans(&self) -> usize {
+        self.breakpoints().len() - 1
+    }
+
+    /// The `n` breakpoints `t_0 .. t_(n-1)` (the fitted times); span `s` is
+    /// `[breakpoints[s], breakpoints[s + 1]]`.
+    pub fn breakpoints(&self) -> &[f64] {
+        &self.knots[K..=self.n_control_points()]
+    }
+
+    /// The first time, `t_0`.
+    pub fn t_start(&self) -> f64 {
+        self.knots[0]
+    }
+
+    /// The last time, `t_(n-1)`.
+    pub fn t_end(&self) -> f64 {
+        self.knots[self.knots.len() - 1]
+    }
+
+    /// The `deriv`-th derivative (0..=5) of every column at time `t`, into `out` (len `columns`).
+    /// Times outside `[t_0, t_(n-1)]` are clamped to it; NaN is an error.
+    pub fn eval(&self, t: f64, deriv: usize, out: &mut [f64]) -> Result<()> {
+        self.check_eval(1, deriv, out.len(), 1)?;
+        if t.is_nan() {
+            return Err(PlanError::invalid_at(0, "the evaluation time is NaN"));
+        }
+        let (s, x) = self.locate(t, None);
+        let consts = SpanConsts::new(&self.knots, s, deriv);
+        let tri = consts.triangle(&self.knots, x);
+        for (c, o) in out.iter_mut().enumerate() {
+            let dcp = consts.derivative_control_points(self.span_control_points(s, c));
+            *o = derivative(&tri, &dcp, deriv);
+        }
+        Ok(())
+    }
+
+    /// The `deriv`-th derivative (0..=5) at every time in `times`, into `out`, row-major
+    /// `times.len() x columns`. Sorted times take a fast path; any order is accepted. Times are
+    /// clamped to `[t_0, t_(n-1)]`; a NaN is an error naming its index.
+    pub fn eval_many(&self, times: &[f64], deriv: usize, out: &mut [f64]) -> Result<()> {
+        self.check_eval(times.len(), deriv, out.len(), 1)?;
+        self.eval_blocks(times, deriv, deriv, out)
+    }
+
+    /// All derivatives `0..=max_deriv` (`max_deriv <= 5`) at every time, sharing the span search
+    /// and the basis functions: `out` holds `max_deriv + 1` blocks, each row-major
+    /// `times.len() x columns` as [`Self::eval_many`] writes it (shape `(max_deriv+1, m, p)`).
+    pub fn eval_many_derivs(&self, times: &[f64], max_deriv: usize, out: &mut [f64]) -> Result<()> {
+        self.check_eval(times.len(), max_deriv, out.len(), max_deriv + 1)?;
+        self.eval_blocks(times, 0, max_deriv, out)
+    }
+
+    /// Derivatives `lo..=hi` at every time into `hi - lo + 1` blocks of `out` (sizes checked by
+    /// the caller). The span constants and derivative control points are recomputed only when
+    /// the span changes, which for sorted times is once per span.
+    fn eval_blocks(&self, times: &[f64], lo: usize, hi: usize, out: &mut [f64]) -> Result<()> {
+        let p = self.columns;
+        let block = times.len() * p;
+        let mut dcp = vec![[[0.0; ORDER]; ORDER]; p];
+        // The span whose constants are loaded; `consts` starts on span 0 but is not yet filled in.
+        let mut loaded: Option<usize> = None;
+        let mut consts = SpanConsts::new(&self.knots, 0, hi);
+        for (i, &t) in times.iter().enumerate() {
+            if t.is_nan() {
+                return Err(PlanError::invalid_at(i, format!("evaluation time {i} is NaN")));
+            }
+            let (s, x) = self.locate(t, loaded);
+            if loaded != Some(s) {
+                consts = SpanConsts::new(&self.knots, s, hi);
+                for (col, d) in dcp.iter_mut().enumerate() {
+                    *d = consts.derivative_control_points(self.span_control_points(s, col));
+                }
+                loaded = Some(s);
+            }
+            let tri = consts.triangle(&self.knots, x);
+            for r in lo..=hi {
+                let at = (r - lo) * block + i * p;
+                for (o, d) in out[at..at + p].iter_mut().zip(&dcp) {
+                    *o = derivative(&tri, d, r);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The monomial coefficients `c_0 .. c_5` of column `column` on span `span`, in local time
+    /// `tau = t - breakpoints[span]`: `q(t) = sum_r c_r tau^r` on `[t_span, t_(span+1)]`.
+    /// Exact up to rounding: `c_r = q^(r)(t_span+) / r!`, the right-hand derivatives at the span
+    /// start (Eq. 20 on the span).
+    pub fn span_polynomial(&self, span: usize, column: usize) -> Result<[f64; ORDER]> {
+        if column >= self.columns {
+            return Err(PlanError::invalid_at(
+                column,
+                format!("column {column} out of range: the spline has {} columns", self.columns),
+            ));
+        }
+        let (consts, tri) = self.span_start(span)?;
+        Ok(self.monomial(span, column, &consts, &tri))
+    }
+
+    /// [`Self::span_polynomial`] for every column at once, into `out` (len `columns`).
+    pub fn span_polynomials(&self, span: usize, out: &mut [[f64; ORDER]]) -> Result<()> {
+        if out.len() != self.columns {
+            return Err(PlanError::invalid(format!(
+                "output must have one entry per column ({}), got {}",
+                self.columns,
+                out.len()
+            )));
+        }
+        let (consts, tri) = self.span_start(span)?;
+        for (c, o) in out.iter_mut().enumerate() {
+            *o = self.monomial(span, c, &consts, &tri);
+        }
+        Ok(())
+    }
+
+    /// The span constants (all derivative orders) and the triangle at the start of `span`.
+    fn span_start(&self, span: usize) -> Result<(SpanConsts, Table)> {
+        if span >= self.n_spans() {
+            return Err(PlanError::invalid_at(
+                span,
+                format!("span {span} out of range: the spline has {} spans", self.n_spans()),
+            ));
+        }
+        let consts = SpanConsts::new(&self.knots, span, K);
+        let tri = consts.triangle(&self.knots, self.knots[span + K]);
+        Ok((consts, tri))
+    }
+
+    /// `c_r = q^(r)(t_s) / r!` for one column.
+    fn monomial(&self, s: usize, column: usize, consts: &SpanConsts, tri: &Table) -> [f64; ORDER] {
+        let dcp = consts.derivative_control_points(self.span_control_points(s, column));
+        let mut c = [0.0; ORDER];
+        let mut fact = 1.0;
+        for (r, cr) in c.iter_mut().enumerate() {
+            if r > 0 {
+                fact *= r as f64;
+            }
+            *cr = derivative(tri, &dcp, r) / fact;
+        }
+        c
+    }
+
+    /// The six control points `d_s .. d_(s+5)` of column `c` that act on span `s`.
+    fn span_control_points(&self, s: usize, c: usize) -> [f64; ORDER] {
+        let p = self.columns;
+        std::array::from_fn(|j| self.coeffs[(s + j) * p + c])
+    }
+
+    fn check_eval(&self, n_times: usize, deriv: usize, out_len: usize, blocks: usize) -> Result<()> {
+        if deriv > K {
+            return Err(PlanError::invalid(format!(
+                "derivative order {deriv} out of range 0..={K}"
+            )));
+        }
+        let need = n_times.checked_mul(self.columns).and_then(|v| v.checked_mul(blocks));
+        if need != Some(out_len) {
+            return Err(PlanError::invalid(format!(
+                "output buffer has length {out_len}, need {blocks} x {n_times} x {}",
+                self.columns
+            )));
+        }
+        Ok(())
+    }
+
+    /// The span `s` holding `t` (half-open `[b_s, b_(s+1))`, the last span closed) and `t`
+    /// clamped to `[t_0, t_(n-1)]`. `hint`, the previous span, makes sorted times O(1).
+    fn locate(&self, t: f64, hint: Option<usize>) -> (usize, f64) {
+        let b = self.breakpoints();
+        let last = b.len() - 2;
+        let x = t.clamp(b[0], b[last + 1]);
+        let fits = |s: usize| b[s] <= x && (s == last || x < b[s + 1]);
+        if let Some(h) = hint {
+            if fits(h) {
+                return (h, x);
+            }
+            if h < last && fits(h + 1) {
+                return (h + 1, x);
+            }
+        }
+        // The number of interior breakpoints <= x is the span index.
+        (b[1..=last].partition_point(|&v| v <= x), x)
+    }
+}
+
+#[cfg(test)]
+mod tests;
