@@ -15,7 +15,10 @@ settings.register_profile("dev", max_examples=100, deadline=None)
 settings.register_profile("thorough", max_examples=5000, deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "dev"))
 
-SHARED_REFERENCE = Path(__file__).resolve().parents[2] / "shared" / "paths" / "closed_path_686.csv"
+# The project's shared folder sits beside the checkout (CI lays a copy there); override with
+# COBOTRAJ_SHARED. Tests that need it skip cleanly when it is absent.
+SHARED = Path(os.environ.get("COBOTRAJ_SHARED", Path(__file__).resolve().parents[2] / "shared"))
+SHARED_REFERENCE = SHARED / "paths" / "closed_path_686.csv"
 DUPLICATE_MM = 1e-6
 
 

@@ -15,6 +15,7 @@ from .cartesian import (
     reference_path,
     spiral_path,
 )
+from .robot import Robot
 from .errors import (
     InternalError,
     InvalidInput,
@@ -28,6 +29,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "CartesianPlan",
+    "Robot",
     "Profile",
     "cartesian_plan",
     "lookahead",

@@ -9,6 +9,7 @@
 pub mod bspline;
 pub mod cartesian;
 pub mod error;
+pub mod kinematics;
 pub mod lookahead;
 pub mod path;
 pub mod profile;

@@ -4,6 +4,7 @@
 mod cartesian;
 mod convert;
 mod errors;
+mod robot;
 
 use pyo3::prelude::*;
 
@@ -16,5 +17,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(cartesian::spiral_path, m)?)?;
     m.add_class::<cartesian::Profile>()?;
     m.add_class::<cartesian::CartesianPlan>()?;
+    m.add_class::<robot::RobotCore>()?;
     Ok(())
 }

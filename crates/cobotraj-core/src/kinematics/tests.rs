@@ -1,0 +1,749 @@
+//! Tests of stage 3 against independent references: a naive matrix-product FK, central finite
+//! differences, FK of random in-range configurations (seeded xorshift; the number of cases comes
+//! from `COBOTRAJ_SWEEP`, default 2000).
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use nalgebra::{Isometry3, Matrix4, Vector3};
+
+use super::*;
+use crate::path::reference_path;
+
+/// xorshift64*: a tiny reproducible PRNG (no `rand` dependency).
+struct Rng(u64);
+
+impl Rng {
+    fn next_f64(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+    fn config(&mut self, robot: &Robot) -> Vec<f64> {
+        let l = robot.limits();
+        (0..robot.dof())
+            .map(|j| self.uniform(l.range_lo[j], l.range_hi[j]))
+            .collect()
+    }
+}
+
+fn sweep() -> usize {
+    std::env::var("COBOTRAJ_SWEEP")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2000)
+}
+
+fn limits(range: &[(f64, f64)]) -> JointLimits {
+    let n = range.len();
+    JointLimits {
+        range_lo: range.iter().map(|r| r.0).collect(),
+        range_hi: range.iter().map(|r| r.1).collect(),
+        v_max: vec![3.0; n],
+        a_max: vec![5.0; n],
+        j_max: None,
+    }
+}
+
+fn ur5() -> Robot {
+    let d = [89.159, 0.0, 0.0, 109.15, 94.65, 82.3];
+    let a = [0.0, -425.0, -392.25, 0.0, 0.0, 0.0];
+    let al = [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0];
+    let links: Vec<DhLink> = (0..6)
+        .map(|i| DhLink::new(d[i], a[i], al[i], 0.0))
+        .collect();
+    Robot::from_dh(
+        &links,
+        Convention::Standard,
+        limits(&[(-2.0 * PI, 2.0 * PI); 6]),
+        Isometry3::identity(),
+        Isometry3::identity(),
+    )
+    .unwrap()
+}
+
+fn iiwa() -> Robot {
+    let d = [340.0, 0.0, 400.0, 0.0, 400.0, 0.0, 126.0];
+    let al = [
+        -FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, 0.0,
+    ];
+    let links: Vec<DhLink> = (0..7).map(|i| DhLink::new(d[i], 0.0, al[i], 0.0)).collect();
+    let deg = |v: f64| v.to_radians();
+    let r = [170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 175.0].map(|v| (-deg(v), deg(v)));
+    Robot::from_dh(
+        &links,
+        Convention::Standard,
+        limits(&r),
+        Isometry3::identity(),
+        Isometry3::identity(),
+    )
+    .unwrap()
+}
+
+/// A modified-D-H chain with offsets, a base and a tool, to exercise every term of the FK.
+fn craig_chain() -> Robot {
+    let links = [
+        DhLink::new(100.0, 0.0, 0.0, 0.1),
+        DhLink::new(0.0, 30.0, -FRAC_PI_2, -0.3),
+        DhLink::new(20.0, 300.0, 0.0, 0.2),
+        DhLink::new(280.0, 25.0, -FRAC_PI_2, 0.0),
+        DhLink::new(0.0, 0.0, FRAC_PI_2, 0.5),
+        DhLink::new(0.0, 0.0, -FRAC_PI_2, 0.0),
+    ];
+    let base = Isometry3::new(Vector3::new(10.0, -20.0, 5.0), Vector3::new(0.1, 0.2, -0.3));
+    let tool = Isometry3::new(Vector3::new(5.0, 0.0, 70.0), Vector3::new(0.0, 0.3, 0.0));
+    Robot::from_dh(
+        &links,
+        Convention::Modified,
+        limits(&[(-PI, PI); 6]),
+        base,
+        tool,
+    )
+    .unwrap()
+}
+
+/// Naive FK: the product of elementary 4×4 matrices, written from the convention's definition.
+fn naive_fk(robot: &Robot, q: &[f64]) -> Matrix4<f64> {
+    let rz = |t: f64| Matrix4::new_rotation(Vector3::z() * t);
+    let rx = |t: f64| Matrix4::new_rotation(Vector3::x() * t);
+    let tz = |d: f64| Matrix4::new_translation(&Vector3::new(0.0, 0.0, d));
+    let tx = |a: f64| Matrix4::new_translation(&Vector3::new(a, 0.0, 0.0));
+    let mut t = robot.base().to_homogeneous();
+    for (l, &qi) in robot.links().iter().zip(q) {
+        let th = qi + l.offset_rad;
+        t *= match robot.convention() {
+            Convention::Standard => rz(th) * tz(l.d_mm) * tx(l.a_mm) * rx(l.alpha_rad),
+            Convention::Modified => rx(l.alpha_rad) * tx(l.a_mm) * rz(th) * tz(l.d_mm),
+        };
+    }
+    t * robot.tool().to_homogeneous()
+}
+
+fn max_step(q: &[f64], n: usize) -> f64 {
+    q.chunks_exact(n)
+        .zip(q.chunks_exact(n).skip(1))
+        .map(|(a, b)| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max)
+}
+
+fn dist(a: &Point, b: &Point) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+#[test]
+fn paper_arm_home_pose_puts_the_pen_tip_at_250_0_312() {
+    let robot = Robot::paper_arm(60.0).unwrap();
+    let p = robot.fk_position(&[0.0; 4]).unwrap();
+    assert!(dist(&p, &[250.0, 0.0, 312.0]) < 1e-12, "{p:?}");
+    // Pen straight down: the tool's x axis (the pen) is -z of the base.
+    let m = robot.fk_pose(&[0.0; 4]).unwrap();
+    assert!((m.fixed_view::<3, 1>(0, 0) - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-12);
+}
+
+#[test]
+fn fk_matches_the_naive_product_in_both_conventions() {
+    let mut rng = Rng(0x1234_5678);
+    for robot in [
+        Robot::paper_arm(60.0).unwrap(),
+        ur5(),
+        iiwa(),
+        craig_chain(),
+    ] {
+        for _ in 0..200 {
+            let q = rng.config(&robot);
+            let m = robot.fk_pose(&q).unwrap();
+            let naive = naive_fk(&robot, &q);
+            assert!(
+                (m - naive).abs().max() < 1e-9,
+                "{:?}: {m} vs {naive}",
+                robot.convention()
+            );
+            let p = robot.fk_position(&q).unwrap();
+            assert!((Vector3::from(p) - naive.fixed_view::<3, 1>(0, 3)).norm() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn batched_fk_equals_single_fk() {
+    let robot = ur5();
+    let mut rng = Rng(7);
+    let qs: Vec<f64> = (0..10).flat_map(|_| rng.config(&robot)).collect();
+    let ps = robot.fk_positions(&qs).unwrap();
+    let poses = robot.fk_poses(&qs).unwrap();
+    for (k, q) in qs.chunks_exact(6).enumerate() {
+        assert_eq!(ps[k], robot.fk_position(q).unwrap());
+        assert_eq!(poses[k], robot.fk_pose(q).unwrap());
+    }
+}
+
+#[test]
+fn jacobian_and_jdot_qdot_match_central_differences() {
+    let mut rng = Rng(99);
+    let h = 1e-6;
+    for robot in [
+        Robot::paper_arm(60.0).unwrap(),
+        ur5(),
+        iiwa(),
+        craig_chain(),
+    ] {
+        let n = robot.dof();
+        for _ in 0..50 {
+            let q = rng.config(&robot);
+            let qd: Vec<f64> = (0..n).map(|_| rng.uniform(-2.0, 2.0)).collect();
+            let j = robot.jacobian(&q).unwrap();
+            // Linear rows: d p / d q_i; angular rows: from d R / d q_i = [w]x R.
+            for i in 0..n {
+                let (mut qp, mut qm) = (q.clone(), q.clone());
+                qp[i] += h;
+                qm[i] -= h;
+                let (tp, tm) = (robot.fk_pose(&qp).unwrap(), robot.fk_pose(&qm).unwrap());
+                let dp = (tp.fixed_view::<3, 1>(0, 3) - tm.fixed_view::<3, 1>(0, 3)) / (2.0 * h);
+                let dr = (tp.fixed_view::<3, 3>(0, 0) - tm.fixed_view::<3, 3>(0, 0)) / (2.0 * h);
+                let wx = dr
+                    * robot
+                        .fk_pose(&q)
+                        .unwrap()
+                        .fixed_view::<3, 3>(0, 0)
+                        .transpose();
+                let w = Vector3::new(wx[(2, 1)], wx[(0, 2)], wx[(1, 0)]);
+                let scale = robot.characteristic_length_mm();
+                assert!(
+                    (j.fixed_view::<3, 1>(0, i) - dp).norm() < 1e-6 * scale,
+                    "linear column {i}"
+                );
+                assert!(
+                    (j.fixed_view::<3, 1>(3, i) - w).norm() < 1e-7,
+                    "angular column {i}"
+                );
+            }
+            // Jdot qd = d/dt (J qd) along q(t) = q + t qd.
+            let qp: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a + h * b).collect();
+            let qm: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a - h * b).collect();
+            let vp = robot.tool_velocities(&qp, &qd).unwrap()[0];
+            let vm = robot.tool_velocities(&qm, &qd).unwrap()[0];
+            let jd = robot.jdot_qdot(&q, &qd).unwrap();
+            for r in 0..6 {
+                let fd = (vp[r] - vm[r]) / (2.0 * h);
+                assert!(
+                    (jd[r] - fd).abs() < 1e-5 * (1.0 + fd.abs()),
+                    "row {r}: {} vs {fd}",
+                    jd[r]
+                );
+            }
+            // a = J qdd + Jdot qd.
+            let qdd: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let a = robot.tool_accelerations(&q, &qd, &qdd).unwrap()[0];
+            let jq = &j * nalgebra::DVector::from_column_slice(&qdd);
+            for r in 0..6 {
+                assert!((a[r] - jq[r] - jd[r]).abs() < 1e-9 * (1.0 + a[r].abs()));
+            }
+        }
+    }
+}
+
+#[test]
+fn closed_form_reaches_the_whole_reference_path_continuously() {
+    let robot = Robot::paper_arm(60.0).unwrap();
+    let path = reference_path();
+    let q = robot.ik_path(&path, None, &IkOptions::default()).unwrap();
+    assert_eq!(q.len(), path.len() * 4);
+    let fk = robot.fk_positions(&q).unwrap();
+    for (i, (a, b)) in fk.iter().zip(&path).enumerate() {
+        assert!(dist(a, b) < 1e-9, "point {i}: {a:?} vs {b:?}");
+    }
+    for qi in q.chunks_exact(4) {
+        assert!(
+            (qi[1] + qi[2] + qi[3]).abs() < 1e-12,
+            "pen not down: {qi:?}"
+        );
+    }
+    // 686 points ~1 mm apart on a path ≥ 200 mm from the base: steps are a few mrad.
+    let step = max_step(&q, 4);
+    assert!(step < 0.05, "max joint step {step} rad");
+    // The path is far from singular.
+    let worst = q
+        .chunks_exact(4)
+        .map(|qi| robot.condition_number(qi).unwrap())
+        .fold(0.0, f64::max);
+    assert!(worst < 20.0, "worst condition {worst}");
+}
+
+#[test]
+fn closed_form_inverts_fk_of_random_in_range_configurations() {
+    let mut rng = Rng(0xdead_beef);
+    let opts = IkOptions {
+        allow_singular: true,
+        ..IkOptions::default()
+    };
+    for pitch in [0.0, 0.4, -1.1] {
+        let robot = Robot::paper_arm_with_pitch(60.0, pitch).unwrap();
+        let l = robot.limits().clone();
+        let mut done = 0;
+        while done < sweep() {
+            let mut q = rng.config(&robot);
+            q[3] = pitch - q[1] - q[2];
+            if q[3] < l.range_lo[3] || q[3] > l.range_hi[3] {
+                continue;
+            }
+            done += 1;
+            let p = robot.fk_position(&q).unwrap();
+            // Without a seed: any valid branch, the position must match.
+            let got = robot.ik_path(&[p], None, &opts).unwrap();
+            assert!(
+                dist(&robot.fk_position(&got).unwrap(), &p) < 1e-9,
+                "q {q:?}, got {got:?}"
+            );
+            // The pitch holds modulo 2 pi (each joint angle is wrapped into its range).
+            let s = (got[1] + got[2] + got[3] - pitch).rem_euclid(2.0 * PI);
+            assert!(s.min(2.0 * PI - s) < 1e-9, "pitch {pitch}: {got:?}");
+            // Seeded with the configuration itself: that branch comes back.
+            let again = robot.ik_path(&[p], Some(&q), &opts).unwrap();
+            let err = again
+                .iter()
+                .zip(&q)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            let cond = robot.condition_number(&q).unwrap();
+            assert!(
+                err < 1e-9 * cond.max(1.0) || cond > 1e6,
+                "q {q:?} came back as {again:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn closed_form_agrees_with_the_numerical_oracle() {
+    let robot = Robot::paper_arm(60.0).unwrap();
+    let path = reference_path();
+    let cf = robot.ik_path(&path, None, &IkOptions::default()).unwrap();
+    // Full-pose DLS (a 4-DOF chain, 6 consistent rows) from a perturbed seed finds the same joints.
+    let mut rng = Rng(5);
+    for (i, q) in cf.chunks_exact(4).enumerate().step_by(7) {
+        let target = isometry_from_matrix(&robot.fk_pose(q).unwrap()).unwrap();
+        let seed: Vec<f64> = q.iter().map(|v| v + rng.uniform(-0.05, 0.05)).collect();
+        let sol = robot
+            .ik_pose(&target, &seed, &IkOptions::default())
+            .unwrap();
+        assert!(sol.converged, "point {i}: {sol:?}");
+        let err = sol
+            .q
+            .iter()
+            .zip(q)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-8, "point {i}: {:?} vs {q:?}", sol.q);
+    }
+    // Position-only DLS along the path (pitch free) reaches every point.
+    let opts = IkOptions {
+        method: IkMethod::Numerical,
+        ..IkOptions::default()
+    };
+    let num = robot.ik_path(&path, Some(&cf[..4]), &opts).unwrap();
+    for (a, b) in robot.fk_positions(&num).unwrap().iter().zip(&path) {
+        assert!(dist(a, b) < 1e-9);
+    }
+    assert!(max_step(&num, 4) < 0.05);
+}
+
+#[test]
+fn numerical_ik_converges_from_nearby_seeds() {
+    let mut rng = Rng(42);
+    let opts = IkOptions::default();
+    for robot in [ur5(), iiwa(), craig_chain()] {
+        let n = robot.dof();
+        let (mut ok, mut total) = (0, 0);
+        for _ in 0..sweep() / 4 {
+            let q = rng.config(&robot);
+            if robot.condition_number(&q).unwrap() > 100.0 {
+                continue;
+            }
+            total += 1;
+            let p = robot.fk_position(&q).unwrap();
+            let l = robot.limits();
+            let seed: Vec<f64> = (0..n)
+                .map(|j| (q[j] + rng.uniform(-0.1, 0.1)).clamp(l.range_lo[j], l.range_hi[j]))
+                .collect();
+            let sol = robot.ik_position(&p, &seed, &opts).unwrap();
+            if sol.converged {
+                ok += 1;
+                assert!(dist(&robot.fk_position(&sol.q).unwrap(), &p) < 1e-9);
+                assert!(sol.iterations <= 12, "{} iterations", sol.iterations);
+            }
+            // Full pose as well.
+            let target = {
+                let m = robot.fk_pose(&q).unwrap();
+                isometry_from_matrix(&m).unwrap()
+            };
+            let sol = robot.ik_pose(&target, &seed, &opts).unwrap();
+            assert!(sol.converged || n < 6, "{sol:?} q {q:?} seed {seed:?}");
+        }
+        assert_eq!(ok, total, "{ok} of {total} converged");
+    }
+}
+
+#[test]
+fn numerical_ik_follows_a_path_on_one_branch() {
+    // The reference path lifted into each arm's workspace.
+    for (robot, seed, dz) in [
+        (ur5(), vec![0.0, -1.2, 1.6, -1.9, -FRAC_PI_2, 0.0], 0.0),
+        (iiwa(), vec![0.0, 0.6, 0.0, -1.4, 0.0, 1.0, 0.0], 150.0),
+    ] {
+        let n = robot.dof();
+        let path: Vec<Point> = reference_path()
+            .iter()
+            .map(|p| [p[0], p[1], p[2] + dz])
+            .collect();
+        let q = robot
+            .ik_path(&path, Some(&seed), &IkOptions::default())
+            .unwrap();
+        for (a, b) in robot.fk_positions(&q).unwrap().iter().zip(&path) {
+            assert!(dist(a, b) < 1e-9);
+        }
+        let step = max_step(&q, n);
+        assert!(step < 0.1, "{n}-DOF: max joint step {step} rad");
+    }
+}
+
+#[test]
+fn joint_velocities_reproduce_the_tool_velocity() {
+    let mut rng = Rng(3);
+    for robot in [Robot::paper_arm(60.0).unwrap(), ur5(), iiwa()] {
+        let n = robot.dof();
+        for _ in 0..100 {
+            let mut q = rng.config(&robot);
+            if robot.closed_form().is_some() {
+                q[3] = -q[1] - q[2];
+            }
+            if robot.condition_number(&q).unwrap() > 100.0 {
+                continue;
+            }
+            let v = [
+                rng.uniform(-200.0, 200.0),
+                rng.uniform(-200.0, 200.0),
+                rng.uniform(-200.0, 200.0),
+            ];
+            let qd = robot.joint_velocities(&q, &[v], false).unwrap();
+            let tw = robot.tool_velocities(&q, &qd).unwrap()[0];
+            for k in 0..3 {
+                assert!((tw[k] - v[k]).abs() < 1e-8, "{n}-DOF: {tw:?} vs {v:?}");
+            }
+            if robot.closed_form().is_some() {
+                assert!(
+                    (qd[1] + qd[2] + qd[3]).abs() < 1e-12,
+                    "pitch not held: {qd:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn unreachable_and_out_of_range_points_name_their_index() {
+    let robot = Robot::paper_arm(60.0).unwrap();
+    let mut path = reference_path()[..20].to_vec();
+    path[7] = [1000.0, 0.0, 0.0];
+    match robot.ik_path(&path, None, &IkOptions::default()) {
+        Err(PlanError::UnreachablePoint { index, message }) => {
+            assert_eq!(index, 7);
+            assert!(message.contains("point 7"), "{message}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // 20 mm from the shoulder's vertical through the wrist: the elbow would fold beyond 0.75 pi.
+    path[7] = [20.0, 0.0, 55.0];
+    match robot.ik_path(&path, None, &IkOptions::default()) {
+        Err(PlanError::JointRange {
+            index,
+            joint,
+            message,
+        }) => {
+            assert_eq!((index, joint), (7, 2), "{message}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // The same through the numerical IK, on a UR5 (out of reach) and a range-limited chain.
+    let opts = IkOptions {
+        method: IkMethod::Numerical,
+        ..IkOptions::default()
+    };
+    let ur = ur5();
+    let pts = [[300.0, 100.0, 200.0], [2000.0, 0.0, 0.0]];
+    match ur.ik_path(&pts, Some(&[0.0, -1.2, 1.6, -1.9, -FRAC_PI_2, 0.0]), &opts) {
+        Err(PlanError::UnreachablePoint { index, .. }) => assert_eq!(index, 1),
+        other => panic!("{other:?}"),
+    }
+    // A 2R planar arm whose elbow may not bend past 1 rad: a point needing 2 rad is out of range.
+    let links = [
+        DhLink::new(0.0, 300.0, 0.0, 0.0),
+        DhLink::new(0.0, 300.0, 0.0, 0.0),
+    ];
+    let arm = Robot::from_dh(
+        &links,
+        Convention::Standard,
+        limits(&[(-PI, PI), (-1.0, 1.0)]),
+        Isometry3::identity(),
+        Isometry3::identity(),
+    )
+    .unwrap();
+    let target = arm.fk_position(&[0.3, 2.0]).unwrap();
+    let pts = [arm.fk_position(&[0.3, 0.5]).unwrap(), target];
+    let opts = IkOptions {
+        allow_singular: true,
+        ..IkOptions::default()
+    };
+    match arm.ik_path(&pts, Some(&[0.3, 0.5]), &opts) {
+        Err(PlanError::JointRange { index, joint, .. }) => assert_eq!((index, joint), (1, 1)),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn singular_points_are_reported_unless_allowed() {
+    let robot = Robot::paper_arm(60.0).unwrap();
+    // On the base axis: q1 is undefined (kept from the previous point) and the Jacobian singular.
+    let pts = [[250.0, 0.0, 100.0], [0.0, 0.0, 355.0]];
+    match robot.ik_path(&pts, None, &IkOptions::default()) {
+        Err(PlanError::Singularity {
+            index, condition, ..
+        }) => {
+            assert_eq!(index, 1);
+            assert!(condition > SINGULAR_COND);
+        }
+        other => panic!("{other:?}"),
+    }
+    let opts = IkOptions {
+        allow_singular: true,
+        ..IkOptions::default()
+    };
+    let seed = [0.3, 0.0, 0.0, 0.0];
+    let q = robot
+        .ik_path(&[[0.0, 0.0, 355.0]], Some(&seed), &opts)
+        .unwrap();
+    assert_eq!(q[0], 0.3, "q1 must be kept on the axis, got {q:?}");
+    assert!(dist(&robot.fk_position(&q).unwrap(), &[0.0, 0.0, 355.0]) < 1e-9);
+    // Joint velocities there are refused too.
+    match robot.joint_velocities(&q, &[[10.0, 0.0, 0.0]], false) {
+        Err(PlanError::Singularity { index: 0, .. }) => {}
+        other => panic!("{other:?}"),
+    }
+    let qd = robot
+        .joint_velocities(&q, &[[10.0, 0.0, 0.0]], true)
+        .unwrap();
+    assert!(qd.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn invalid_inputs_are_rejected() {
+    let robot = Robot::paper_arm(60.0).unwrap();
+    let opts = IkOptions::default();
+    assert!(matches!(
+        robot.fk_position(&[0.0, f64::NAN, 0.0, 0.0]),
+        Err(PlanError::InvalidInput { .. })
+    ));
+    assert!(matches!(
+        robot.fk_position(&[0.0; 3]),
+        Err(PlanError::InvalidInput { .. })
+    ));
+    match robot.fk_positions(&[0.0, 0.0, 0.0, 0.0, 0.0, f64::INFINITY, 0.0, 0.0]) {
+        Err(PlanError::InvalidInput { index: Some(1), .. }) => {}
+        other => panic!("{other:?}"),
+    }
+    match robot.ik_path(&[[300.0, 0.0, 0.0], [f64::NAN, 0.0, 0.0]], None, &opts) {
+        Err(PlanError::InvalidInput { index: Some(1), .. }) => {}
+        other => panic!("{other:?}"),
+    }
+    assert!(robot
+        .ik_path(
+            &[[300.0, 0.0, 0.0]],
+            Some(&[f64::NAN, 0.0, 0.0, 0.0]),
+            &opts
+        )
+        .is_err());
+    assert!(robot
+        .jdot_qdot(&[0.0; 4], &[0.0, 0.0, f64::NAN, 0.0])
+        .is_err());
+    assert!(robot
+        .tool_accelerations(&[0.0; 4], &[0.0; 4], &[0.0; 8])
+        .is_err());
+    assert!(robot
+        .joint_velocities(&[0.0; 4], &[[f64::NAN, 0.0, 0.0]], true)
+        .is_err());
+    assert!(Robot::paper_arm(-1.0).is_err());
+    assert!(Robot::paper_arm(f64::NAN).is_err());
+    assert!(robot
+        .ik_path(
+            &[[300.0, 0.0, 0.0]],
+            None,
+            &IkOptions {
+                tol_mm: 0.0,
+                ..opts
+            }
+        )
+        .is_err());
+    // Robot construction.
+    let id = Isometry3::identity();
+    let l = DhLink::new(0.0, 100.0, 0.0, 0.0);
+    let lim1 = limits(&[(-1.0, 1.0)]);
+    assert!(Robot::from_dh(&[], Convention::Standard, limits(&[]), id, id).is_err());
+    assert!(Robot::from_dh(
+        &[l; 9],
+        Convention::Standard,
+        limits(&[(-1.0, 1.0); 9]),
+        id,
+        id
+    )
+    .is_err());
+    assert!(Robot::from_dh(
+        &[DhLink {
+            a_mm: f64::NAN,
+            ..l
+        }],
+        Convention::Standard,
+        lim1.clone(),
+        id,
+        id
+    )
+    .is_err());
+    assert!(Robot::from_dh(&[l], Convention::Standard, limits(&[(1.0, 1.0)]), id, id).is_err());
+    assert!(Robot::from_dh(
+        &[l],
+        Convention::Standard,
+        limits(&[(-f64::INFINITY, 1.0)]),
+        id,
+        id
+    )
+    .is_err());
+    assert!(Robot::from_dh(
+        &[l],
+        Convention::Standard,
+        limits(&[(-1.0, 1.0); 2]),
+        id,
+        id
+    )
+    .is_err());
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let v = JointLimits {
+            v_max: vec![bad],
+            ..lim1.clone()
+        };
+        assert!(
+            Robot::from_dh(&[l], Convention::Standard, v, id, id).is_err(),
+            "v_max {bad}"
+        );
+        let j = JointLimits {
+            j_max: Some(vec![bad]),
+            ..lim1.clone()
+        };
+        assert!(
+            Robot::from_dh(&[l], Convention::Standard, j, id, id).is_err(),
+            "j_max {bad}"
+        );
+    }
+    let bad_tool = Isometry3::translation(f64::NAN, 0.0, 0.0);
+    assert!(Robot::from_dh(&[l], Convention::Standard, lim1, id, bad_tool).is_err());
+    // 4×4 transforms.
+    assert!(isometry_from_matrix(&Matrix4::identity()).is_ok());
+    assert!(isometry_from_matrix(&(Matrix4::identity() * 2.0)).is_err());
+    let mirror = Matrix4::from_diagonal(&nalgebra::Vector4::new(1.0, 1.0, -1.0, 1.0));
+    assert!(isometry_from_matrix(&mirror).is_err());
+}
+
+#[test]
+fn rotation_vector_is_accurate_at_small_and_large_angles() {
+    use super::ik::rotation_vector;
+    let mut rng = Rng(11);
+    for angle in [0.0, 1e-12, 3e-9, 1e-4, 0.7, 1.6, 3.0, PI - 1e-7, PI] {
+        let axis = nalgebra::Unit::new_normalize(Vector3::new(
+            rng.uniform(-1.0, 1.0),
+            rng.uniform(-1.0, 1.0),
+            0.3,
+        ));
+        let r = nalgebra::Rotation3::from_axis_angle(&axis, angle);
+        let w = rotation_vector(r.matrix());
+        let expect = axis.into_inner() * angle;
+        // At pi the axis' sign is arbitrary.
+        let err = (w - expect).norm().min(if angle == PI {
+            (w + expect).norm()
+        } else {
+            f64::INFINITY
+        });
+        assert!(
+            err < 1e-14 * (1.0 + angle),
+            "angle {angle}: {w} vs {expect}"
+        );
+    }
+}
+
+#[test]
+fn closed_form_condition_number_matches_the_generic_one() {
+    use super::paper_arm::condition_above;
+    let robot = Robot::paper_arm(60.0).unwrap();
+    let mut rng = Rng(8);
+    for _ in 0..500 {
+        let mut q = rng.config(&robot);
+        q[3] = -q[1] - q[2];
+        let p = robot.fk_position(&q).unwrap();
+        let rh = p[0].hypot(p[1]);
+        let cos_beta = (q[2] - FRAC_PI_2).cos();
+        let generic = robot.condition_number(&q).unwrap();
+        let closed = condition_above(rh, cos_beta, 0.0).unwrap();
+        assert!(
+            (closed - generic).abs() < 1e-6 * generic,
+            "{closed} vs {generic} at {q:?}"
+        );
+        assert_eq!(condition_above(rh, cos_beta, generic * 1.000001), None);
+        assert_eq!(condition_above(rh, cos_beta, f64::INFINITY), None);
+    }
+}
+
+#[test]
+fn fast_atan2_matches_libm() {
+    use super::paper_arm::atan2;
+    let mut rng = Rng(77);
+    let mut worst: f64 = 0.0;
+    for k in 0..200_000 {
+        let scale = 10f64.powf(rng.uniform(-6.0, 6.0));
+        let (y, x) = (
+            rng.uniform(-1.0, 1.0) * scale,
+            rng.uniform(-1.0, 1.0) * scale,
+        );
+        // Exact axes and diagonals too.
+        let (y, x) = match k % 50 {
+            0 => (0.0, x),
+            1 => (y, 0.0),
+            2 => (x, x),
+            3 => (-x, x),
+            _ => (y, x),
+        };
+        worst = worst.max((atan2(y, x) - y.atan2(x)).abs());
+    }
+    assert!(worst < 1e-15, "worst deviation {worst:e} rad");
+    assert_eq!(atan2(0.0, 0.0), 0.0);
+    assert_eq!(atan2(0.0, -1.0), PI);
+}
+
+#[test]
+fn wrap_into_range_picks_the_representative_nearest_the_previous_angle() {
+    use super::paper_arm::wrap_into_range;
+    assert_eq!(wrap_into_range(0.5, -PI, PI, 0.0), Some(0.5));
+    let w = wrap_into_range(0.5 + 2.0 * PI, -PI, PI, 0.0).unwrap();
+    assert!((w - 0.5).abs() < 1e-12);
+    assert_eq!(wrap_into_range(3.5, -1.0, 1.0, 0.0), None);
+    // Two representatives in range: the one nearest `near`.
+    let w = wrap_into_range(0.0, -4.0, 4.0, 5.0).unwrap();
+    assert!((w - 2.0 * PI).abs() > 1.0 && w.abs() < 1e-12); // 2 pi is out of [-4, 4]
+    let w = wrap_into_range(-2.5, -4.0, 4.0, 3.5).unwrap();
+    assert!((w - (2.0 * PI - 2.5)).abs() < 1e-12);
+    // Rounding just outside a bound is clamped onto it.
+    assert_eq!(wrap_into_range(1.0 + 1e-14, -1.0, 1.0, 0.0), Some(1.0));
+}

@@ -1,0 +1,295 @@
+//! Binding of stage 3: the robot model, forward/inverse kinematics and Jacobians. Batched
+//! joint data cross as (N, p) float64 arrays; the Python `Robot` class wraps this one and
+//! handles single configurations and dtype/shape checks.
+
+use crate::convert;
+use crate::errors::{run, to_py};
+use cobotraj_core::kinematics::{
+    isometry_from_matrix, Convention, DhLink, IkMethod, IkOptions, JointLimits, Robot as CoreRobot,
+};
+use cobotraj_core::path::Point;
+use cobotraj_core::PlanError;
+use nalgebra::Matrix4;
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
+use pyo3::prelude::*;
+
+fn flat(a: &PyReadonlyArray2<'_, f64>) -> (Vec<f64>, usize) {
+    let v = a.as_array();
+    (v.iter().copied().collect(), v.ncols())
+}
+
+fn matrix4(a: &PyReadonlyArray2<'_, f64>, name: &str) -> cobotraj_core::Result<Matrix4<f64>> {
+    let v = a.as_array();
+    if v.shape() != [4, 4] {
+        return Err(PlanError::invalid(format!("{name} must be a 4x4 homogeneous transform, got shape {:?}", v.shape())));
+    }
+    Ok(Matrix4::from_fn(|r, c| v[[r, c]]))
+}
+
+fn to2<'py>(py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let rows = if cols == 0 { 0 } else { v.len() / cols };
+    Array2::from_shape_vec((rows, cols), v)
+        .map(|a| a.into_pyarray(py))
+        .map_err(|e| to_py(py, PlanError::internal(e.to_string())))
+}
+
+/// The native robot model. Use `cobotraj.Robot`.
+#[pyclass(frozen, module = "cobotraj._core", name = "RobotCore")]
+pub struct RobotCore {
+    pub inner: CoreRobot,
+}
+
+impl RobotCore {
+    fn states(&self, name: &str, a: &PyReadonlyArray2<'_, f64>) -> cobotraj_core::Result<Vec<f64>> {
+        let (v, cols) = flat(a);
+        if cols != self.inner.dof() {
+            return Err(PlanError::invalid(format!(
+                "{name} must have shape (N, {}) for this {}-joint robot, got (N, {cols})",
+                self.inner.dof(),
+                self.inner.dof()
+            )));
+        }
+        Ok(v)
+    }
+}
+
+#[pymethods]
+impl RobotCore {
+    #[staticmethod]
+    #[pyo3(signature = (tool_length = 60.0, pitch = 0.0))]
+    fn paper_arm(py: Python<'_>, tool_length: f64, pitch: f64) -> PyResult<Self> {
+        let inner = run(py, || CoreRobot::paper_arm_with_pitch(tool_length, pitch))?;
+        Ok(RobotCore { inner })
+    }
+
+    #[staticmethod]
+    #[pyo3(signature = (dh, modified, range_lo, range_hi, v_max, a_max, j_max, tool, base))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_dh(
+        py: Python<'_>,
+        dh: PyReadonlyArray2<'_, f64>,
+        modified: bool,
+        range_lo: Vec<f64>,
+        range_hi: Vec<f64>,
+        v_max: Vec<f64>,
+        a_max: Vec<f64>,
+        j_max: Option<Vec<f64>>,
+        tool: PyReadonlyArray2<'_, f64>,
+        base: PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<Self> {
+        let (table, cols) = flat(&dh);
+        let tool = matrix4(&tool, "tool").map_err(|e| to_py(py, e))?;
+        let base = matrix4(&base, "base").map_err(|e| to_py(py, e))?;
+        let inner = run(py, move || {
+            if cols != 4 {
+                return Err(PlanError::invalid(format!(
+                    "dh must have shape (p, 4) with columns d (mm), a (mm), alpha (rad), offset (rad); got (p, {cols})"
+                )));
+            }
+            let links: Vec<DhLink> = table.chunks_exact(4).map(|r| DhLink::new(r[0], r[1], r[2], r[3])).collect();
+            let limits = JointLimits { range_lo, range_hi, v_max, a_max, j_max };
+            let convention = if modified { Convention::Modified } else { Convention::Standard };
+            CoreRobot::from_dh(
+                &links,
+                convention,
+                limits,
+                isometry_from_matrix(&base).map_err(|e| PlanError::invalid(format!("base: {e}")))?,
+                isometry_from_matrix(&tool).map_err(|e| PlanError::invalid(format!("tool: {e}")))?,
+            )
+        })?;
+        Ok(RobotCore { inner })
+    }
+
+    #[getter]
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+    #[getter]
+    fn is_paper_arm(&self) -> bool {
+        self.inner.closed_form().is_some()
+    }
+    #[getter]
+    fn tool_length(&self) -> Option<f64> {
+        self.inner.closed_form().map(|a| a.tool_length_mm())
+    }
+    #[getter]
+    fn pitch(&self) -> Option<f64> {
+        self.inner.closed_form().map(|a| a.pitch_rad())
+    }
+    #[getter]
+    fn convention(&self) -> &'static str {
+        match self.inner.convention() {
+            Convention::Standard => "standard",
+            Convention::Modified => "modified",
+        }
+    }
+    /// (p, 4): d (mm), a (mm), alpha (rad), offset (rad) per joint.
+    #[getter]
+    fn dh<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let v = self.inner.links().iter().flat_map(|l| [l.d_mm, l.a_mm, l.alpha_rad, l.offset_rad]).collect();
+        to2(py, v, 4)
+    }
+    #[getter]
+    fn joint_ranges<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let l = self.inner.limits();
+        to2(py, l.range_lo.iter().zip(&l.range_hi).flat_map(|(a, b)| [*a, *b]).collect(), 2)
+    }
+    #[getter]
+    fn v_max<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        convert::vec1(py, self.inner.limits().v_max.clone())
+    }
+    #[getter]
+    fn a_max<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        convert::vec1(py, self.inner.limits().a_max.clone())
+    }
+    #[getter]
+    fn j_max<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.inner.limits().j_max.clone().map(|j| convert::vec1(py, j))
+    }
+    #[getter]
+    fn tool<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let m = self.inner.tool().to_homogeneous();
+        to2(py, (0..16).map(|k| m[(k / 4, k % 4)]).collect(), 4)
+    }
+    #[getter]
+    fn base<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let m = self.inner.base().to_homogeneous();
+        to2(py, (0..16).map(|k| m[(k / 4, k % 4)]).collect(), 4)
+    }
+
+    /// (N, p) joint angles -> (N, 3) tool positions, mm.
+    fn fk<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
+        let pts = run(py, || self.inner.fk_positions(&q))?;
+        Ok(convert::rows3(py, pts))
+    }
+
+    /// (N, p) -> (N, 4, 4) tool poses.
+    fn fk_pose<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
+        let poses = run(py, || self.inner.fk_poses(&q))?;
+        let n = poses.len();
+        let flat: Vec<f64> = poses.iter().flat_map(|m| (0..16).map(move |k| m[(k / 4, k % 4)])).collect();
+        Ok(Array3::from_shape_vec((n, 4, 4), flat).expect("n x 4 x 4").into_pyarray(py))
+    }
+
+    /// (N, p) -> (N, 6, p) geometric Jacobians (rows: linear mm/rad, angular rad/rad).
+    fn jacobian<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let p = self.inner.dof();
+        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
+        let flat = run(py, || {
+            let mut out = Vec::with_capacity(q.len() * 6);
+            for qi in q.chunks_exact(p) {
+                let j = self.inner.jacobian(qi)?;
+                for r in 0..6 {
+                    for c in 0..p {
+                        out.push(j[(r, c)]);
+                    }
+                }
+            }
+            Ok(out)
+        })?;
+        let n = flat.len() / (6 * p);
+        Ok(Array3::from_shape_vec((n, 6, p), flat).expect("n x 6 x p").into_pyarray(py))
+    }
+
+    /// (N, p), (N, p) -> (N, 6): `Jdot qd`.
+    fn jdot_qdot<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray2<'py, f64>,
+        qd: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let p = self.inner.dof();
+        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
+        let qd = self.states("qd", &qd).map_err(|e| to_py(py, e))?;
+        let out = run(py, || {
+            if q.len() != qd.len() {
+                return Err(PlanError::invalid(format!("q has {} rows, qd has {}", q.len() / p, qd.len() / p)));
+            }
+            let mut out = Vec::with_capacity(q.len() / p * 6);
+            for (qi, qdi) in q.chunks_exact(p).zip(qd.chunks_exact(p)) {
+                out.extend_from_slice(&self.inner.jdot_qdot(qi, qdi)?);
+            }
+            Ok(out)
+        })?;
+        to2(py, out, 6)
+    }
+
+    /// (N, p) -> (N,): condition number of the position Jacobian.
+    fn condition_number<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let p = self.inner.dof();
+        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
+        let out = run(py, || q.chunks_exact(p).map(|qi| self.inner.condition_number(qi)).collect())?;
+        Ok(convert::vec1(py, out))
+    }
+
+    /// (N, 3) points -> (N, p) joint angles along the path.
+    #[pyo3(signature = (points, seed = None, numerical = false, allow_singular = false, tol = 1e-9, max_iterations = 100))]
+    #[allow(clippy::too_many_arguments)]
+    fn ik<'py>(
+        &self,
+        py: Python<'py>,
+        points: PyReadonlyArray2<'py, f64>,
+        seed: Option<Vec<f64>>,
+        numerical: bool,
+        allow_singular: bool,
+        tol: f64,
+        max_iterations: usize,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let pts = convert::points(&points).map_err(|e| to_py(py, e))?;
+        let opts = IkOptions {
+            method: if numerical { IkMethod::Numerical } else { IkMethod::Auto },
+            tol_mm: tol,
+            allow_singular,
+            max_iterations,
+            ..IkOptions::default()
+        };
+        let q = run(py, || self.inner.ik_path(&pts, seed.as_deref(), &opts))?;
+        to2(py, q, self.inner.dof())
+    }
+
+    /// (N, p) angles, (N, 3) tool velocities (mm/s) -> (N, p) joint velocities `J^+ v`.
+    #[pyo3(signature = (q, v, allow_singular = false))]
+    fn joint_velocities<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray2<'py, f64>,
+        v: PyReadonlyArray2<'py, f64>,
+        allow_singular: bool,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
+        let v: Vec<Point> = convert::points(&v).map_err(|e| to_py(py, e))?;
+        let out = run(py, || self.inner.joint_velocities(&q, &v, allow_singular))?;
+        to2(py, out, self.inner.dof())
+    }
+
+    /// (N, p), (N, p) -> (N, 6) tool twists `J qd` (mm/s, rad/s).
+    fn tool_velocity<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray2<'py, f64>,
+        qd: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
+        let qd = self.states("qd", &qd).map_err(|e| to_py(py, e))?;
+        let out = run(py, || self.inner.tool_velocities(&q, &qd))?;
+        to2(py, out.into_iter().flatten().collect(), 6)
+    }
+
+    /// (N, p) x3 -> (N, 6) tool accelerations `J qdd + Jdot qd` (mm/s², rad/s²).
+    fn tool_acceleration<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray2<'py, f64>,
+        qd: PyReadonlyArray2<'py, f64>,
+        qdd: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
+        let qd = self.states("qd", &qd).map_err(|e| to_py(py, e))?;
+        let qdd = self.states("qdd", &qdd).map_err(|e| to_py(py, e))?;
+        let out = run(py, || self.inner.tool_accelerations(&q, &qd, &qdd))?;
+        to2(py, out.into_iter().flatten().collect(), 6)
+    }
+}
