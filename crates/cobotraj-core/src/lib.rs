@@ -13,6 +13,7 @@ pub mod kinematics;
 pub mod lookahead;
 pub mod path;
 pub mod profile;
+pub mod timing;
 pub mod tolerances;
 
 pub use error::{PlanError, Result};

@@ -51,6 +51,25 @@ fn ramp(v0: f64, v1: f64, t: f64, tau: f64) -> [f64; 4] {
     ]
 }
 
+/// The duration of Tab. 2 for a segment of `length` from `v_start` to `v_end` under the cap
+/// `v_max`, with ramps of average acceleration `a_avg` (`A_a`; any unit system). No validation:
+/// the caller guarantees finite non-negative speeds, `length >= 0`, `a_avg > 0`, `v_max > 0` and
+/// Eq. 8 (`|v_e² - v_s²| <= 2 a_avg L`, up to rounding). Used by the joint-space timing, which
+/// evaluates it for every joint and segment.
+#[inline]
+pub fn segment_time(length: f64, v_start: f64, v_end: f64, v_max: f64, a_avg: f64) -> f64 {
+    let (vs, ve) = (v_start, v_end);
+    let l_b = (2.0 * v_max * v_max - vs * vs - ve * ve) / (2.0 * a_avg);
+    if length <= l_b {
+        // Cases I, II, III, VI: no uniform phase; V_a is at least the larger end speed.
+        let v_a = ((2.0 * a_avg * length + vs * vs + ve * ve) / 2.0).max(0.0).sqrt().max(vs).max(ve);
+        (2.0 * v_a - vs - ve) / a_avg
+    } else {
+        // Cases IV, V, VII.
+        (2.0 * a_avg * length + (v_max - vs).powi(2) + (v_max - ve).powi(2)) / (2.0 * a_avg * v_max)
+    }
+}
+
 /// One segment's ACC/DEC profile. Lengths mm, speeds mm/s, times s.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Profile {
@@ -295,6 +314,24 @@ mod tests {
         assert!(Profile::new(1.0, 0.0, 0.0, -1.0, AM).is_err());
         assert!(Profile::new(1.0, 0.0, 0.0, VM, f64::NAN).is_err());
         assert!(Profile::new(1.0, 250.0, 0.0, VM, AM).is_err());
+    }
+
+    #[test]
+    fn segment_time_is_tab2_duration_in_all_cases() {
+        let cases = [
+            (50.0, 20.0, 20.0),
+            (100.0, 10.0, (100.0f64 + 2.0 * AA * 100.0).sqrt()),
+            (80.0, (2.0 * AA * 80.0f64).sqrt(), 0.0),
+            (1000.0, 50.0, VM),
+            (1000.0, VM, 30.0),
+            (100.0, 0.0, 40.0),
+            (2000.0, 0.0, 0.0),
+        ];
+        for (l, vs, ve) in cases {
+            let p = Profile::new(l, vs, ve, VM, AM).unwrap();
+            let t = segment_time(l, vs, ve, VM, AA);
+            assert!((t - p.duration()).abs() <= 1e-9 * p.duration(), "case {}: {t} vs {}", p.case, p.duration());
+        }
     }
 
     #[test]

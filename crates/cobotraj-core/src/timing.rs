@@ -1,0 +1,410 @@
+//! Stage 4: the time of every point (paper §3.1, Tab. 2, Eq. 15), with Correction 2 and the
+//! caps that keep the later quintic fit within the limits.
+//!
+//! ```text
+//!   path geometry ──► caps on v² per point ──► two passes (closed-form steps) ──► Tab. 2 per
+//!   (curvature,        (curvature, corner,       with a per-segment average     segment, Cartesian
+//!    corners, q(s))     joint velocity/accel)     acceleration A_i                and per joint ──► Eq. 15
+//! ```
+//! The paper times the joint points from its Cartesian look-ahead (Eq. 4 at every break point)
+//! and a per-joint look-ahead; read literally, the quintic fit through those times takes the
+//! tool to 2.6 a_m at sharp corners and line-to-arc joins (DESIGN §6). The numpy prototype in
+//! `benches/timing_prototype/` chose the rules below, which on the reference path give
+//! 17.78 s with every limit held and no refit:
+//!
+//! 1. **Curvature from the path's own quintic spline** (in arc length) instead of Eq. 4 on
+//!    smooth stretches: the spline reproduces the ringing at line-to-arc joins that the joint
+//!    fit later shows. `kappa_i` is its largest curvature on segment i (sampled), 0 next to
+//!    sharp corners; a point's curvature is the larger of its two segments'.
+//! 2. **Caps per point on v²**: `v_m²`; `share · a_m / kappa` (centripetal); for every joint
+//!    `(omega_j / |q'_j|)²` and `A_j / |q''_j|` with `q' = dq/ds`, `q'' = d²q/ds²` and
+//!    `A_j = 2/3 alpha_j` — the DESIGN's "joint limits as caps on the path speed".
+//! 3. **Corner cap** where the direction turns sharply (`K > corner_k`, Eq. 6):
+//!    `v_c² <= a_m l_in / (K · corner_factor)`, Eq. 4 made `corner_factor` times stricter,
+//!    since the spline rounds a 90° corner with a radius of only ~0.3 mm.
+//! 4. **Per-segment average acceleration** `A_i = min(2/3 a_m, sqrt((mu a_m)² - (kappa_i v²)²),
+//!    min_j (A_j - |q''_j| v²) / |q'_j|)` with v² the larger end: tangential and normal parts
+//!    share `a_m`, and each joint's `q' a_t + q'' v²` stays within `A_j`.
+//! 5. **Two passes** (as stage 1) whose every step solves `x - y <= 2 l A_i(x)` for the largest
+//!    x in closed form.
+//! 6. **Tab. 2 durations** with the segment's own cap `V_m = max(sqrt(min(cap_i, cap_i+1)),
+//!    v_i, v_i+1)`, so that a profile cannot speed up between two capped points.
+//! 7. **Eq. 15 with Correction 2**: `dT_i = max(dT_cart,i, dT_1,i, ..., dT_p,i)`. Each joint's
+//!    time comes from the paper's per-joint look-ahead (Step 3: speeds `|q'_j| v`, lowered only,
+//!    `A_j`, lengths `|Δq_j|`); Step 1 (zero velocity) only where the joint really reverses at a
+//!    sharp corner, not at smooth extrema (DESIGN §4).
+
+use crate::bspline::fit_quintic;
+use crate::error::{PlanError, Result};
+use crate::kinematics::JointLimits;
+use crate::lookahead::{two_pass_v2, CartesianLimits};
+use crate::path::Polyline;
+use crate::profile::segment_time;
+
+/// The constants of the rules above (dimensionless).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimingOptions {
+    /// A point whose unit direction changes by more than this (`K`, Eq. 6; 90° is 1.414) is a
+    /// sharp corner (rule 3).
+    pub corner_k: f64,
+    /// How much stricter than Eq. 4 the corner cap is (rule 3).
+    pub corner_factor: f64,
+    /// Share of `a_m` the centripetal cap allows (rule 2).
+    pub curvature_share: f64,
+    /// Share of `a_m` the tangential + normal budget allows (rule 4).
+    pub accel_share: f64,
+    /// Samples per segment (plus one) of the path spline's curvature (rule 1).
+    pub curvature_samples: usize,
+}
+
+impl Default for TimingOptions {
+    fn default() -> Self {
+        TimingOptions {
+            corner_k: 0.5,
+            corner_factor: 8.0,
+            curvature_share: 0.999,
+            accel_share: 0.995,
+            curvature_samples: 8,
+        }
+    }
+}
+
+/// Everything about the path that the timing needs and that the repair never changes.
+#[derive(Debug, Clone)]
+pub struct Geometry {
+    /// Number of points `n` and of joints `p`.
+    pub n: usize,
+    pub p: usize,
+    pub lengths: Vec<f64>,
+    pub corner: Vec<bool>,
+    /// Largest curvature of the path spline on each segment (1/mm), 0 next to sharp corners.
+    pub kappa: Vec<f64>,
+    /// `Δq` per segment, row-major `(n-1) × p` (rad).
+    pub dq: Vec<f64>,
+    /// `|dq/ds|` per point, row-major `n × p` (rad/mm).
+    pub dq_ds: Vec<f64>,
+    /// Per segment and joint, `A_j / max|q'_j|` (mm/s²) and `max|q''_j| / max|q'_j|` (1/mm) over
+    /// the segment's ends: the joint coupling of rules 4 and 5.
+    pub joint_b: Vec<f64>,
+    pub joint_m: Vec<f64>,
+    /// The caps of rules 2 and 3 on v², per point (mm²/s²).
+    pub cap2: Vec<f64>,
+}
+
+/// What the repair adjusts: caps on v² per point and a factor on the average acceleration per
+/// segment. Starts as the geometry's caps and ones.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimingState {
+    pub cap2: Vec<f64>,
+    pub accel_factor: Vec<f64>,
+}
+
+/// The result of stage 4.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Timing {
+    /// Time of every point (s), `times[0] = 0`, strictly increasing.
+    pub times: Vec<f64>,
+    /// Tool speed at every point from the passes (mm/s).
+    pub speeds: Vec<f64>,
+    /// Segments where a joint's time beat the Cartesian time in Eq. 15.
+    pub joint_bound_segments: usize,
+}
+
+/// The largest curvature (1/mm) of the path's quintic spline in arc length on every segment,
+/// sampled `samples + 1` times per segment. End conditions: the unit tangents of the first and
+/// last segments and zero second derivative, so that the spline is parameterised by arc length
+/// at the ends too.
+fn spline_curvature(path: &Polyline, samples: usize) -> Result<Vec<f64>> {
+    let n = path.n_points();
+    let mut s = Vec::with_capacity(n);
+    s.push(0.0);
+    for (i, l) in path.lengths.iter().enumerate() {
+        s.push(s[i] + l);
+    }
+    let flat: Vec<f64> = path.points.iter().flatten().copied().collect();
+    let (u0, u1) = (path.units[0], path.units[n - 2]);
+    let spline = fit_quintic(&s, &flat, &u0, &[0.0; 3], &u1, &[0.0; 3])?;
+    // Evaluate in chunks of segments, so that memory stays small for long paths.
+    const CHUNK: usize = 1024;
+    let per = samples + 1;
+    let mut kappa = Vec::with_capacity(n - 1);
+    let mut times = Vec::with_capacity(CHUNK * per);
+    let mut out = Vec::new();
+    for start in (0..n - 1).step_by(CHUNK) {
+        let end = (start + CHUNK).min(n - 1);
+        times.clear();
+        for i in start..end {
+            for k in 0..per {
+                times.push(s[i] + path.lengths[i] * k as f64 / samples as f64);
+            }
+        }
+        out.resize(3 * times.len() * 3, 0.0);
+        spline.eval_many_derivs(&times, 2, &mut out)?;
+        let block = times.len() * 3;
+        for (seg, i) in (start..end).enumerate() {
+            let mut worst: f64 = 0.0;
+            for k in 0..per {
+                let at = (seg * per + k) * 3;
+                let d1 = &out[block + at..block + at + 3];
+                let d2 = &out[2 * block + at..2 * block + at + 3];
+                let cross = [
+                    d1[1] * d2[2] - d1[2] * d2[1],
+                    d1[2] * d2[0] - d1[0] * d2[2],
+                    d1[0] * d2[1] - d1[1] * d2[0],
+                ];
+                let speed = (d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]).sqrt().max(1e-12);
+                let c = (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]).sqrt();
+                worst = worst.max(c / (speed * speed * speed));
+            }
+            if !worst.is_finite() {
+                return Err(PlanError::internal(format!("non-finite path curvature on segment {i}")));
+            }
+            kappa.push(worst);
+        }
+    }
+    Ok(kappa)
+}
+
+impl Geometry {
+    /// Rules 1-3 for `path` with joint angles `q` (row-major `n × p`, one row per point).
+    pub fn new(
+        path: &Polyline,
+        q: &[f64],
+        cart: &CartesianLimits,
+        joint: &JointLimits,
+        opts: &TimingOptions,
+    ) -> Result<Geometry> {
+        let n = path.n_points();
+        let p = joint.v_max.len();
+        if q.len() != n * p {
+            return Err(PlanError::internal(format!("q has {} values, expected {n} x {p}", q.len())));
+        }
+        let l = &path.lengths;
+        // K at every point (Eq. 6) and the sharp corners.
+        let mut corner = vec![false; n];
+        let mut k = vec![0.0; n];
+        for i in 1..n - 1 {
+            let (a, b) = (path.units[i - 1], path.units[i]);
+            k[i] = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+            corner[i] = k[i] > opts.corner_k;
+        }
+        let near = |i: usize| corner[i] || (i > 0 && corner[i - 1]) || (i + 1 < n && corner[i + 1]);
+        let mut kappa = spline_curvature(path, opts.curvature_samples.max(1))?;
+        for (i, kap) in kappa.iter_mut().enumerate() {
+            if near(i) || near(i + 1) {
+                *kap = 0.0; // corners get rule 3 instead
+            }
+        }
+        // Joint path derivatives: slopes Δq/l per segment; q' at a point is the mean of its two
+        // slopes, q'' their difference over the mean length (0 at the ends and at corners).
+        let mut dq = vec![0.0; (n - 1) * p];
+        for i in 0..n - 1 {
+            for j in 0..p {
+                dq[i * p + j] = q[(i + 1) * p + j] - q[i * p + j];
+            }
+        }
+        let slope = |i: usize, j: usize| dq[i * p + j] / l[i];
+        let mut d1 = vec![0.0; n * p];
+        let mut d2 = vec![0.0; n * p];
+        for j in 0..p {
+            d1[j] = slope(0, j).abs();
+            d1[(n - 1) * p + j] = slope(n - 2, j).abs();
+        }
+        for i in 1..n - 1 {
+            for j in 0..p {
+                let (a, b) = (slope(i - 1, j), slope(i, j));
+                d1[i * p + j] = (0.5 * (a + b)).abs();
+                if !corner[i] {
+                    d2[i * p + j] = ((b - a) / (0.5 * (l[i - 1] + l[i]))).abs();
+                }
+            }
+        }
+        // Caps on v² (rules 2 and 3).
+        let vm2 = cart.v_max * cart.v_max;
+        let mut cap2 = vec![vm2; n];
+        for i in 0..n {
+            let kp = match i {
+                0 => kappa[0],
+                _ if i == n - 1 => kappa[n - 2],
+                _ => kappa[i - 1].max(kappa[i]),
+            };
+            let c = &mut cap2[i];
+            if kp > 1e-12 {
+                *c = c.min(opts.curvature_share * cart.a_max / kp);
+            }
+            if corner[i] {
+                *c = c.min(cart.a_max * l[i - 1] / (k[i] * opts.corner_factor));
+            }
+            for j in 0..p {
+                let a_j = 2.0 / 3.0 * joint.a_max[j];
+                let (s1, s2) = (d1[i * p + j], d2[i * p + j]);
+                if s1 > 0.0 {
+                    *c = c.min((joint.v_max[j] / s1).powi(2));
+                }
+                if s2 > 0.0 {
+                    *c = c.min(a_j / s2);
+                }
+            }
+        }
+        // Joint coupling per segment (rules 4 and 5).
+        let mut joint_b = vec![0.0; (n - 1) * p];
+        let mut joint_m = vec![0.0; (n - 1) * p];
+        for i in 0..n - 1 {
+            for j in 0..p {
+                let a1 = d1[i * p + j].max(d1[(i + 1) * p + j]).max(1e-12);
+                let a2 = d2[i * p + j].max(d2[(i + 1) * p + j]);
+                joint_b[i * p + j] = 2.0 / 3.0 * joint.a_max[j] / a1;
+                joint_m[i * p + j] = a2 / a1;
+            }
+        }
+        Ok(Geometry { n, p, lengths: l.clone(), corner, kappa, dq, dq_ds: d1, joint_b, joint_m, cap2 })
+    }
+
+    /// The state the repair starts from: the geometry's caps, unit acceleration factors.
+    pub fn initial_state(&self) -> TimingState {
+        TimingState { cap2: self.cap2.clone(), accel_factor: vec![1.0; self.n - 1] }
+    }
+
+    /// Rule 5: the largest `x` (v² at the larger end of segment i) with `x - y <= 2 l A_i(x)`,
+    /// given `y` (v² at the other end) and the repair's acceleration factor `f`.
+    fn step(&self, cart: &CartesianLimits, mu: f64, y: f64, i: usize, f: f64) -> f64 {
+        let l = self.lengths[i];
+        let mut x = y + 2.0 * l * cart.a_avg() * f;
+        let kap = self.kappa[i];
+        if kap > 0.0 {
+            // (x - y)² <= 4 l² (a² - kappa² x²), the root of the quadratic in x.
+            let a = cart.a_max * mu * f;
+            let c = 1.0 + 4.0 * l * l * kap * kap;
+            let disc = (y * y - c * (y * y - 4.0 * l * l * a * a)).max(0.0);
+            x = x.min((y + disc.sqrt()) / c);
+        }
+        let p = self.p;
+        for j in 0..p {
+            let (b, m) = (self.joint_b[i * p + j], self.joint_m[i * p + j]);
+            x = x.min((y + 2.0 * l * b * f) / (1.0 + 2.0 * l * m));
+        }
+        x
+    }
+
+    /// Rules 4-7: the times of all points for the repair state `st`.
+    pub fn timing(
+        &self,
+        cart: &CartesianLimits,
+        joint: &JointLimits,
+        opts: &TimingOptions,
+        st: &TimingState,
+    ) -> Result<Timing> {
+        let (n, p) = (self.n, self.p);
+        let mu = opts.accel_share;
+        let mut v2 = st.cap2.clone();
+        v2[0] = 0.0;
+        v2[n - 1] = 0.0;
+        for i in (0..n - 1).rev() {
+            v2[i] = v2[i].min(self.step(cart, mu, v2[i + 1], i, st.accel_factor[i]));
+        }
+        for i in 1..n {
+            v2[i] = v2[i].min(self.step(cart, mu, v2[i - 1], i - 1, st.accel_factor[i - 1]));
+        }
+        let v: Vec<f64> = v2.iter().map(|x| x.max(0.0).sqrt()).collect();
+        // Cartesian segment times (rules 4 and 6).
+        let mut dt = Vec::with_capacity(n - 1);
+        for i in 0..n - 1 {
+            let (l, f) = (self.lengths[i], st.accel_factor[i]);
+            let hi = v2[i].max(v2[i + 1]);
+            let mut a = cart.a_avg() * f;
+            let budget = (cart.a_max * mu * f).powi(2) - (self.kappa[i] * hi).powi(2);
+            a = a.min(budget.max(0.0).sqrt());
+            for j in 0..p {
+                a = a.min(self.joint_b[i * p + j] * f - self.joint_m[i * p + j] * hi);
+            }
+            // Never below what the passes already used, nor zero.
+            a = a.max((v2[i + 1] - v2[i]).abs() / (2.0 * l) * (1.0 + 1e-12)).max(1e-9);
+            let vm = st.cap2[i].min(st.cap2[i + 1]).sqrt().max(v[i]).max(v[i + 1]);
+            dt.push(segment_time(l, v[i], v[i + 1], vm, a));
+        }
+        // Each joint's own look-ahead and Tab. 2 times (rule 7, paper Steps 1-3).
+        let mut bound = vec![false; n - 1];
+        let mut w2 = vec![0.0; n];
+        let mut len = vec![0.0; n - 1];
+        for j in 0..p {
+            let (omega, a_j) = (joint.v_max[j], 2.0 / 3.0 * joint.a_max[j]);
+            for i in 0..n {
+                w2[i] = (self.dq_ds[i * p + j] * v[i]).min(omega).powi(2);
+                let reverses = i > 0 && i < n - 1 && self.corner[i] && self.dq[(i - 1) * p + j] * self.dq[i * p + j] < 0.0;
+                if reverses {
+                    w2[i] = 0.0; // Step 1 at a real reversal
+                }
+            }
+            for i in 0..n - 1 {
+                len[i] = self.dq[i * p + j].abs();
+            }
+            two_pass_v2(&mut w2, &len, a_j); // Step 3: only lowers
+            for i in 0..n - 1 {
+                let tj = segment_time(len[i], w2[i].sqrt(), w2[i + 1].sqrt(), omega, a_j);
+                if tj > dt[i] * (1.0 + 1e-12) {
+                    dt[i] = tj; // Eq. 15
+                    bound[i] = true;
+                }
+            }
+        }
+        let mut times = Vec::with_capacity(n);
+        times.push(0.0);
+        for (i, d) in dt.iter().enumerate() {
+            let t = times[i] + d;
+            if !(t.is_finite() && t > times[i]) {
+                return Err(PlanError::internal(format!(
+                    "segment {i} got a non-positive or non-finite duration {d} s"
+                )));
+            }
+            times.push(t);
+        }
+        Ok(Timing { times, speeds: v, joint_bound_segments: bound.iter().filter(|&&b| b).count() })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::Robot;
+    use crate::path::reference_path;
+
+    fn reference() -> (Polyline, Vec<f64>, Robot, CartesianLimits) {
+        let poly = Polyline::new(&reference_path()).unwrap();
+        let robot = Robot::paper_arm(60.0).unwrap();
+        let q = robot.ik_path(&poly.points, None, &Default::default()).unwrap();
+        (poly, q, robot, CartesianLimits::new(200.0, 100.0).unwrap())
+    }
+
+    #[test]
+    fn reference_path_timing_matches_the_prototype() {
+        let (poly, q, robot, cart) = reference();
+        let opts = TimingOptions::default();
+        let g = Geometry::new(&poly, &q, &cart, robot.limits(), &opts).unwrap();
+        assert_eq!(g.corner.iter().filter(|&&c| c).count(), 2, "two sharp 90° corners");
+        let t = g.timing(&cart, robot.limits(), &opts, &g.initial_state()).unwrap();
+        let total = *t.times.last().unwrap();
+        // benches/timing_prototype/final.py, variant B: 17.7791 s.
+        assert!((total - 17.7791).abs() < 0.01, "duration {total}");
+        eprintln!("reference duration {total:.5} s, joint-bound segments {}", t.joint_bound_segments);
+        assert!(t.speeds.iter().all(|&v| v <= 200.0 + 1e-9));
+        assert_eq!(t.speeds[0], 0.0);
+        assert_eq!(*t.speeds.last().unwrap(), 0.0);
+    }
+
+    #[test]
+    fn lowering_caps_only_slows_down() {
+        let (poly, q, robot, cart) = reference();
+        let opts = TimingOptions::default();
+        let g = Geometry::new(&poly, &q, &cart, robot.limits(), &opts).unwrap();
+        let base = g.timing(&cart, robot.limits(), &opts, &g.initial_state()).unwrap();
+        let mut st = g.initial_state();
+        for c in st.cap2[300..320].iter_mut() {
+            *c *= 0.5;
+        }
+        st.accel_factor[100] = 0.5;
+        let slower = g.timing(&cart, robot.limits(), &opts, &st).unwrap();
+        for (a, b) in base.times.windows(2).zip(slower.times.windows(2)) {
+            assert!(b[1] - b[0] >= (a[1] - a[0]) * (1.0 - 1e-12));
+        }
+    }
+}
