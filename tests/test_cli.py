@@ -23,3 +23,10 @@ def test_cartesian_user_csv_and_bad_file(tmp_path):
     assert out.returncode == 0, out.stderr
     bad = run("cartesian", str(tmp_path / "missing.csv"))
     assert bad.returncode == 2 and "Traceback" not in bad.stderr and "error" in bad.stderr
+
+
+def test_plan_reference_path_prints_the_report():
+    out = run("plan")
+    assert out.returncode == 0, out.stderr
+    for word in ("execution time", "26.8", "66.8", "tool_acceleration", "deviation"):
+        assert word in out.stdout

@@ -16,6 +16,8 @@ from .cartesian import (
     spiral_path,
 )
 from .robot import Robot
+from .spline import Spline, fit_quintic
+from .trajectory import Samples, Trajectory, plan
 from .errors import (
     InternalError,
     InvalidInput,
@@ -30,6 +32,11 @@ __version__ = "0.1.0"
 __all__ = [
     "CartesianPlan",
     "Robot",
+    "Trajectory",
+    "Samples",
+    "plan",
+    "Spline",
+    "fit_quintic",
     "Profile",
     "cartesian_plan",
     "lookahead",

@@ -8,12 +8,15 @@
 
 pub mod bspline;
 pub mod cartesian;
+pub mod certify;
 pub mod error;
 pub mod kinematics;
 pub mod lookahead;
 pub mod path;
+pub mod planner;
 pub mod profile;
 pub mod timing;
 pub mod tolerances;
+pub mod trajectory;
 
 pub use error::{PlanError, Result};

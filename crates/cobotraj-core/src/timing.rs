@@ -21,14 +21,17 @@
 //!    `A_j = 2/3 alpha_j` — the DESIGN's "joint limits as caps on the path speed".
 //! 3. **Corner cap** where the direction turns sharply (`K > corner_k`, Eq. 6):
 //!    `v_c² <= a_m l_in / (K · corner_factor)`, Eq. 4 made `corner_factor` times stricter,
-//!    since the spline rounds a 90° corner with a radius of only ~0.3 mm.
+//!    since the spline rounds a 90° corner with a radius of only ~0.3 mm. Where the path turns
+//!    back on itself (`K >= reversal_k`, a turn of 170° or more) the tool stops: any speed there
+//!    would carry it past the point.
 //! 4. **Per-segment average acceleration** `A_i = min(2/3 a_m, sqrt((mu a_m)² - (kappa_i v²)²),
 //!    min_j (A_j - |q''_j| v²) / |q'_j|)` with v² the larger end: tangential and normal parts
 //!    share `a_m`, and each joint's `q' a_t + q'' v²` stays within `A_j`.
 //! 5. **Two passes** (as stage 1) whose every step solves `x - y <= 2 l A_i(x)` for the largest
 //!    x in closed form.
 //! 6. **Tab. 2 durations** with the segment's own cap `V_m = max(sqrt(min(cap_i, cap_i+1)),
-//!    v_i, v_i+1)`, so that a profile cannot speed up between two capped points.
+//!    v_i, v_i+1)`, so that a profile cannot speed up between two capped points; a corner's cap
+//!    is a point's, not its segments', and is left out of `V_m`.
 //! 7. **Eq. 15 with Correction 2**: `dT_i = max(dT_cart,i, dT_1,i, ..., dT_p,i)`. Each joint's
 //!    time comes from the paper's per-joint look-ahead (Step 3: speeds `|q'_j| v`, lowered only,
 //!    `A_j`, lengths `|Δq_j|`); Step 1 (zero velocity) only where the joint really reverses at a
@@ -49,6 +52,8 @@ pub struct TimingOptions {
     pub corner_k: f64,
     /// How much stricter than Eq. 4 the corner cap is (rule 3).
     pub corner_factor: f64,
+    /// A corner with `K` at least this (170° of turn: `2 sin 85°`) is a reversal: the tool stops.
+    pub reversal_k: f64,
     /// Share of `a_m` the centripetal cap allows (rule 2).
     pub curvature_share: f64,
     /// Share of `a_m` the tangential + normal budget allows (rule 4).
@@ -62,6 +67,7 @@ impl Default for TimingOptions {
         TimingOptions {
             corner_k: 0.5,
             corner_factor: 8.0,
+            reversal_k: 1.992,
             curvature_share: 0.999,
             accel_share: 0.995,
             curvature_samples: 8,
@@ -234,6 +240,9 @@ impl Geometry {
             }
             if corner[i] {
                 *c = c.min(cart.a_max * l[i - 1] / (k[i] * opts.corner_factor));
+                if k[i] >= opts.reversal_k {
+                    *c = 0.0;
+                }
             }
             for j in 0..p {
                 let a_j = 2.0 / 3.0 * joint.a_max[j];
@@ -319,7 +328,8 @@ impl Geometry {
             }
             // Never below what the passes already used, nor zero.
             a = a.max((v2[i + 1] - v2[i]).abs() / (2.0 * l) * (1.0 + 1e-12)).max(1e-9);
-            let vm = st.cap2[i].min(st.cap2[i + 1]).sqrt().max(v[i]).max(v[i + 1]);
+            let seg_cap = |i: usize| if self.corner[i] { f64::INFINITY } else { st.cap2[i] };
+            let vm = seg_cap(i).min(seg_cap(i + 1)).min(cart.v_max * cart.v_max).sqrt().max(v[i]).max(v[i + 1]);
             dt.push(segment_time(l, v[i], v[i + 1], vm, a));
         }
         // Each joint's own look-ahead and Tab. 2 times (rule 7, paper Steps 1-3).

@@ -4,7 +4,9 @@
 mod cartesian;
 mod convert;
 mod errors;
+mod plan;
 mod robot;
+mod spline;
 
 use pyo3::prelude::*;
 
@@ -18,5 +20,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<cartesian::Profile>()?;
     m.add_class::<cartesian::CartesianPlan>()?;
     m.add_class::<robot::RobotCore>()?;
+    m.add_function(wrap_pyfunction!(spline::fit_quintic, m)?)?;
+    m.add_class::<spline::Spline>()?;
+    m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::trajectory_from_parts, m)?)?;
+    m.add_class::<plan::TrajectoryCore>()?;
     Ok(())
 }

@@ -1,0 +1,335 @@
+//! The whole pipeline, stages 1-6 (DESIGN "The pipeline"):
+//!
+//! ```text
+//! points ─► Polyline (validate, merge, l_step) ─► IK (stage 3) ─► Geometry (stage 4 caps)
+//!        ─► ┌► timing (stage 4) ─► quintic fit (stage 5) ─► certify (stage 6) ─┐
+//!           └──────────── local repair: lower caps where a limit broke ◄──────────┘
+//!        ─► global time scale s ≥ 1 for what is left ─► certify again ─► Trajectory
+//! ```
+//! The repair (DESIGN §6; rules from `benches/timing_prototype/final.py`) works per violating
+//! span k, on the v² caps of its two end points and on its average acceleration:
+//! - tool acceleration mostly normal (tangential part `a_t < 0.6 mu a_m`): v² times
+//!   `sqrt((mu a_m)² - a_t²) / a_N` (the normal part scales with v²); otherwise v² and the
+//!   segment's acceleration both times `mu a_m / |a|`;
+//! - joint acceleration: both times `mu / ratio`; speeds: v² times `(mu / ratio)²`;
+//!   jerk: both times `(mu / ratio)^(2/3)` (jerk scales with v³ along a fixed path).
+//! Spans only a little over (ratio ≤ `repair_threshold`) are left to the global scale, which
+//! divides velocities by s, accelerations by s², jerks by s³ and so always ends.
+
+use crate::bspline::{fit_quintic_at_rest, QuinticSpline};
+use crate::certify::{certify, CertifyOptions, LimitKind, Limits};
+use crate::error::{check_positive, PlanError, Result};
+use crate::kinematics::{IkOptions, Robot};
+use crate::lookahead::CartesianLimits;
+use crate::path::{Point, Polyline};
+use crate::timing::{Geometry, TimingOptions, TimingState};
+use crate::trajectory::{RepairRound, Trajectory};
+
+/// Everything `plan` takes besides the points and the robot. Units mm, rad, s.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanOptions {
+    /// Tool speed limit, mm/s.
+    pub v_max: f64,
+    /// Tool acceleration (norm) limit, mm/s².
+    pub a_max: f64,
+    /// Tool jerk (norm) limit, mm/s³ (certified by the global scale only).
+    pub j_max: Option<f64>,
+    /// Joint jerk limits, rad/s³; `None` = the robot's own (if any).
+    pub joint_j_max: Option<Vec<f64>>,
+    /// Subdivide segments longer than this (mm) into linear points before planning.
+    pub l_step: Option<f64>,
+    pub ik: IkOptions,
+    pub timing: TimingOptions,
+    pub certify: CertifyOptions,
+    /// Refits of the local repair before the global scale.
+    pub max_repair_rounds: usize,
+    /// Target share of a limit a repaired span is brought to (`mu`).
+    pub repair_share: f64,
+    /// Spans whose worst ratio is at most this are left to the global scale.
+    pub repair_threshold: f64,
+}
+
+impl PlanOptions {
+    pub fn new(v_max: f64, a_max: f64) -> Self {
+        PlanOptions {
+            v_max,
+            a_max,
+            j_max: None,
+            joint_j_max: None,
+            l_step: None,
+            ik: IkOptions::default(),
+            timing: TimingOptions::default(),
+            certify: CertifyOptions::default(),
+            max_repair_rounds: 4,
+            repair_share: 0.995,
+            repair_threshold: 1.002,
+        }
+    }
+
+    fn validate(&self, dof: usize) -> Result<()> {
+        check_positive("v_max", self.v_max)?;
+        check_positive("a_max", self.a_max)?;
+        if let Some(j) = self.j_max {
+            check_positive("j_max", j)?;
+        }
+        if let Some(jj) = &self.joint_j_max {
+            if jj.len() != dof {
+                return Err(PlanError::invalid(format!(
+                    "joint_j_max has {} values, the robot has {dof} joints",
+                    jj.len()
+                )));
+            }
+            for (j, &x) in jj.iter().enumerate() {
+                check_positive(&format!("joint_j_max[{j}]"), x)?;
+            }
+        }
+        if let Some(l) = self.l_step {
+            check_positive("l_step", l)?;
+        }
+        check_positive("repair_share", self.repair_share)?;
+        self.ik.validate()
+    }
+}
+
+/// The polyline to plan: the input's distinct points, with linear points every `l_step` mm
+/// on longer segments; and for every input point the index of its planned point.
+fn planned_path(points: &[Point], l_step: Option<f64>) -> Result<(Polyline, Vec<usize>)> {
+    let poly = Polyline::new(points)?;
+    let Some(step) = l_step else {
+        let map = poly.input_to_merged.clone();
+        return Ok((poly, map));
+    };
+    let mut pts = Vec::with_capacity(poly.n_points());
+    let mut merged_to_planned = Vec::with_capacity(poly.n_points());
+    for i in 0..poly.n_segments() {
+        merged_to_planned.push(pts.len());
+        let (p0, u, l) = (poly.points[i], poly.units[i], poly.lengths[i]);
+        let pieces = (l / step).ceil().max(1.0) as usize;
+        for k in 0..pieces {
+            let s = l * k as f64 / pieces as f64;
+            pts.push([p0[0] + u[0] * s, p0[1] + u[1] * s, p0[2] + u[2] * s]);
+        }
+    }
+    merged_to_planned.push(pts.len());
+    pts.push(poly.points[poly.n_points() - 1]);
+    let map = poly.input_to_merged.iter().map(|&m| merged_to_planned[m]).collect();
+    Ok((Polyline::new(&pts)?, map))
+}
+
+/// Re-point an error about planned point `i` to the first input point that became it.
+fn at_input(e: PlanError, planned_to_input: &[usize]) -> PlanError {
+    let remap = |i: usize| planned_to_input.get(i).copied().unwrap_or(i);
+    let fix = |m: String, i: usize, j: usize| m.replacen(&format!("point {i} "), &format!("point {j} "), 1);
+    match e {
+        PlanError::UnreachablePoint { message, index } => {
+            let j = remap(index);
+            PlanError::UnreachablePoint { message: fix(message, index, j), index: j }
+        }
+        PlanError::JointRange { message, index, joint } => {
+            let j = remap(index);
+            PlanError::JointRange { message: fix(message, index, j), index: j, joint }
+        }
+        PlanError::Singularity { message, index, condition } => {
+            let j = remap(index);
+            PlanError::Singularity { message: fix(message, index, j), index: j, condition }
+        }
+        other => other,
+    }
+}
+
+/// Plan a certified, jerk-continuous joint trajectory through `points` (mm) for `robot`.
+///
+/// Errors: invalid input or limits (`InvalidInput`), points out of reach (`UnreachablePoint`),
+/// out of the joint ranges — also when the fitted spline leaves a range between two points —
+/// (`JointRange`), near a singularity (`Singularity`); every index is an input point's.
+pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Trajectory> {
+    opts.validate(robot.dof())?;
+    let cart = CartesianLimits::new(opts.v_max, opts.a_max)?;
+    let (path, input_to_planned) = planned_path(points, opts.l_step)?;
+    // planned point -> first input point mapped to it (or the nearest earlier one).
+    let mut planned_to_input = vec![0usize; path.n_points()];
+    for (inp, &pl) in input_to_planned.iter().enumerate().rev() {
+        planned_to_input[pl] = inp;
+    }
+    for i in 1..planned_to_input.len() {
+        if input_to_planned[planned_to_input[i]] != i {
+            planned_to_input[i] = planned_to_input[i - 1];
+        }
+    }
+    let q = robot.ik_path(&path.points, None, &opts.ik).map_err(|e| at_input(e, &planned_to_input))?;
+    let mut joint = robot.limits().clone();
+    if let Some(jj) = &opts.joint_j_max {
+        joint.j_max = Some(jj.clone());
+    }
+    let limits = Limits { joint: joint.clone(), tool_v_max: opts.v_max, tool_a_max: opts.a_max, tool_j_max: opts.j_max };
+    let geom = Geometry::new(&path, &q, &cart, &joint, &opts.timing)?;
+    let p = robot.dof();
+    let mut state = geom.initial_state();
+    let mut rounds = Vec::new();
+    let (spline, cert, timing) = loop {
+        let timing = geom.timing(&cart, &joint, &opts.timing, &state)?;
+        let spline = fit_quintic_at_rest(&timing.times, &q, p)?;
+        let cert = certify(&spline, 1.0, robot, &limits, &opts.certify)?;
+        let worst = cert.max_ratio.iter().copied().fold(0.0, f64::max);
+        rounds.push(RepairRound {
+            duration: spline.t_end(),
+            worst_ratio: worst,
+            violations: cert.violations.len(),
+        });
+        let range = cert.max_ratio[LimitKind::JointRange as usize];
+        if range > 1.0 {
+            let peak = cert.worst[LimitKind::JointRange as usize].clone();
+            let (span, j) = peak.map_or((0, 0), |pk| (pk.span, pk.joint.unwrap_or(0)));
+            let i = planned_to_input[span.min(planned_to_input.len() - 1)];
+            return Err(PlanError::JointRange {
+                message: format!(
+                    "between points {i} and {} the fitted trajectory leaves joint {j}'s range [{:.6}, {:.6}] rad (by {:.3e} of its half-width); the points are too close to the range bound",
+                    planned_to_input[(span + 1).min(planned_to_input.len() - 1)],
+                    joint.range_lo[j],
+                    joint.range_hi[j],
+                    range - 1.0
+                ),
+                index: i,
+                joint: j,
+            });
+        }
+        let to_repair: Vec<_> = cert.violations.iter().filter(|pk| pk.ratio > opts.repair_threshold).collect();
+        if to_repair.is_empty() || rounds.len() > opts.max_repair_rounds {
+            break (spline, cert, timing);
+        }
+        state = repair(&state, &timing.speeds, &to_repair, opts);
+    };
+    // The global time scale for what is left (velocity ~ 1/s, acceleration ~ 1/s², jerk ~ 1/s³).
+    // The tool is sampled, and the samples move when the time axis stretches, so the scaled
+    // spline is certified again and, rarely, stretched once more.
+    let mut scale = 1.0f64;
+    let (mut spline, mut cert) = (spline, cert);
+    for _ in 0..4 {
+        let r = |k: LimitKind| cert.max_ratio[k as usize];
+        let needed = 1.0f64
+            .max(r(LimitKind::JointVelocity))
+            .max(r(LimitKind::ToolSpeed))
+            .max(r(LimitKind::JointAcceleration).sqrt())
+            .max(r(LimitKind::ToolAcceleration).sqrt())
+            .max(r(LimitKind::JointJerk).cbrt())
+            .max(r(LimitKind::ToolJerk).cbrt());
+        if cert.ok && needed <= 1.0 {
+            break;
+        }
+        let step = needed * (1.0 + 1e-6);
+        scale *= step;
+        let knots: Vec<f64> = spline.knots().iter().map(|t| t * step).collect();
+        spline = QuinticSpline::from_parts(knots, spline.control_points().to_vec(), p)?;
+        cert = certify(&spline, 1.0, robot, &limits, &opts.certify)?;
+    }
+    if !cert.ok {
+        return Err(PlanError::internal(format!(
+            "the trajectory failed certification after the global time scale {scale}: {:?}",
+            cert.worst
+        )));
+    }
+    Ok(Trajectory::new(
+        robot.clone(),
+        limits,
+        spline,
+        scale,
+        path,
+        input_to_planned,
+        timing.speeds.clone(),
+        cert,
+        rounds,
+        timing.joint_bound_segments,
+    ))
+}
+
+/// One round of the local repair (module docs): new caps and acceleration factors.
+fn repair(st: &TimingState, speeds: &[f64], peaks: &[&crate::certify::Peak], opts: &PlanOptions) -> TimingState {
+    let n = speeds.len();
+    let mu = opts.repair_share;
+    let mut fv = vec![1.0f64; n - 1];
+    let mut fa = vec![1.0f64; n - 1];
+    for pk in peaks {
+        let k = pk.span.min(n - 2);
+        match pk.kind {
+            LimitKind::ToolAcceleration => {
+                let lim = mu * opts.a_max;
+                let (at, an) = (pk.tangential, pk.normal);
+                let total = (at * at + an * an).sqrt().max(f64::MIN_POSITIVE);
+                if at < 0.6 * lim && an > 0.0 {
+                    fv[k] = fv[k].min((lim * lim - at * at).max(0.0).sqrt() / an);
+                } else {
+                    fv[k] = fv[k].min(lim / total);
+                    fa[k] = fa[k].min(lim / total);
+                }
+            }
+            LimitKind::JointAcceleration => {
+                fv[k] = fv[k].min(mu / pk.ratio);
+                fa[k] = fa[k].min(mu / pk.ratio);
+            }
+            LimitKind::ToolSpeed | LimitKind::JointVelocity => fv[k] = fv[k].min((mu / pk.ratio).powi(2)),
+            LimitKind::JointJerk | LimitKind::ToolJerk => {
+                let f = (mu / pk.ratio).powf(2.0 / 3.0);
+                fv[k] = fv[k].min(f);
+                fa[k] = fa[k].min(f);
+            }
+            LimitKind::JointRange => {}
+        }
+    }
+    let mut cap2 = st.cap2.clone();
+    // The end points are at rest by the boundary conditions, not by a cap: leave them.
+    for i in 1..n - 1 {
+        let left = if i > 0 { fv[i - 1] } else { 1.0 };
+        let right = if i < n - 1 { fv[i] } else { 1.0 };
+        let f = left.min(right);
+        if f < 1.0 {
+            cap2[i] = cap2[i].min(speeds[i] * speeds[i] * f);
+        }
+    }
+    let accel_factor = st.accel_factor.iter().zip(&fa).map(|(a, b)| a.min(*b)).collect();
+    TimingState { cap2, accel_factor }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::path::reference_path;
+
+    #[test]
+    fn reference_path_is_certified_within_the_target() {
+        let robot = Robot::paper_arm(60.0).unwrap();
+        let traj = plan(&reference_path(), &robot, &PlanOptions::new(200.0, 100.0)).unwrap();
+        let d = traj.duration();
+        eprintln!(
+            "reference: {d:.4} s, scale {:.6}, rounds {:?}, ratios {:?}",
+            traj.time_scale(),
+            traj.rounds(),
+            traj.certificate().max_ratio
+        );
+        assert!(traj.certificate().ok);
+        assert!(d <= 17.8, "duration {d}");
+        assert_eq!(traj.input_times().len(), 686);
+    }
+
+    #[test]
+    fn errors_name_the_input_point() {
+        let robot = Robot::paper_arm(60.0).unwrap();
+        let mut pts = reference_path()[..20].to_vec();
+        pts[3] = pts[2];
+        pts[10] = [2000.0, 0.0, 0.0];
+        let e = plan(&pts, &robot, &PlanOptions::new(200.0, 100.0)).unwrap_err();
+        assert_eq!(e.index(), Some(10), "{e}");
+        assert!(e.message().contains("point 10 "), "{e}");
+    }
+
+    #[test]
+    fn l_step_adds_linear_points_and_keeps_the_input_times() {
+        let robot = Robot::paper_arm(60.0).unwrap();
+        let pts = [[300.0, 0.0, 0.0], [400.0, 0.0, 0.0], [400.0, 50.0, 0.0]];
+        let mut opts = PlanOptions::new(200.0, 100.0);
+        opts.l_step = Some(5.0);
+        let traj = plan(&pts, &robot, &opts).unwrap();
+        assert_eq!(traj.path().n_points(), 20 + 10 + 1);
+        assert_eq!(traj.input_to_planned(), &[0, 20, 30]);
+        assert!(traj.certificate().ok);
+    }
+}

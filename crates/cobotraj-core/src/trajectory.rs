@@ -1,0 +1,222 @@
+//! The result of `plan`: the certified quintic B-spline of every joint, with what limited it and
+//! how it was obtained (STYLE 3), evaluation of joint and tool states at arrays of times, and the
+//! report of the paper's figures. Units mm, rad, s.
+
+use crate::bspline::QuinticSpline;
+use crate::certify::{Certificate, Limits, Peak};
+use crate::error::{check_positive, PlanError, Result};
+use crate::kinematics::Robot;
+use crate::path::{Point, Polyline};
+
+/// One fit of the repair loop.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RepairRound {
+    /// Duration of that fit, s (before the global scale).
+    pub duration: f64,
+    /// Its largest limit ratio (certificate).
+    pub worst_ratio: f64,
+    /// Its number of violating (span, limit, joint) triples.
+    pub violations: usize,
+}
+
+/// The paper's figures plus the certificate's, for one trajectory (`Trajectory::report`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// Execution time, s.
+    pub duration: f64,
+    /// Mean of the tool's acceleration norm over time, mm/s² (the paper: 66.8).
+    pub mean_tool_acceleration: f64,
+    /// Time with the tool's acceleration above 0.5 and 0.8 `a_max`, s (the paper's Fig. 11).
+    pub time_above_half: f64,
+    pub time_above_08: f64,
+    pub peak_tool_speed: f64,
+    pub peak_tool_acceleration: f64,
+    /// Largest ratio of every limit (index = `LimitKind as usize`) and where it is.
+    pub max_ratio: [f64; 7],
+    pub worst: [Option<Peak>; 7],
+    /// Largest distance of the tool from the input polyline, mm.
+    pub max_deviation_mm: f64,
+    /// Refits after the first fit, and the global time scale (1 = none).
+    pub repair_rounds: usize,
+    pub time_scale: f64,
+    /// Segments whose time a joint set in Eq. 15.
+    pub joint_bound_segments: usize,
+    /// The sampling rate of the sampled figures, Hz.
+    pub rate_hz: f64,
+}
+
+/// A certified joint trajectory.
+#[derive(Debug, Clone)]
+pub struct Trajectory {
+    robot: Robot,
+    limits: Limits,
+    spline: QuinticSpline,
+    time_scale: f64,
+    path: Polyline,
+    input_to_planned: Vec<usize>,
+    lookahead_speeds: Vec<f64>,
+    certificate: Certificate,
+    rounds: Vec<RepairRound>,
+    joint_bound_segments: usize,
+}
+
+fn distance_to_segment(p: &Point, a: &Point, b: &Point) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let ap = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
+    let len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+    let u = if len2 > 0.0 { ((ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    ((ap[0] - u * ab[0]).powi(2) + (ap[1] - u * ab[1]).powi(2) + (ap[2] - u * ab[2]).powi(2)).sqrt()
+}
+
+fn norm3(v: &[f64]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+impl Trajectory {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        robot: Robot,
+        limits: Limits,
+        spline: QuinticSpline,
+        time_scale: f64,
+        path: Polyline,
+        input_to_planned: Vec<usize>,
+        lookahead_speeds: Vec<f64>,
+        certificate: Certificate,
+        rounds: Vec<RepairRound>,
+        joint_bound_segments: usize,
+    ) -> Self {
+        Trajectory {
+            robot,
+            limits,
+            spline,
+            time_scale,
+            path,
+            input_to_planned,
+            lookahead_speeds,
+            certificate,
+            rounds,
+            joint_bound_segments,
+        }
+    }
+
+    pub fn duration(&self) -> f64 {
+        self.spline.t_end()
+    }
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+    pub fn limits(&self) -> &Limits {
+        &self.limits
+    }
+    /// The joint splines, in final (scaled) time.
+    pub fn spline(&self) -> &QuinticSpline {
+        &self.spline
+    }
+    pub fn time_scale(&self) -> f64 {
+        self.time_scale
+    }
+    /// The planned polyline (distinct input points plus linear points).
+    pub fn path(&self) -> &Polyline {
+        &self.path
+    }
+    /// Tool speed at every planned point from the look-ahead (before the global scale), mm/s.
+    pub fn lookahead_speeds(&self) -> &[f64] {
+        &self.lookahead_speeds
+    }
+    pub fn certificate(&self) -> &Certificate {
+        &self.certificate
+    }
+    pub fn rounds(&self) -> &[RepairRound] {
+        &self.rounds
+    }
+    pub fn joint_bound_segments(&self) -> usize {
+        self.joint_bound_segments
+    }
+    /// Time of every planned point, s.
+    pub fn times(&self) -> &[f64] {
+        self.spline.breakpoints()
+    }
+    /// Time of every input point, s (a merged duplicate gets its twin's).
+    pub fn input_times(&self) -> Vec<f64> {
+        let t = self.times();
+        self.input_to_planned.iter().map(|&i| t[i]).collect()
+    }
+    /// For every input point, its index among the planned points.
+    pub fn input_to_planned(&self) -> &[usize] {
+        &self.input_to_planned
+    }
+
+    /// Joint derivatives `0..=max_deriv` at `times` (clamped to `[0, duration]`): `max_deriv + 1`
+    /// blocks, each row-major `len(times) × p`.
+    pub fn joint_states(&self, times: &[f64], max_deriv: usize) -> Result<Vec<f64>> {
+        let mut out = vec![0.0; (max_deriv + 1) * times.len() * self.spline.columns()];
+        self.spline.eval_many_derivs(times, max_deriv, &mut out)?;
+        Ok(out)
+    }
+
+    /// Tool position (mm), velocity (mm/s) and acceleration (mm/s²) at `times`.
+    pub fn tool_states(&self, times: &[f64]) -> Result<(Vec<Point>, Vec<Point>, Vec<Point>)> {
+        let m = times.len() * self.spline.columns();
+        let st = self.joint_states(times, 2)?;
+        let (q, rest) = st.split_at(m);
+        let (qd, qdd) = rest.split_at(m);
+        let pos = self.robot.fk_positions(q)?;
+        let vel = self.robot.tool_velocities(q, qd)?.into_iter().map(|v| [v[0], v[1], v[2]]).collect();
+        let acc = self.robot.tool_accelerations(q, qd, qdd)?.into_iter().map(|a| [a[0], a[1], a[2]]).collect();
+        Ok((pos, vel, acc))
+    }
+
+    /// The report, with the sampled figures taken at `rate_hz`.
+    pub fn report(&self, rate_hz: f64) -> Result<Report> {
+        check_positive("rate_hz", rate_hz)?;
+        let t_end = self.duration();
+        let n = ((t_end * rate_hz).ceil() as usize).max(1);
+        let times: Vec<f64> = (0..=n).map(|k| t_end * k as f64 / n as f64).collect();
+        let dt = t_end / n as f64;
+        let a_max = self.limits.tool_a_max;
+        let (mut sum_a, mut above_half, mut above_08, mut peak_v, mut peak_a, mut dev) = (0.0, 0.0, 0.0, 0.0f64, 0.0f64, 0.0f64);
+        let bp = self.spline.breakpoints();
+        let pts = &self.path.points;
+        // In chunks, so that memory stays small at any rate.
+        for chunk in times.chunks(8192) {
+            let (pos, vel, acc) = self.tool_states(chunk)?;
+            for (k, &t) in chunk.iter().enumerate() {
+                let a = norm3(&acc[k]);
+                sum_a += a;
+                if a > 0.5 * a_max {
+                    above_half += dt;
+                }
+                if a > 0.8 * a_max {
+                    above_08 += dt;
+                }
+                peak_v = peak_v.max(norm3(&vel[k]));
+                peak_a = peak_a.max(a);
+                let span = bp.partition_point(|&x| x <= t).clamp(1, bp.len() - 1) - 1;
+                let lo = span.saturating_sub(1);
+                let hi = (span + 1).min(pts.len() - 2);
+                let d = (lo..=hi).map(|s| distance_to_segment(&pos[k], &pts[s], &pts[s + 1])).fold(f64::INFINITY, f64::min);
+                dev = dev.max(d);
+            }
+        }
+        let report = Report {
+            duration: t_end,
+            mean_tool_acceleration: sum_a / times.len() as f64,
+            time_above_half: above_half,
+            time_above_08: above_08,
+            peak_tool_speed: peak_v,
+            peak_tool_acceleration: peak_a,
+            max_ratio: self.certificate.max_ratio,
+            worst: self.certificate.worst.clone(),
+            max_deviation_mm: dev,
+            repair_rounds: self.rounds.len().saturating_sub(1),
+            time_scale: self.time_scale,
+            joint_bound_segments: self.joint_bound_segments,
+            rate_hz,
+        };
+        if !(report.mean_tool_acceleration.is_finite() && dev.is_finite()) {
+            return Err(PlanError::internal("non-finite figure in the report"));
+        }
+        Ok(report)
+    }
+}

@@ -1,0 +1,275 @@
+//! Binding of the whole pipeline: `plan` and the trajectory it returns. The Python
+//! `cobotraj.Trajectory` wraps `TrajectoryCore` (shapes, scalars, pickling, scipy export).
+
+use crate::convert;
+use crate::errors::{run, to_py};
+use crate::robot::RobotCore;
+use cobotraj_core::certify::{certify, LimitKind, Peak};
+use cobotraj_core::planner::{plan as core_plan, PlanOptions};
+use cobotraj_core::trajectory::{Report, Trajectory};
+use cobotraj_core::PlanError;
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+const KINDS: [LimitKind; 7] = [
+    LimitKind::JointRange,
+    LimitKind::JointVelocity,
+    LimitKind::JointAcceleration,
+    LimitKind::JointJerk,
+    LimitKind::ToolSpeed,
+    LimitKind::ToolAcceleration,
+    LimitKind::ToolJerk,
+];
+
+fn to2<'py>(py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let rows = if cols == 0 { 0 } else { v.len() / cols };
+    Array2::from_shape_vec((rows, cols), v)
+        .map(|a| a.into_pyarray(py))
+        .map_err(|e| to_py(py, PlanError::internal(e.to_string())))
+}
+
+fn peak_dict<'py>(py: Python<'py>, pk: &Peak) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("limit", pk.kind.name())?;
+    d.set_item("joint", pk.joint)?;
+    d.set_item("span", pk.span)?;
+    d.set_item("time", pk.time)?;
+    d.set_item("ratio", pk.ratio)?;
+    Ok(d)
+}
+
+fn ratios_dict<'py>(py: Python<'py>, max_ratio: &[f64; 7], worst: &[Option<Peak>; 7]) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+    let ratios = PyDict::new(py);
+    let binding = PyDict::new(py);
+    for k in KINDS {
+        let i = k as usize;
+        if let Some(pk) = &worst[i] {
+            ratios.set_item(k.name(), max_ratio[i])?;
+            binding.set_item(k.name(), peak_dict(py, pk)?)?;
+        }
+    }
+    Ok((ratios, binding))
+}
+
+fn report_dict<'py>(py: Python<'py>, r: &Report) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("duration_s", r.duration)?;
+    d.set_item("mean_tool_acceleration_mm_s2", r.mean_tool_acceleration)?;
+    d.set_item("time_above_0.5_a_max_s", r.time_above_half)?;
+    d.set_item("time_above_0.8_a_max_s", r.time_above_08)?;
+    d.set_item("share_above_0.5_a_max", r.time_above_half / r.duration)?;
+    d.set_item("share_above_0.8_a_max", r.time_above_08 / r.duration)?;
+    d.set_item("peak_tool_speed_mm_s", r.peak_tool_speed)?;
+    d.set_item("peak_tool_acceleration_mm_s2", r.peak_tool_acceleration)?;
+    let (ratios, binding) = ratios_dict(py, &r.max_ratio, &r.worst)?;
+    d.set_item("limit_ratios", ratios)?;
+    d.set_item("binding", binding)?;
+    d.set_item("max_deviation_mm", r.max_deviation_mm)?;
+    d.set_item("repair_rounds", r.repair_rounds)?;
+    d.set_item("time_scale", r.time_scale)?;
+    d.set_item("joint_bound_segments", r.joint_bound_segments)?;
+    d.set_item("rate_hz", r.rate_hz)?;
+    Ok(d)
+}
+
+/// The native trajectory. Use `cobotraj.Trajectory`.
+#[pyclass(frozen, module = "cobotraj._core", name = "TrajectoryCore")]
+pub struct TrajectoryCore {
+    inner: Trajectory,
+}
+
+#[pymethods]
+impl TrajectoryCore {
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration()
+    }
+    #[getter]
+    fn dof(&self) -> usize {
+        self.inner.spline().columns()
+    }
+    /// Time of every input point, s.
+    #[getter]
+    fn times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        convert::vec1(py, self.inner.input_times())
+    }
+    /// Time of every planned point (the spline's breakpoints), s.
+    #[getter]
+    fn planned_times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        convert::vec1(py, self.inner.times().to_vec())
+    }
+    #[getter]
+    fn planned_points<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        convert::rows3(py, self.inner.path().points.clone())
+    }
+    #[getter]
+    fn lookahead_speeds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        convert::vec1(py, self.inner.lookahead_speeds().to_vec())
+    }
+    #[getter]
+    fn input_to_planned(&self) -> Vec<usize> {
+        self.inner.input_to_planned().to_vec()
+    }
+    #[getter]
+    fn knots<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        convert::vec1(py, self.inner.spline().knots().to_vec())
+    }
+    #[getter]
+    fn control_points<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        to2(py, self.inner.spline().control_points().to_vec(), self.dof())
+    }
+    #[getter]
+    fn time_scale(&self) -> f64 {
+        self.inner.time_scale()
+    }
+    /// (duration, worst ratio, violations) of every fit of the repair loop.
+    #[getter]
+    fn rounds(&self) -> Vec<(f64, f64, usize)> {
+        self.inner.rounds().iter().map(|r| (r.duration, r.worst_ratio, r.violations)).collect()
+    }
+    /// Tool limits (v, a, j) and joint jerk limits it was certified against.
+    #[getter]
+    fn tool_limits(&self) -> (f64, f64, Option<f64>) {
+        let l = self.inner.limits();
+        (l.tool_v_max, l.tool_a_max, l.tool_j_max)
+    }
+    #[getter]
+    fn joint_bound_segments(&self) -> usize {
+        self.inner.joint_bound_segments()
+    }
+    #[getter]
+    fn joint_j_max(&self) -> Option<Vec<f64>> {
+        self.inner.limits().joint.j_max.clone()
+    }
+
+    /// Joint derivatives 0..=max_deriv at 1-D times: a list of (len(t), p) arrays.
+    fn joint_states<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>, max_deriv: usize) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
+        let ts = t.as_array().to_vec();
+        if max_deriv > 5 {
+            return Err(to_py(py, PlanError::invalid(format!("derivative order must be 0..5, got {max_deriv}"))));
+        }
+        let out = run(py, || {
+            if let Some(i) = ts.iter().position(|x| !x.is_finite()) {
+                return Err(PlanError::invalid_at(i, format!("t[{i}] = {} is not a finite time", ts[i])));
+            }
+            self.inner.joint_states(&ts, max_deriv)
+        })?;
+        let p = self.dof();
+        let block = ts.len() * p;
+        (0..=max_deriv).map(|r| to2(py, out[r * block..(r + 1) * block].to_vec(), p)).collect()
+    }
+
+    /// Tool position (mm), velocity (mm/s), acceleration (mm/s²) at 1-D times: three (len(t), 3).
+    fn tool_states<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let ts = t.as_array().to_vec();
+        let (p, v, a) = run(py, || {
+            if let Some(i) = ts.iter().position(|x| !x.is_finite()) {
+                return Err(PlanError::invalid_at(i, format!("t[{i}] = {} is not a finite time", ts[i])));
+            }
+            self.inner.tool_states(&ts)
+        })?;
+        Ok((convert::rows3(py, p), convert::rows3(py, v), convert::rows3(py, a)))
+    }
+
+    #[pyo3(signature = (rate_hz = 1000.0))]
+    fn report<'py>(&self, py: Python<'py>, rate_hz: f64) -> PyResult<Bound<'py, PyDict>> {
+        let r = run(py, || self.inner.report(rate_hz))?;
+        report_dict(py, &r)
+    }
+
+    /// Re-run the certification of the final trajectory: (ok, ratios, binding, violations).
+    fn verify<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let t = &self.inner;
+        let cert = run(py, || certify(t.spline(), 1.0, t.robot(), t.limits(), &Default::default()))?;
+        let d = PyDict::new(py);
+        d.set_item("ok", cert.ok)?;
+        let (ratios, binding) = ratios_dict(py, &cert.max_ratio, &cert.worst)?;
+        d.set_item("limit_ratios", ratios)?;
+        d.set_item("binding", binding)?;
+        d.set_item("violations", cert.violations.len())?;
+        Ok(d)
+    }
+}
+
+/// plan(points, robot, v_max, a_max, ...) -> TrajectoryCore
+#[pyfunction]
+#[pyo3(signature = (points, robot, v_max, a_max, j_max = None, joint_j_max = None, l_step = None, max_repair_rounds = 4, allow_singular = false))]
+#[allow(clippy::too_many_arguments)]
+pub fn plan(
+    py: Python<'_>,
+    points: PyReadonlyArray2<'_, f64>,
+    robot: &RobotCore,
+    v_max: f64,
+    a_max: f64,
+    j_max: Option<f64>,
+    joint_j_max: Option<Vec<f64>>,
+    l_step: Option<f64>,
+    max_repair_rounds: usize,
+    allow_singular: bool,
+) -> PyResult<TrajectoryCore> {
+    let pts = convert::points(&points).map_err(|e| to_py(py, e))?;
+    let mut opts = PlanOptions::new(v_max, a_max);
+    opts.j_max = j_max;
+    opts.joint_j_max = joint_j_max;
+    opts.l_step = l_step;
+    opts.max_repair_rounds = max_repair_rounds;
+    opts.ik.allow_singular = allow_singular;
+    let inner = run(py, || core_plan(&pts, &robot.inner, &opts))?;
+    Ok(TrajectoryCore { inner })
+}
+
+
+/// Rebuild a trajectory from its pickled parts; the certificate is computed again (so a
+/// tampered pickle cannot carry a false one).
+#[pyfunction]
+#[pyo3(signature = (robot, knots, control_points, tool_limits, joint_j_max, planned_points, input_to_planned, lookahead_speeds, time_scale, rounds, joint_bound_segments))]
+#[allow(clippy::too_many_arguments)]
+pub fn trajectory_from_parts(
+    py: Python<'_>,
+    robot: &RobotCore,
+    knots: Vec<f64>,
+    control_points: PyReadonlyArray2<'_, f64>,
+    tool_limits: (f64, f64, Option<f64>),
+    joint_j_max: Option<Vec<f64>>,
+    planned_points: PyReadonlyArray2<'_, f64>,
+    input_to_planned: Vec<usize>,
+    lookahead_speeds: Vec<f64>,
+    time_scale: f64,
+    rounds: Vec<(f64, f64, usize)>,
+    joint_bound_segments: usize,
+) -> PyResult<TrajectoryCore> {
+    use cobotraj_core::bspline::QuinticSpline;
+    use cobotraj_core::certify::Limits;
+    use cobotraj_core::path::Polyline;
+    use cobotraj_core::trajectory::RepairRound;
+    let cp = control_points.as_array();
+    let cols = cp.ncols();
+    let cps: Vec<f64> = cp.iter().copied().collect();
+    let pts = convert::points(&planned_points).map_err(|e| to_py(py, e))?;
+    let robot = robot.inner.clone();
+    let inner = run(py, move || {
+        let spline = QuinticSpline::from_parts(knots, cps, cols)?;
+        let path = Polyline::new(&pts)?;
+        if path.n_points() != spline.breakpoints().len() || lookahead_speeds.len() != path.n_points() {
+            return Err(PlanError::invalid("inconsistent trajectory parts: points, speeds and knots differ in count"));
+        }
+        if let Some(&bad) = input_to_planned.iter().find(|&&i| i >= path.n_points()) {
+            return Err(PlanError::invalid(format!("inconsistent trajectory parts: planned index {bad} out of range")));
+        }
+        let mut joint = robot.limits().clone();
+        if joint_j_max.is_some() {
+            joint.j_max = joint_j_max;
+        }
+        let limits = Limits { joint, tool_v_max: tool_limits.0, tool_a_max: tool_limits.1, tool_j_max: tool_limits.2 };
+        let cert = certify(&spline, 1.0, &robot, &limits, &Default::default())?;
+        let rounds = rounds.into_iter().map(|(duration, worst_ratio, violations)| RepairRound { duration, worst_ratio, violations }).collect();
+        Ok(Trajectory::new(robot, limits, spline, time_scale, path, input_to_planned, lookahead_speeds, cert, rounds, joint_bound_segments))
+    })?;
+    Ok(TrajectoryCore { inner })
+}

@@ -1,0 +1,262 @@
+"""The planner (stages 1-6 of the pipeline) and its result, :class:`Trajectory`.
+
+Units: mm, rad, s. Every limit of the result is certified: joint range, velocity, acceleration
+and jerk exactly per polynomial span, the tool's speed and acceleration by dense sampling per
+span with a 0.1 % margin.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from . import _core
+from ._convert import as_float, as_optional_float, as_points
+from .errors import invalid
+from .robot import Robot
+
+__all__ = ["plan", "Trajectory", "Samples"]
+
+
+class Samples(NamedTuple):
+    """A trajectory sampled at a fixed rate: times (m,) s and joint states (m, p)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    qddd: np.ndarray
+
+
+def _times(t: Any) -> tuple[np.ndarray, tuple[int, ...]]:
+    arr = np.asarray(t)
+    if arr.dtype.kind not in "fiu":
+        raise invalid(f"t must be real numbers (s), got dtype {arr.dtype}")
+    return np.ascontiguousarray(arr, dtype=np.float64).reshape(-1), arr.shape
+
+
+class Trajectory:
+    """A certified, jerk-continuous joint trajectory: a quintic B-spline per joint.
+
+    Build with :func:`plan`. Times are in s from the start; evaluation outside
+    ``[0, duration]`` holds the end states. Joint states are ``(len(t), p)`` arrays (rad,
+    rad/s, rad/s², rad/s³), tool states ``(len(t), 3)`` (mm, mm/s, mm/s²); a scalar ``t`` gives
+    one row without the leading axis.
+    """
+
+    __slots__ = ("_core", "robot")
+
+    def __init__(self) -> None:
+        raise TypeError("use cobotraj.plan(...)")
+
+    @classmethod
+    def _wrap(cls, core: _core.TrajectoryCore, robot: Robot) -> Trajectory:
+        self = object.__new__(cls)
+        self._core = core
+        self.robot = robot
+        return self
+
+    # --- what it is -------------------------------------------------------------------------
+    @property
+    def duration(self) -> float:
+        """Execution time, s."""
+        return float(self._core.duration)
+
+    @property
+    def dof(self) -> int:
+        return int(self._core.dof)
+
+    @property
+    def times(self) -> np.ndarray:
+        """Time of every input point, s (the tool passes through the point then)."""
+        return self._core.times
+
+    @property
+    def planned_times(self) -> np.ndarray:
+        """Time of every planned point (distinct input points plus linear points), s."""
+        return self._core.planned_times
+
+    @property
+    def planned_points(self) -> np.ndarray:
+        """The planned polyline, (n, 3) mm."""
+        return self._core.planned_points
+
+    @property
+    def lookahead_speeds(self) -> np.ndarray:
+        """Tool speed at every planned point from the look-ahead (before the global scale), mm/s."""
+        return self._core.lookahead_speeds
+
+    @property
+    def knots(self) -> np.ndarray:
+        """The B-spline knots (n + 10,), s: the planned times, ends six-fold."""
+        return self._core.knots
+
+    @property
+    def control_points(self) -> np.ndarray:
+        """The B-spline control points (n + 4, p), rad."""
+        return self._core.control_points
+
+    @property
+    def time_scale(self) -> float:
+        """The global time scale applied after the local repair (1: none)."""
+        return float(self._core.time_scale)
+
+    @property
+    def repair_rounds(self) -> list[tuple[float, float, int]]:
+        """(duration s, worst limit ratio, violations) of every fit, first fit included."""
+        return list(self._core.rounds)
+
+    # --- evaluation -------------------------------------------------------------------------
+    def _joint(self, t: Any, r: int) -> np.ndarray:
+        ts, shape = _times(t)
+        out = self._core.joint_states(ts, r)[r]
+        return out.reshape(shape + (self.dof,))
+
+    def q(self, t: Any) -> np.ndarray:
+        """Joint angles, rad."""
+        return self._joint(t, 0)
+
+    def qd(self, t: Any) -> np.ndarray:
+        """Joint velocities, rad/s."""
+        return self._joint(t, 1)
+
+    def qdd(self, t: Any) -> np.ndarray:
+        """Joint accelerations, rad/s²."""
+        return self._joint(t, 2)
+
+    def qddd(self, t: Any) -> np.ndarray:
+        """Joint jerks, rad/s³."""
+        return self._joint(t, 3)
+
+    def _tool(self, t: Any, k: int) -> np.ndarray:
+        ts, shape = _times(t)
+        return self._core.tool_states(ts)[k].reshape(shape + (3,))
+
+    def tool_position(self, t: Any) -> np.ndarray:
+        """Tool position (FK of q(t)), mm."""
+        return self._tool(t, 0)
+
+    def tool_velocity(self, t: Any) -> np.ndarray:
+        """Tool velocity ``J qd``, mm/s."""
+        return self._tool(t, 1)
+
+    def tool_acceleration(self, t: Any) -> np.ndarray:
+        """Tool acceleration ``J qdd + Jdot qd``, mm/s²."""
+        return self._tool(t, 2)
+
+    def sample(self, rate_hz: float = 1000.0) -> Samples:
+        """The trajectory sampled at ``rate_hz`` from 0 to ``duration`` (both included)."""
+        rate = as_float(rate_hz, "rate_hz")
+        if not (np.isfinite(rate) and rate > 0):
+            raise invalid(f"rate_hz must be a finite number > 0, got {rate_hz!r}")
+        n = max(1, int(np.ceil(self.duration * rate)))
+        t = np.linspace(0.0, self.duration, n + 1)
+        q, qd, qdd, qddd = self._core.joint_states(t, 3)
+        return Samples(t, q, qd, qdd, qddd)
+
+    # --- checks and figures -----------------------------------------------------------------
+    def report(self, rate_hz: float = 1000.0) -> dict[str, Any]:
+        """The paper's figures (execution time, mean tool acceleration, time above 0.5 and 0.8
+        ``a_max``; sampled at ``rate_hz``), the largest ratio of every limit and where it is
+        (``limit_ratios``, ``binding``: span, joint, time), the largest deviation of the tool from
+        the input polyline, and how the trajectory was obtained (repair rounds, time scale)."""
+        return dict(self._core.report(as_float(rate_hz, "rate_hz")))
+
+    def verify(self) -> dict[str, Any]:
+        """Run the certification again on the final trajectory: ``ok``, ``limit_ratios``,
+        ``binding`` and the number of violations (0 for a planned trajectory)."""
+        return dict(self._core.verify())
+
+    def to_scipy(self) -> Any:
+        """The trajectory as a ``scipy.interpolate.BSpline`` of degree 5 (scipy extrapolates
+        outside ``[0, duration]`` where this class holds the end states)."""
+        try:
+            from scipy.interpolate import BSpline
+        except ImportError as exc:  # pragma: no cover - depends on the environment
+            raise ImportError("to_scipy() needs scipy: pip install scipy") from exc
+        return BSpline(self.knots, self.control_points, 5, extrapolate=False)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        c = self._core
+        parts = (
+            self.robot,
+            c.knots,
+            c.control_points,
+            c.tool_limits,
+            c.joint_j_max,
+            c.planned_points,
+            c.input_to_planned,
+            c.lookahead_speeds.tolist(),
+            c.time_scale,
+            c.rounds,
+            c.joint_bound_segments,
+        )
+        return (_restore, parts)
+
+    def __repr__(self) -> str:
+        return f"<cobotraj.Trajectory: {self.dof} joints, {len(self.planned_times)} points, {self.duration:.4f} s>"
+
+
+def _restore(robot: Robot, knots, cps, tool_limits, jj, pts, i2p, speeds, scale, rounds, jb) -> Trajectory:
+    core = _core.trajectory_from_parts(robot._core, list(knots), cps, tool_limits, jj, pts, list(i2p), speeds, scale, rounds, jb)
+    return Trajectory._wrap(core, robot)
+
+
+def plan(
+    points: Any,
+    robot: Robot,
+    v_max: float,
+    a_max: float,
+    j_max: float | None = None,
+    joint_j_max: Any = None,
+    l_step: float | None = None,
+    max_repair_rounds: int = 4,
+    allow_singular: bool = False,
+) -> Trajectory:
+    """Plan a certified, jerk-continuous trajectory of the tool through ``points``.
+
+    Parameters
+    ----------
+    points : array_like, shape (N, 3)
+        The tool path, mm. Consecutive points closer than 1e-6 mm are merged.
+    robot : Robot
+        The arm; its joint limits (range, velocity, acceleration, jerk if given) are certified.
+    v_max, a_max : float
+        Tool speed (mm/s) and acceleration-norm (mm/s²) limits.
+    j_max : float, optional
+        Tool jerk-norm limit, mm/s³.
+    joint_j_max : float or array_like (p,), optional
+        Joint jerk limits, rad/s³ (default: the robot's, if any).
+    l_step : float, optional
+        Subdivide longer segments into linear points every ``l_step`` mm.
+    max_repair_rounds : int
+        Refits of the local repair before the global time scale.
+    allow_singular : bool
+        Plan through points near a singularity instead of raising ``SingularityError``.
+
+    Raises
+    ------
+    InvalidInput, UnreachablePoint, JointRangeError, SingularityError
+        With ``index`` the input point's index.
+    """
+    if not isinstance(robot, Robot):
+        raise invalid(f"robot must be a cobotraj.Robot, got {type(robot).__name__}")
+    jj = None
+    if joint_j_max is not None:
+        arr = np.asarray(joint_j_max, dtype=np.float64)
+        jj = (np.full(robot.dof, float(arr)) if arr.ndim == 0 else arr).tolist()
+    if isinstance(max_repair_rounds, bool) or not isinstance(max_repair_rounds, (int, np.integer)) or max_repair_rounds < 0:
+        raise invalid(f"max_repair_rounds must be an integer >= 0, got {max_repair_rounds!r}")
+    core = _core.plan(
+        as_points(points),
+        robot._core,
+        as_float(v_max, "v_max"),
+        as_float(a_max, "a_max"),
+        as_optional_float(j_max, "j_max"),
+        jj,
+        as_optional_float(l_step, "l_step"),
+        int(max_repair_rounds),
+        bool(allow_singular),
+    )
+    return Trajectory._wrap(core, robot)

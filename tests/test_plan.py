@@ -1,0 +1,177 @@
+"""The whole pipeline: every limit checked independently at 10 kHz.
+
+Joint states are evaluated with scipy's BSpline (``to_scipy()``, independent of our evaluation
+code); tool speed and acceleration are finite differences of the FK of the sampled joint angles.
+"""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import cobotraj as ct
+
+RATE_HZ = 10_000.0
+ARM = ct.Robot.paper_arm(tool_length=60.0)
+
+
+def independent_check(traj: ct.Trajectory, robot: ct.Robot, v_max: float, a_max: float, rate: float = RATE_HZ, max_samples: int = 400_000):
+    """Largest ratio of every limit, sampled at `rate` (or as fine as max_samples allows)."""
+    T = traj.duration
+    n = int(min(max_samples, np.ceil(T * rate))) + 1
+    t = np.linspace(0.0, T, n)
+    dt = t[1] - t[0]
+    bs = traj.to_scipy()
+    q, qd, qdd = bs(t), bs(t, 1), bs(t, 2)
+    lo, hi = robot.joint_ranges.T
+    x = robot.fk(q)
+    v = np.linalg.norm(np.diff(x, axis=0), axis=1) / dt
+    a = np.linalg.norm(x[2:] - 2 * x[1:-1] + x[:-2], axis=1) / dt**2
+    return {
+        "range_over": float(np.max(np.maximum(q - hi, lo - q))),
+        "qd": float(np.max(np.abs(qd) / robot.v_max)),
+        "qdd": float(np.max(np.abs(qdd) / robot.a_max)),
+        "v": float(v.max() / v_max),
+        "a": float(a.max() / a_max),
+        "dt": dt,
+    }
+
+
+@pytest.fixture(scope="module")
+def reference():
+    path = ct.reference_path()
+    return path, ct.plan(path, ARM, v_max=200.0, a_max=100.0)
+
+
+def test_reference_path_holds_every_limit_at_10khz(reference):
+    path, traj = reference
+    r = independent_check(traj, ARM, 200.0, 100.0)
+    assert r["range_over"] <= 0.0
+    assert r["qd"] <= 1 + 1e-9 and r["qdd"] <= 1 + 1e-9
+    assert r["v"] <= 1 + 1e-3 and r["a"] <= 1 + 1e-3, r
+    # The target of DESIGN: within 10 % of TOPP-RA's 16.2 s.
+    assert traj.duration <= 17.8
+    # The tool passes through every input point, starts and ends at rest.
+    np.testing.assert_allclose(ARM.fk(traj.q(traj.times)), path, atol=1e-6, rtol=0)
+    for f in (traj.qd, traj.qdd):
+        np.testing.assert_allclose(f(np.array([0.0, traj.duration])), 0.0, atol=1e-9)
+    rep = traj.report()
+    print(
+        f"\nreference path: {rep['duration_s']:.3f} s (paper 26.8 s), mean tool acceleration "
+        f"{rep['mean_tool_acceleration_mm_s2']:.1f} mm/s^2 (paper 66.8), above 0.5 a_m "
+        f"{rep['time_above_0.5_a_max_s']:.2f} s, above 0.8 a_m {rep['time_above_0.8_a_max_s']:.2f} s, "
+        f"ratios {rep['limit_ratios']}, deviation {rep['max_deviation_mm']:.3f} mm, "
+        f"rounds {rep['repair_rounds']}, scale {rep['time_scale']:.6f}"
+    )
+
+
+def test_trajectory_api(reference):
+    path, traj = reference
+    p = ARM.dof
+    t = np.linspace(0, traj.duration, 101)
+    assert traj.q(t).shape == (101, p) and traj.qddd(t).shape == (101, p)
+    assert traj.q(1.0).shape == (p,)
+    assert traj.tool_position(t).shape == (101, 3)
+    np.testing.assert_allclose(traj.tool_position(t), ARM.fk(traj.q(t)), atol=1e-9)
+    np.testing.assert_allclose(traj.tool_velocity(t), ARM.tool_velocity(traj.q(t), traj.qd(t))[:, :3], atol=1e-9)
+    s = traj.sample(100.0)
+    assert s.t[0] == 0.0 and s.t[-1] == pytest.approx(traj.duration)
+    np.testing.assert_allclose(s.q, traj.q(s.t), atol=1e-12)
+    bs = traj.to_scipy()
+    for nu, f in enumerate((traj.q, traj.qd, traj.qdd, traj.qddd)):
+        np.testing.assert_allclose(f(t), bs(t, nu), atol=1e-9 * (1 + np.abs(bs(t, nu)).max()))
+    assert traj.knots.shape == (len(traj.planned_times) + 10,)
+    assert traj.control_points.shape == (len(traj.planned_times) + 4, p)
+    assert traj.times.shape == (len(path),)
+    v = traj.verify()
+    assert v["ok"] and v["violations"] == 0
+    rep = traj.report()
+    for key in ("duration_s", "mean_tool_acceleration_mm_s2", "time_above_0.5_a_max_s", "time_above_0.8_a_max_s",
+                "limit_ratios", "binding", "max_deviation_mm", "repair_rounds", "time_scale"):
+        assert key in rep
+    assert all(r <= 1.0 for r in rep["limit_ratios"].values())
+
+
+def test_pickle_round_trip(reference):
+    _, traj = reference
+    blob = pickle.dumps(traj)
+    back = pickle.loads(blob)
+    t = np.linspace(0, traj.duration, 57)
+    np.testing.assert_array_equal(back.q(t), traj.q(t))
+    assert back.duration == traj.duration and back.verify()["ok"]
+    # Compact: knots, control points, points and limits, no sampled arrays.
+    assert len(blob) < 200 * len(traj.planned_times)
+
+
+@st.composite
+def workspace_paths(draw):
+    """Reachable polylines for the paper arm in the table plane: sharp and shallow corners,
+    arcs of fine segments, reversals, repeated points."""
+    n_prims = draw(st.integers(1, 5))
+    x, y = draw(st.floats(260, 400)), draw(st.floats(-100, 100))
+    heading = draw(st.floats(-np.pi, np.pi))
+    pts = [(x, y)]
+    for _ in range(n_prims):
+        kind = draw(st.sampled_from(["line", "arc", "corner", "reverse", "repeat"]))
+        if kind == "repeat":
+            pts.append(pts[-1])
+            continue
+        if kind == "corner":
+            heading += draw(st.sampled_from([-1, 1])) * draw(st.floats(0.3, 2.6))
+        if kind == "reverse":
+            heading += np.pi
+        if kind == "arc":
+            r = draw(st.floats(5, 80))
+            sweep = draw(st.floats(0.2, 3.0)) * draw(st.sampled_from([-1, 1]))
+            seg = draw(st.sampled_from([0.05, 0.3, 1.0, 2.0]))
+            m = max(2, int(abs(sweep) * r / seg))
+            cx, cy = pts[-1][0] - r * np.sin(heading) * np.sign(sweep), pts[-1][1] + r * np.cos(heading) * np.sign(sweep)
+            a0 = np.arctan2(pts[-1][1] - cy, pts[-1][0] - cx)
+            for k in range(1, m + 1):
+                a = a0 + sweep * k / m
+                pts.append((cx + r * np.cos(a), cy + r * np.sin(a)))
+            heading += sweep
+            continue
+        length = draw(st.floats(1.0, 80.0))
+        step = draw(st.sampled_from([0.5, 2.0, 10.0, length]))
+        m = max(1, int(length / step))
+        for k in range(1, m + 1):
+            pts.append((pts[-1][0] + step * np.cos(heading), pts[-1][1] + step * np.sin(heading)))
+    arr = np.array([(px, py, 0.0) for px, py in pts])
+    # Keep it in the reachable annulus in front of the arm (radius 230-470 mm, |angle| < 60°).
+    r = np.clip(np.hypot(arr[:, 0], arr[:, 1]), 230.0, 470.0)
+    phi = np.clip(np.arctan2(arr[:, 1], arr[:, 0]), -np.pi / 3, np.pi / 3)
+    arr[:, 0], arr[:, 1] = r * np.cos(phi), r * np.sin(phi)
+    if np.all(np.linalg.norm(np.diff(arr, axis=0), axis=1) < 1e-3):
+        arr = np.vstack([arr, arr[-1] + [5.0, 0.0, 0.0]])
+    return arr
+
+
+@settings(deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(workspace_paths(), st.floats(20.0, 400.0), st.floats(20.0, 400.0))
+def test_random_paths_never_exceed_limits(pts, v_max, a_max):
+    traj = ct.plan(pts, ARM, v_max=v_max, a_max=a_max)
+    r = independent_check(traj, ARM, v_max, a_max)
+    assert r["range_over"] <= 0.0, r
+    assert r["qd"] <= 1 + 1e-9 and r["qdd"] <= 1 + 1e-9, r
+    assert r["v"] <= 1 + 1e-3 and r["a"] <= 1 + 1e-3, r
+    np.testing.assert_allclose(ARM.fk(traj.q(traj.times)), pts, atol=1e-6, rtol=0)
+    np.testing.assert_allclose(traj.qd(np.array([0.0, traj.duration])), 0.0, atol=1e-9)
+    assert np.all(np.isfinite(traj.control_points))
+
+
+def test_plan_errors_name_the_input_index():
+    path = ct.reference_path()[:20].copy()
+    path[3] = path[2]  # a duplicate before the bad point shifts merged indices
+    path[10] = [2000.0, 0.0, 0.0]
+    with pytest.raises(ct.UnreachablePoint) as exc:
+        ct.plan(path, ARM, 200.0, 100.0)
+    assert exc.value.index == 10 and "point 10 " in str(exc.value)
+    with pytest.raises(ct.InvalidInput, match="a_max"):
+        ct.plan(ct.reference_path(), ARM, 200.0, -1.0)
+    with pytest.raises(ct.InvalidInput, match="robot"):
+        ct.plan(ct.reference_path(), "paper", 200.0, 100.0)
