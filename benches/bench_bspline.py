@@ -15,31 +15,16 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import time
 
 import numpy as np
 
 import cobotraj as ct
+from stats import describe, timeit
 
 try:
     from scipy.interpolate import make_interp_spline
 except ImportError:  # pragma: no cover
     raise SystemExit("bench_bspline.py compares with scipy: pip install scipy") from None
-
-
-def timeit(fn, repeat: int) -> list[float]:
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return times
-
-
-def describe(ts: list[float]) -> str:
-    q = statistics.quantiles(ts, n=4)
-    return f"median {statistics.median(ts) * 1e6:10.1f} us  IQR {(q[2] - q[0]) * 1e6:8.1f} us  worst {max(ts) * 1e6:10.1f} us"
 
 
 def joint_data(path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

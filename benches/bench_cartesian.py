@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import time
 
 import numpy as np
 
 import cobotraj as ct
+from stats import describe, timeit
 
 
 def numpy_two_pass(points: np.ndarray, v_max: float, a_max: float) -> np.ndarray:
@@ -35,21 +35,6 @@ def numpy_two_pass(points: np.ndarray, v_max: float, a_max: float) -> np.ndarray
     for i in range(len(r)):
         out[i + 1] = min(out[i + 1], out[i] + r[i])
     return np.sqrt(out)
-
-
-def timeit(fn, repeat: int) -> list[float]:
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return times
-
-
-def describe(ts: list[float]) -> str:
-    q = statistics.quantiles(ts, n=4)
-    return f"median {statistics.median(ts) * 1e6:10.1f} us  IQR {(q[2] - q[0]) * 1e6:8.1f} us  worst {max(ts) * 1e6:10.1f} us"
 
 
 def main() -> None:

@@ -18,11 +18,11 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import time
 
 import numpy as np
 
 import cobotraj as ct
+from stats import describe, timeit
 
 PI = np.pi
 UR5_DH = np.array(
@@ -36,22 +36,6 @@ UR5_DH = np.array(
     ]
 )
 Q0 = np.array([0.3, -1.2, 1.4, -0.5, 1.1, 0.4])
-
-
-def timeit(fn, repeat: int) -> list[float]:
-    fn()
-    out = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - t0)
-    return out
-
-
-def describe(ts: list[float], per: int = 1, unit: str = "us") -> str:
-    k = 1e6 / per
-    q = statistics.quantiles(ts, n=4) if len(ts) > 1 else [ts[0]] * 3
-    return f"median {statistics.median(ts) * k:9.3f} {unit}  IQR {(q[2] - q[0]) * k:8.3f}  worst {max(ts) * k:9.3f}"
 
 
 def main() -> None:

@@ -8,27 +8,11 @@ use cobotraj_core::certify::{certify, LimitKind, Peak};
 use cobotraj_core::planner::{plan as core_plan, PlanOptions};
 use cobotraj_core::trajectory::{Report, Trajectory};
 use cobotraj_core::PlanError;
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-const KINDS: [LimitKind; 7] = [
-    LimitKind::JointRange,
-    LimitKind::JointVelocity,
-    LimitKind::JointAcceleration,
-    LimitKind::JointJerk,
-    LimitKind::ToolSpeed,
-    LimitKind::ToolAcceleration,
-    LimitKind::ToolJerk,
-];
-
-fn to2<'py>(py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let rows = if cols == 0 { 0 } else { v.len() / cols };
-    Array2::from_shape_vec((rows, cols), v)
-        .map(|a| a.into_pyarray(py))
-        .map_err(|e| to_py(py, PlanError::internal(e.to_string())))
-}
+use crate::convert::to2;
 
 fn peak_dict<'py>(py: Python<'py>, pk: &Peak) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -43,7 +27,7 @@ fn peak_dict<'py>(py: Python<'py>, pk: &Peak) -> PyResult<Bound<'py, PyDict>> {
 fn ratios_dict<'py>(py: Python<'py>, max_ratio: &[f64; 7], worst: &[Option<Peak>; 7]) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
     let ratios = PyDict::new(py);
     let binding = PyDict::new(py);
-    for k in KINDS {
+    for k in LimitKind::ALL {
         let i = k as usize;
         if let Some(pk) = &worst[i] {
             ratios.set_item(k.name(), max_ratio[i])?;

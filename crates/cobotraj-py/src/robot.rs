@@ -2,7 +2,7 @@
 //! joint data cross as (N, p) float64 arrays; the Python `Robot` class wraps this one and
 //! handles single configurations and dtype/shape checks.
 
-use crate::convert;
+use crate::convert::{self, to2};
 use crate::errors::{run, to_py};
 use cobotraj_core::kinematics::{
     isometry_from_matrix, Convention, DhLink, IkMethod, IkOptions, JointLimits, Robot as CoreRobot,
@@ -10,7 +10,7 @@ use cobotraj_core::kinematics::{
 use cobotraj_core::path::Point;
 use cobotraj_core::PlanError;
 use nalgebra::Matrix4;
-use numpy::ndarray::{Array2, Array3};
+use numpy::ndarray::Array3;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
 use pyo3::prelude::*;
 
@@ -27,12 +27,6 @@ fn matrix4(a: &PyReadonlyArray2<'_, f64>, name: &str) -> cobotraj_core::Result<M
     Ok(Matrix4::from_fn(|r, c| v[[r, c]]))
 }
 
-fn to2<'py>(py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let rows = if cols == 0 { 0 } else { v.len() / cols };
-    Array2::from_shape_vec((rows, cols), v)
-        .map(|a| a.into_pyarray(py))
-        .map_err(|e| to_py(py, PlanError::internal(e.to_string())))
-}
 
 /// The native robot model. Use `cobotraj.Robot`.
 #[pyclass(frozen, module = "cobotraj._core", name = "RobotCore")]

@@ -1,0 +1,28 @@
+"""Timing helpers shared by the benchmark scripts: repeated runs after one warm-up, reported as
+median, interquartile range and worst (STYLE 11)."""
+
+from __future__ import annotations
+
+import statistics
+import time
+from typing import Callable
+
+_UNITS = {"us": 1e6, "ms": 1e3, "s": 1.0}
+
+
+def timeit(fn: Callable[[], object], repeat: int) -> list[float]:
+    """Wall times (s) of `repeat` calls of `fn`, after one untimed warm-up call."""
+    fn()
+    out = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t0)
+    return out
+
+
+def describe(ts: list[float], per: int = 1, unit: str = "us") -> str:
+    """'median … IQR … worst …' of `ts` divided by `per` (e.g. per point), in `unit`."""
+    k = _UNITS[unit] / per
+    q = statistics.quantiles(ts, n=4) if len(ts) > 1 else [ts[0]] * 3
+    return f"median {statistics.median(ts) * k:10.3f} {unit}  IQR {(q[2] - q[0]) * k:9.3f}  worst {max(ts) * k:10.3f}"
