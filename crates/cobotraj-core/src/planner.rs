@@ -91,20 +91,33 @@ impl PlanOptions {
     }
 }
 
-/// The polyline to plan: the input's distinct points, with linear points every `l_step` mm
-/// on longer segments; and for every input point the index of its planned point.
+/// Neighbouring pieces of the planned polyline differ in length by at most this factor: an
+/// interpolating spline through very uneven steps rings (a 60 mm segment next to 0.5 mm ones
+/// swung a joint 12 % of its range past its bound), so longer segments get linear points.
+const GRADING: f64 = 2.0;
+
+/// The polyline to plan: the input's distinct points, with linear points every `l_step` mm on
+/// longer segments and wherever a segment is more than [`GRADING`] times longer than its
+/// neighbours' pieces; and for every input point the index of its planned point.
 fn planned_path(points: &[Point], l_step: Option<f64>) -> Result<(Polyline, Vec<usize>)> {
     let poly = Polyline::new(points)?;
-    let Some(step) = l_step else {
-        let map = poly.input_to_merged.clone();
-        return Ok((poly, map));
-    };
+    let m = poly.n_segments();
+    // Largest piece length per segment: l_step, then graded against the neighbours both ways
+    // (the two passes of the look-ahead, on lengths).
+    let mut piece: Vec<f64> = poly.lengths.iter().map(|&l| l_step.map_or(l, |s| l.min(s))).collect();
+    for i in 1..m {
+        piece[i] = piece[i].min(GRADING * piece[i - 1]);
+    }
+    for i in (0..m.saturating_sub(1)).rev() {
+        piece[i] = piece[i].min(GRADING * piece[i + 1]);
+    }
     let mut pts = Vec::with_capacity(poly.n_points());
     let mut merged_to_planned = Vec::with_capacity(poly.n_points());
-    for i in 0..poly.n_segments() {
+    for i in 0..m {
         merged_to_planned.push(pts.len());
         let (p0, u, l) = (poly.points[i], poly.units[i], poly.lengths[i]);
-        let pieces = (l / step).ceil().max(1.0) as usize;
+        // The 1e-9 keeps a segment that is a whole number of pieces from getting one more.
+        let pieces = (l / piece[i] - 1e-9).ceil().max(1.0) as usize;
         for k in 0..pieces {
             let s = l * k as f64 / pieces as f64;
             pts.push([p0[0] + u[0] * s, p0[1] + u[1] * s, p0[2] + u[2] * s]);
@@ -156,7 +169,26 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
             planned_to_input[i] = planned_to_input[i - 1];
         }
     }
-    let q = robot.ik_path(&path.points, None, &opts.ik).map_err(|e| at_input(e, &planned_to_input))?;
+    let q = match robot.ik_path(&path.points, None, &opts.ik) {
+        Ok(q) => q,
+        Err(e) => {
+            // A linear point failed: the input points alone say which input point is at fault;
+            // if none is, the straight segment between two of them leaves the workspace.
+            let k = e.index().unwrap_or(0);
+            if input_to_planned.get(planned_to_input[k.min(planned_to_input.len() - 1)]) == Some(&k) {
+                return Err(at_input(e, &planned_to_input));
+            }
+            robot.ik_path(points, None, &opts.ik)?;
+            let i = planned_to_input[k.min(planned_to_input.len() - 1)];
+            return Err(PlanError::UnreachablePoint {
+                message: format!(
+                    "the straight segment from point {i} to the next input point leaves the reachable workspace: its linear point {}",
+                    e.message().trim_start_matches("point ")
+                ),
+                index: i,
+            });
+        }
+    };
     let mut joint = robot.limits().clone();
     if let Some(jj) = &opts.joint_j_max {
         joint.j_max = Some(jj.clone());
@@ -331,5 +363,18 @@ mod tests {
         assert_eq!(traj.path().n_points(), 20 + 10 + 1);
         assert_eq!(traj.input_to_planned(), &[0, 20, 30]);
         assert!(traj.certificate().ok);
+    }
+
+    #[test]
+    fn uneven_segments_are_graded_regression_60mm_next_to_half_mm() {
+        // Hypothesis found this: the spline rang 12 % of joint 3's range past its bound.
+        let robot = Robot::paper_arm(60.0).unwrap();
+        let pts = [[260.0, 0.0, 0.0], [320.0, 0.0, 0.0], [320.5, 0.0, 0.0], [321.0, 0.0, 0.0], [321.5, 0.0, 0.0], [322.0, 0.0, 0.0]];
+        let traj = plan(&pts, &robot, &PlanOptions::new(20.0, 63.0)).unwrap();
+        assert!(traj.certificate().ok);
+        let l = &traj.path().lengths;
+        for w in l.windows(2) {
+            assert!(w[0] <= 2.0 * w[1] * (1.0 + 1e-9) && w[1] <= 2.0 * w[0] * (1.0 + 1e-9), "{w:?}");
+        }
     }
 }
