@@ -124,7 +124,7 @@ def test_fk_ik_round_trip_on_reachable_points(configs):
     for k, p in enumerate(pts):
         if np.hypot(p[0], p[1]) < 1.0:
             continue  # on the base axis q1 is free; covered elsewhere
-        q_ik = r.ik(p, seed=q[k])
+        q_ik = r.ik(p, seed=q[k], allow_singular=True)  # stretched elbows are near-singular
         np.testing.assert_allclose(r.fk(q_ik), p, atol=1e-9, rtol=0)
 
 

@@ -37,6 +37,23 @@ fn bench_plan(c: &mut Criterion) {
     g.bench_function("stage_certify", |b| {
         b.iter(|| certify(black_box(&spline), 1.0, &robot, &limits, &Default::default()).unwrap())
     });
+    // The second certification of plan(): the returned (globally scaled) spline.
+    let planned = plan(&pts, &robot, &opts).unwrap();
+    g.bench_function("stage_certify_final", |b| {
+        b.iter(|| certify(black_box(planned.spline()), 1.0, &robot, &limits, &Default::default()).unwrap())
+    });
+    // The tool pass's kinematics alone: one state per 10 ms of the planned trajectory.
+    let sp = planned.spline();
+    let times: Vec<f64> = (0..1779).map(|i| i as f64 * 1e-2).collect();
+    let mut st = vec![0.0; 3 * times.len() * 4];
+    sp.eval_many_derivs(&times, 2, &mut st).unwrap();
+    let m = times.len();
+    let (mut vel, mut acc) = (vec![[0.0; 3]; m], vec![[0.0; 3]; m]);
+    g.bench_function("tool_motion_into_1779", |b| {
+        b.iter(|| {
+            robot.tool_motion_into(black_box(&st[..4 * m]), &st[4 * m..8 * m], &st[8 * m..], &mut vel, &mut acc)
+        })
+    });
     g.finish();
 }
 

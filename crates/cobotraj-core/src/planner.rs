@@ -23,6 +23,7 @@ use crate::kinematics::{IkOptions, Robot};
 use crate::lookahead::CartesianLimits;
 use crate::path::{Point, Polyline};
 use crate::timing::{Geometry, TimingOptions, TimingState};
+use crate::tolerances::DUPLICATE_MM;
 use crate::trajectory::{RepairRound, Trajectory};
 
 /// Everything `plan` takes besides the points and the robot. Units mm, rad, s.
@@ -91,42 +92,94 @@ impl PlanOptions {
     }
 }
 
-/// Neighbouring pieces of the planned polyline differ in length by at most this factor: an
-/// interpolating spline through very uneven steps rings (a 60 mm segment next to 0.5 mm ones
-/// swung a joint 12 % of its range past its bound), so longer segments get linear points.
-const GRADING: f64 = 2.0;
+/// Largest piece of the planned polyline when no `l_step` is given (mm): the spline between two
+/// points is only as close to the straight segment as the points are dense, and a quintic
+/// through a few far-apart points rings (4 points on 50 mm of line swung the tool 128 mm off).
+pub const MAX_PIECE_MM: f64 = 2.0;
+/// Piece length next to a reversal (mm): the tool stops there, and the spline passes through
+/// the stop with the slope of its neighbours, so it overshoots by a fraction of the spacing.
+pub const REVERSAL_PIECE_MM: f64 = 0.05;
 
-/// The polyline to plan: the input's distinct points, with linear points every `l_step` mm on
-/// longer segments and wherever a segment is more than [`GRADING`] times longer than its
-/// neighbours' pieces; and for every input point the index of its planned point.
-fn planned_path(points: &[Point], l_step: Option<f64>) -> Result<(Polyline, Vec<usize>)> {
+/// Positions (from 0, excluding `l`) of the pieces of a segment of length `l` whose pieces start
+/// at size `h0`, end at size `h1`, never exceed `hmax`, and grow by at most 1.5x from piece to
+/// piece: graded from both ends towards the middle, the middle gap shared out evenly.
+fn pieces(l: f64, h0: f64, h1: f64, hmax: f64, out: &mut Vec<f64>) {
+    const GROWTH: f64 = 1.5;
+    let (h0, h1) = (h0.min(hmax), h1.min(hmax));
+    if h0 >= 0.5 * l.min(2.0 * hmax) && h1 >= 0.5 * l.min(2.0 * hmax) {
+        // Neighbours at least half as long: equal pieces of at most hmax.
+        let c = (l / hmax - 1e-9).ceil().max(1.0) as usize;
+        out.extend((0..c).map(|k| l * k as f64 / c as f64));
+        return;
+    }
+    let (mut left, mut a) = (vec![0.0], h0);
+    while left[left.len() - 1] + a < 0.5 * l {
+        left.push(left[left.len() - 1] + a);
+        a = (a * GROWTH).min(hmax);
+    }
+    let (mut right, mut b) = (vec![l], h1);
+    while right[right.len() - 1] - b > 0.5 * l {
+        right.push(right[right.len() - 1] - b);
+        b = (b * GROWTH).min(hmax);
+    }
+    // The gap in the middle: merged into the last left piece if small, else shared out.
+    let last_piece = |v: &Vec<f64>| if v.len() > 1 { (v[v.len() - 1] - v[v.len() - 2]).abs() } else { f64::INFINITY };
+    let (pl, pr) = (last_piece(&left), last_piece(&right));
+    let mut gap = right[right.len() - 1] - left[left.len() - 1];
+    if left.len() > 1 && gap < 0.5 * pl.min(pr) {
+        left.pop();
+        gap = right[right.len() - 1] - left[left.len() - 1];
+    }
+    let c = (gap / pl.min(pr).min(hmax) - 1e-9).ceil().max(1.0) as usize;
+    let s0 = left[left.len() - 1];
+    out.extend_from_slice(&left);
+    out.extend((1..c).map(|k| s0 + gap * k as f64 / c as f64));
+    out.extend(right[1..].iter().rev());
+}
+
+/// The polyline to plan: the input's distinct points with linear points on the segments, so
+/// that pieces are at most `l_step` (default [`MAX_PIECE_MM`]), grade smoothly between
+/// neighbours, and shrink to [`REVERSAL_PIECE_MM`] where the path turns back on itself; and for
+/// every input point the index of its planned point.
+fn planned_path(points: &[Point], l_step: Option<f64>, reversal_k: f64) -> Result<(Polyline, Vec<usize>)> {
     let poly = Polyline::new(points)?;
-    let m = poly.n_segments();
-    // Largest piece length per segment: l_step, then graded against the neighbours both ways
-    // (the two passes of the look-ahead, on lengths).
-    let mut piece: Vec<f64> = poly.lengths.iter().map(|&l| l_step.map_or(l, |s| l.min(s))).collect();
-    for i in 1..m {
-        piece[i] = piece[i].min(GRADING * piece[i - 1]);
+    let (n, m) = (poly.n_points(), poly.n_segments());
+    let hmax = l_step.unwrap_or(MAX_PIECE_MM);
+    // Piece size wanted at every point: its neighbouring segments' length, small at reversals.
+    let mut h_point = vec![0.0; n];
+    for i in 0..n {
+        let l_in = if i > 0 { poly.lengths[i - 1] } else { f64::INFINITY };
+        let l_out = if i < m { poly.lengths[i] } else { f64::INFINITY };
+        let mut h = l_in.min(l_out).min(hmax);
+        if i > 0 && i < m {
+            let (a, b) = (poly.units[i - 1], poly.units[i]);
+            let k = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+            if k >= reversal_k {
+                // Never below a few merge distances, so that no piece is merged away.
+                let floor = (4.0 * DUPLICATE_MM).min(h);
+                h = h.min(REVERSAL_PIECE_MM).min(l_in.min(l_out) / 4.0).max(floor);
+            }
+        }
+        h_point[i] = h;
     }
-    for i in (0..m.saturating_sub(1)).rev() {
-        piece[i] = piece[i].min(GRADING * piece[i + 1]);
-    }
-    let mut pts = Vec::with_capacity(poly.n_points());
-    let mut merged_to_planned = Vec::with_capacity(poly.n_points());
+    let mut pts = Vec::with_capacity(n);
+    let mut merged_to_planned = Vec::with_capacity(n);
+    let mut at = Vec::new();
     for i in 0..m {
         merged_to_planned.push(pts.len());
         let (p0, u, l) = (poly.points[i], poly.units[i], poly.lengths[i]);
-        // The 1e-9 keeps a segment that is a whole number of pieces from getting one more.
-        let pieces = (l / piece[i] - 1e-9).ceil().max(1.0) as usize;
-        for k in 0..pieces {
-            let s = l * k as f64 / pieces as f64;
+        at.clear();
+        pieces(l, h_point[i], h_point[i + 1], hmax.min(l), &mut at);
+        for &s in &at {
             pts.push([p0[0] + u[0] * s, p0[1] + u[1] * s, p0[2] + u[2] * s]);
         }
     }
     merged_to_planned.push(pts.len());
-    pts.push(poly.points[poly.n_points() - 1]);
-    let map = poly.input_to_merged.iter().map(|&m| merged_to_planned[m]).collect();
-    Ok((Polyline::new(&pts)?, map))
+    pts.push(poly.points[n - 1]);
+    let planned = Polyline::new(&pts)?;
+    // Through the planned polyline's own merge map, in case rounding merged a piece.
+    let map = poly.input_to_merged.iter().map(|&m| planned.input_to_merged[merged_to_planned[m]]).collect();
+    Ok((planned, map))
 }
 
 /// Re-point an error about planned point `i` to the first input point that became it.
@@ -158,7 +211,7 @@ fn at_input(e: PlanError, planned_to_input: &[usize]) -> PlanError {
 pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Trajectory> {
     opts.validate(robot.dof())?;
     let cart = CartesianLimits::new(opts.v_max, opts.a_max)?;
-    let (path, input_to_planned) = planned_path(points, opts.l_step)?;
+    let (path, input_to_planned) = planned_path(points, opts.l_step, opts.timing.reversal_k)?;
     // planned point -> first input point mapped to it (or the nearest earlier one).
     let mut planned_to_input = vec![0usize; path.n_points()];
     for (inp, &pl) in input_to_planned.iter().enumerate().rev() {
@@ -362,6 +415,7 @@ mod tests {
         let traj = plan(&pts, &robot, &opts).unwrap();
         assert_eq!(traj.path().n_points(), 20 + 10 + 1);
         assert_eq!(traj.input_to_planned(), &[0, 20, 30]);
+        assert!(traj.path().lengths.iter().all(|&l| (l - 5.0).abs() < 1e-9));
         assert!(traj.certificate().ok);
     }
 
@@ -374,7 +428,33 @@ mod tests {
         assert!(traj.certificate().ok);
         let l = &traj.path().lengths;
         for w in l.windows(2) {
-            assert!(w[0] <= 2.0 * w[1] * (1.0 + 1e-9) && w[1] <= 2.0 * w[0] * (1.0 + 1e-9), "{w:?}");
+            assert!(w[0] <= 2.0 * w[1] * (1.0 + 1e-6) && w[1] <= 2.0 * w[0] * (1.0 + 1e-6), "{w:?}");
+        }
+    }
+
+    #[test]
+    fn reversal_between_micron_segments_regression() {
+        // Hypothesis found this: a reversal after a 2.5e-6 mm segment made 6e-7 mm pieces, which
+        // the planned polyline merged, and the input map pointed past its end (a panic).
+        let robot = Robot::paper_arm(60.0).unwrap();
+        let pts = [[300.0, 0.0, 0.0], [310.0, 0.0, 0.0], [310.0 + 2.5e-6, 0.0, 0.0], [310.0 + 2.5e-6 - 4.2e-5, 0.0, 0.0], [305.0, 0.0, 0.0]];
+        let traj = plan(&pts, &robot, &PlanOptions::new(20.0, 20.0)).unwrap();
+        assert!(traj.certificate().ok);
+        assert_eq!(traj.input_times().len(), 5);
+    }
+
+    #[test]
+    fn reversals_stop_on_the_path_regression() {
+        // 4 points on 50 mm with a reversal once swung the tool 128 mm off the path.
+        let robot = Robot::paper_arm(60.0).unwrap();
+        for pts in [
+            vec![[300.0, 0.0, 0.0], [310.0, 0.0, 0.0], [270.0, 0.0, 0.0]],
+            vec![[300.0, -50.0, 0.0], [300.0, 50.0, 0.0], [300.0, -50.0, 0.0]],
+        ] {
+            let traj = plan(&pts, &robot, &PlanOptions::new(20.0, 123.0)).unwrap();
+            let rep = traj.report(2000.0).unwrap();
+            assert!(rep.max_deviation_mm < 0.02, "{pts:?}: deviation {} mm", rep.max_deviation_mm);
+            assert!(traj.duration() < 20.0, "{pts:?}: {} s", traj.duration());
         }
     }
 }

@@ -130,29 +130,38 @@ fn spline_curvature(path: &Polyline, samples: usize) -> Result<Vec<f64>> {
     let flat: Vec<f64> = path.points.iter().flatten().copied().collect();
     let (u0, u1) = (path.units[0], path.units[n - 2]);
     let spline = fit_quintic(&s, &flat, &u0, &[0.0; 3], &u1, &[0.0; 3])?;
-    // Evaluate in chunks of segments, so that memory stays small for long paths.
+    // Per segment (= span) the polynomials of the first and second derivative in local arc
+    // length, from the derivatives 1..5 at the span's start (Horner at the samples instead of
+    // de Boor's evaluation per sample; the same values to rounding). In chunks of segments, so
+    // that memory stays small for long paths.
     const CHUNK: usize = 1024;
     let per = samples + 1;
     let mut kappa = Vec::with_capacity(n - 1);
-    let mut times = Vec::with_capacity(CHUNK * per);
-    let mut out = Vec::new();
+    let mut ends = Vec::new();
     for start in (0..n - 1).step_by(CHUNK) {
         let end = (start + CHUNK).min(n - 1);
-        times.clear();
-        for i in start..end {
-            for k in 0..per {
-                times.push(s[i] + path.lengths[i] * k as f64 / samples as f64);
-            }
-        }
-        out.resize(3 * times.len() * 3, 0.0);
-        spline.eval_many_derivs(&times, 2, &mut out)?;
-        let block = times.len() * 3;
+        let nb = end - start;
+        ends.resize(6 * nb * 3, 0.0);
+        spline.eval_many_derivs(&s[start..end], 5, &mut ends)?;
         for (seg, i) in (start..end).enumerate() {
+            // d1[c][r], d2[c][r]: ascending coefficients of S'(tau), S''(tau) of column c.
+            let d = |r: usize, c: usize| ends[(r * nb + seg) * 3 + c];
+            let d1: [[f64; 5]; 3] = std::array::from_fn(|c| {
+                [d(1, c), d(2, c), d(3, c) * 0.5, d(4, c) * (1.0 / 6.0), d(5, c) * (1.0 / 24.0)]
+            });
+            let d2: [[f64; 4]; 3] =
+                std::array::from_fn(|c| [d(2, c), d(3, c), d(4, c) * 0.5, d(5, c) * (1.0 / 6.0)]);
             let mut worst: f64 = 0.0;
             for k in 0..per {
-                let at = (seg * per + k) * 3;
-                let d1 = &out[block + at..block + at + 3];
-                let d2 = &out[2 * block + at..2 * block + at + 3];
+                let tau = path.lengths[i] * k as f64 / samples as f64;
+                let d1: [f64; 3] = std::array::from_fn(|c| {
+                    let a = &d1[c];
+                    (((a[4] * tau + a[3]) * tau + a[2]) * tau + a[1]) * tau + a[0]
+                });
+                let d2: [f64; 3] = std::array::from_fn(|c| {
+                    let a = &d2[c];
+                    ((a[3] * tau + a[2]) * tau + a[1]) * tau + a[0]
+                });
                 let cross = [
                     d1[1] * d2[2] - d1[2] * d2[1],
                     d1[2] * d2[0] - d1[0] * d2[2],
@@ -415,6 +424,40 @@ mod tests {
         let slower = g.timing(&cart, robot.limits(), &opts, &st).unwrap();
         for (a, b) in base.times.windows(2).zip(slower.times.windows(2)) {
             assert!(b[1] - b[0] >= (a[1] - a[0]) * (1.0 - 1e-12));
+        }
+    }
+
+    /// `spline_curvature` by Horner on the span polynomials equals de Boor's evaluation at
+    /// every sample (the former implementation) to 1e-12 relative, on the reference path.
+    #[test]
+    fn spline_curvature_matches_de_boor_sampling() {
+        let path = Polyline::new(&crate::path::reference_path()).unwrap();
+        let samples = 8;
+        let fast = spline_curvature(&path, samples).unwrap();
+        let n = path.n_points();
+        let mut s = vec![0.0];
+        for (i, l) in path.lengths.iter().enumerate() {
+            s.push(s[i] + l);
+        }
+        let flat: Vec<f64> = path.points.iter().flatten().copied().collect();
+        let spline = fit_quintic(&s, &flat, &path.units[0], &[0.0; 3], &path.units[n - 2], &[0.0; 3]).unwrap();
+        let mut out = vec![0.0; 9];
+        for i in 0..n - 1 {
+            let mut worst: f64 = 0.0;
+            for k in 0..=samples {
+                let t = s[i] + path.lengths[i] * k as f64 / samples as f64;
+                spline.eval_many_derivs(&[t], 2, &mut out).unwrap();
+                let (d1, d2) = (&out[3..6], &out[6..9]);
+                let cross = [
+                    d1[1] * d2[2] - d1[2] * d2[1],
+                    d1[2] * d2[0] - d1[0] * d2[2],
+                    d1[0] * d2[1] - d1[1] * d2[0],
+                ];
+                let speed = (d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]).sqrt().max(1e-12);
+                let c = (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]).sqrt();
+                worst = worst.max(c / (speed * speed * speed));
+            }
+            assert!((fast[i] - worst).abs() <= 1e-12 * worst.max(1e-6), "segment {i}: {} vs {worst}", fast[i]);
         }
     }
 }

@@ -135,11 +135,14 @@ pub struct CertifyOptions {
 }
 
 impl Default for CertifyOptions {
-    /// 2 ms between samples (at least 8 per span): with the parabolic peak estimate at every local
-    /// maximum the sampled peak matched a zero-margin 10 kHz check to 1e-6 even at 10 ms spacing
-    /// on the reference path; the 0.1 % margin covers the rest.
+    /// 1 ms between samples (at least 8 per span), with the parabolic peak estimate at every local
+    /// maximum and the 0.1 % margin. Measured: on a hypothesis path (fine 0.05 mm arcs at 31 mm/s)
+    /// a 5 ms-wide acceleration bump inside an 11 ms span was under-read by 0.3 % at 2 ms spacing
+    /// (certified 0.9991, a 100 kHz check found 1.0011); at 1 ms and at 0.5 ms the same spline
+    /// reads 1.0021 (with the margin), i.e. caught. On the reference path 2 ms matched a 10 kHz
+    /// check to 2.4e-5, so 1 ms leaves room.
     fn default() -> Self {
-        CertifyOptions { tool_margin: 1e-3, max_sample_dt: 2e-3, min_samples_per_span: 8 }
+        CertifyOptions { tool_margin: 1e-3, max_sample_dt: 1e-3, min_samples_per_span: 8 }
     }
 }
 
@@ -210,8 +213,9 @@ pub fn certify(
 ) -> Result<Certificate> {
     validate(spline, time_scale, robot, limits, opts)?;
     let mut tally = Tally::new();
-    joint_pass(spline, time_scale, &limits.joint, &mut tally)?;
-    tool_pass(spline, time_scale, robot, limits, opts, &mut tally)?;
+    let mut tool = ToolPass::new(spline, time_scale, robot, limits, opts)?;
+    joint_pass(spline, time_scale, &limits.joint, &mut tool, &mut tally)?;
+    tool.finish(&mut tally)?;
     tally.finish()
 }
 
@@ -324,7 +328,14 @@ impl Best {
 }
 
 /// The exact joint limits (range, velocity, acceleration, jerk) span by span.
-fn joint_pass(spline: &QuinticSpline, s: f64, lim: &JointLimits, tally: &mut Tally) -> Result<()> {
+/// Each chunk's breakpoint derivatives also go to the tool pass, which samples the same spans.
+fn joint_pass(
+    spline: &QuinticSpline,
+    s: f64,
+    lim: &JointLimits,
+    tool: &mut ToolPass,
+    tally: &mut Tally,
+) -> Result<()> {
     let p = spline.columns();
     let b = spline.breakpoints();
     let n_spans = spline.n_spans();
@@ -367,6 +378,7 @@ fn joint_pass(spline: &QuinticSpline, s: f64, lim: &JointLimits, tally: &mut Tal
         ends.resize(6 * nb * p, 0.0);
         spline.eval_many_derivs(&b[s0..=s1], 5, &mut ends)?;
         check_finite("joint derivative", &ends)?;
+        tool.spans(s0, s1, &ends, nb, tally)?;
         // The interior candidates of span s0 + k: times[starts[k]..starts[k + 1]].
         times.clear();
         starts.clear();
@@ -494,100 +506,201 @@ fn parabola_peak(a: &Sample, b: &Sample, c: &Sample) -> Option<(f64, f64)> {
     (peak.is_finite() && t_vertex.is_finite()).then_some((peak, t_vertex))
 }
 
-/// The tool limits, sampled span by span (see the module docs).
-fn tool_pass(
-    spline: &QuinticSpline,
+/// One span's joint polynomials in local time `tau = t - t_span`, per column: the ascending
+/// coefficients of `S`, `S'` and `S''` (`c[d][r] = S^(r+d)(t_span+) / r!`, `r = 0..5-d`, unused
+/// entries 0), taken from the span start's derivatives that the joint pass evaluates anyway.
+type SpanPoly = [[f64; 6]; 3];
+
+/// The polynomials of span `k` of a chunk (`ends`: six derivative blocks of `nb x p`), column `j`.
+#[inline]
+fn span_poly(ends: &[f64], nb: usize, p: usize, k: usize, j: usize) -> SpanPoly {
+    let d = |r: usize| ends[(r * nb + k) * p + j];
+    std::array::from_fn(|lv| std::array::from_fn(|r| if r + lv < 6 { d(r + lv) * INV_FACT[r] } else { 0.0 }))
+}
+
+/// `S`, `S'`, `S''` of one column at local time `tau` (Horner on each).
+#[inline]
+fn eval_poly(c: &SpanPoly, tau: f64) -> [f64; 3] {
+    [
+      ((((c[0][5] * tau + c[0][4]) * tau + c[0][3]) * tau + c[0][2]) * tau + c[0][1]) * tau + c[0][0],
+      (((c[1][4] * tau + c[1][3]) * tau + c[1][2]) * tau + c[1][1]) * tau + c[1][0],
+      ((c[2][3] * tau + c[2][2]) * tau + c[2][1]) * tau + c[2][0],
+    ]
+}
+
+/// The tool limits, sampled span by span (see the module docs), fed one chunk of spans at a
+/// time by the joint pass (which has just evaluated the chunk's breakpoint derivatives). The
+/// joint states at the samples come from each span's polynomials (Horner, exact to rounding:
+/// the tests compare them with de Boor's evaluation), the tool's motion from one kinematic
+/// pass per sample ([`Robot::tool_motion_into`]) into reused buffers.
+struct ToolPass<'a> {
+    robot: &'a Robot,
+    b: &'a [f64],
+    p: usize,
     s: f64,
-    robot: &Robot,
-    limits: &Limits,
-    opts: &CertifyOptions,
-    tally: &mut Tally,
-) -> Result<()> {
-    let p = spline.columns();
-    let b = spline.breakpoints();
-    let n_spans = spline.n_spans();
-    // Intervals per span: at least min_samples - 1, spacing <= max_sample_dt in scaled time.
-    let intervals = |span: usize| -> f64 {
-        let h = s * (b[span + 1] - b[span]);
-        ((h / opts.max_sample_dt).ceil()).max((opts.min_samples_per_span - 1) as f64)
-    };
-    let total: f64 = (0..n_spans).map(intervals).sum::<f64>() + 1.0;
-    if total > MAX_TOOL_SAMPLES {
-        return Err(PlanError::invalid(format!(
-            "the tool check would take {total:.3e} samples (more than {MAX_TOOL_SAMPLES:.0e}): \
-             raise max_sample_dt ({} s) or lower time_scale ({s})",
-            opts.max_sample_dt
-        )));
+    limits: &'a Limits,
+    opts: &'a CertifyOptions,
+    margin: f64,
+    with_jerk: bool,
+    n_tracks: usize,
+    tracks: [Track; 3],
+    /// The span the samples fed so far belong to.
+    current: usize,
+    // The batch of samples awaiting the kinematics: spline times, spans (the final end is
+    // tagged n_spans), joint states q, qd, qdd (each `m x p`), for the jerk the states at
+    // `t ± step` and the steps; and the kinematics' outputs.
+    times: Vec<f64>,
+    tags: Vec<usize>,
+    state: [Vec<f64>; 3],
+    shifted: [Vec<f64>; 6],
+    steps: Vec<f64>,
+    vel: Vec<[f64; 3]>,
+    acc: Vec<[f64; 3]>,
+    acc_plus: Vec<[f64; 3]>,
+    acc_minus: Vec<[f64; 3]>,
+    scratch: Vec<[f64; 3]>,
+}
+
+impl<'a> ToolPass<'a> {
+    /// Checks the number of samples against [`MAX_TOOL_SAMPLES`] before any work.
+    fn new(
+        spline: &'a QuinticSpline,
+        s: f64,
+        robot: &'a Robot,
+        limits: &'a Limits,
+        opts: &'a CertifyOptions,
+    ) -> Result<Self> {
+        let b = spline.breakpoints();
+        let n_spans = spline.n_spans();
+        let mut pass = ToolPass {
+            robot,
+            b,
+            p: spline.columns(),
+            s,
+            limits,
+            opts,
+            margin: 1.0 + opts.tool_margin,
+            with_jerk: limits.tool_j_max.is_some(),
+            n_tracks: if limits.tool_j_max.is_some() { 3 } else { 2 },
+            tracks: [Track::default(); 3],
+            current: 0,
+            times: Vec::new(),
+            tags: Vec::new(),
+            state: Default::default(),
+            shifted: Default::default(),
+            steps: Vec::new(),
+            vel: Vec::new(),
+            acc: Vec::new(),
+            acc_plus: Vec::new(),
+            acc_minus: Vec::new(),
+            scratch: Vec::new(),
+        };
+        let total: f64 = (0..n_spans).map(|k| pass.intervals(k)).sum::<f64>() + 1.0;
+        if total > MAX_TOOL_SAMPLES {
+            return Err(PlanError::invalid(format!(
+                "the tool check would take {total:.3e} samples (more than {MAX_TOOL_SAMPLES:.0e}): \
+                 raise max_sample_dt ({} s) or lower time_scale ({s})",
+                opts.max_sample_dt
+            )));
+        }
+        let cap = (total as usize).min(TOOL_CHUNK_SAMPLES);
+        let p = pass.p;
+        pass.times.reserve(cap);
+        pass.tags.reserve(cap);
+        for v in &mut pass.state {
+            v.reserve(cap * p);
+        }
+        if pass.with_jerk {
+            for v in &mut pass.shifted {
+                v.reserve(cap * p);
+            }
+            pass.steps.reserve(cap);
+        }
+        Ok(pass)
     }
-    let jerk_limit = limits.tool_j_max;
-    let max_d = if jerk_limit.is_some() { 5 } else { 2 };
-    let margin = 1.0 + opts.tool_margin;
-    let (s2, s3) = (s * s, s * s * s);
 
-    // Reused buffers: sample times (spline time), their spans (the final end is tagged
-    // n_spans), the derivative blocks, and for the jerk the shifted states and steps.
-    let cap = TOOL_CHUNK_SAMPLES;
-    let mut times = Vec::with_capacity(cap);
-    let mut tags = Vec::with_capacity(cap);
-    let mut vals = Vec::with_capacity((max_d + 1) * cap * p);
-    let mut steps = Vec::with_capacity(if jerk_limit.is_some() { cap } else { 0 });
-    let mut shifted: [Vec<f64>; 6] = Default::default();
+    /// Intervals of span `k`: at least `min_samples - 1`, spacing ≤ `max_sample_dt` in scaled time.
+    fn intervals(&self, k: usize) -> f64 {
+        let h = self.s * (self.b[k + 1] - self.b[k]);
+        ((h / self.opts.max_sample_dt).ceil()).max((self.opts.min_samples_per_span - 1) as f64)
+    }
 
-    let n_tracks = if jerk_limit.is_some() { 3 } else { 2 };
-    let mut tracks = [Track::default(); 3];
-    let mut current = 0;
-    // The generator's position: span and sample index in it (in 0..intervals).
-    let (mut gen_span, mut gen_k, mut gen_n) = (0, 0usize, intervals(0) as usize);
-    let mut finished = false;
-    while !finished {
-        times.clear();
-        tags.clear();
-        while times.len() < cap && !finished {
-            if gen_span == n_spans {
-                times.push(b[n_spans]);
-                tags.push(n_spans);
-                finished = true;
-            } else {
-                let (t0, h) = (b[gen_span], b[gen_span + 1] - b[gen_span]);
-                times.push(t0 + h * (gen_k as f64 / gen_n as f64));
-                tags.push(gen_span);
-                gen_k += 1;
-                if gen_k == gen_n {
-                    gen_span += 1;
-                    gen_k = 0;
-                    if gen_span < n_spans {
-                        gen_n = intervals(gen_span) as usize;
+    /// Sample spans `s0..s1`, whose start derivatives 0..5 are rows `0..s1-s0` of `ends` (six
+    /// blocks of `nb x p`).
+    fn spans(&mut self, s0: usize, s1: usize, ends: &[f64], nb: usize, tally: &mut Tally) -> Result<()> {
+        let p = self.p;
+        let n_spans = self.b.len() - 1;
+        let mut polys = [[[0.0; 6]; 3]; MAX_DOF];
+        for (k, span) in (s0..s1).enumerate() {
+            for (j, poly) in polys.iter_mut().enumerate().take(p) {
+                *poly = span_poly(ends, nb, p, k, j);
+            }
+            let (t0, h) = (self.b[span], self.b[span + 1] - self.b[span]);
+            let n = self.intervals(span) as usize;
+            let step = JERK_FD_REL * h;
+            for i in 0..n {
+                let tau = h * (i as f64 / n as f64);
+                self.push(t0 + tau, span, tau, step, &polys[..p], tally)?;
+            }
+            if span == n_spans - 1 {
+                self.push(self.b[n_spans], n_spans, h, step, &polys[..p], tally)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Queue one sample (spline time `t`, span tag, local time `tau` on `polys`' span).
+    #[inline]
+    fn push(&mut self, t: f64, tag: usize, tau: f64, step: f64, polys: &[SpanPoly], tally: &mut Tally) -> Result<()> {
+        self.times.push(t);
+        self.tags.push(tag);
+        for c in polys {
+            let [q, qd, qdd] = eval_poly(c, tau);
+            self.state[0].push(q);
+            self.state[1].push(qd);
+            self.state[2].push(qdd);
+        }
+        if self.with_jerk {
+            // The span's own quintic at t ± step (also past its ends), as the Taylor expansion.
+            self.steps.push(step);
+            for (half, d) in [(0, step), (3, -step)] {
+                for c in polys {
+                    let x = eval_poly(c, tau + d);
+                    for l in 0..3 {
+                        self.shifted[half + l].push(x[l]);
                     }
                 }
             }
         }
-        let m = times.len();
-        let mp = m * p;
-        vals.resize((max_d + 1) * mp, 0.0);
-        spline.eval_many_derivs(&times, max_d, &mut vals)?;
-        check_finite("joint derivative", &vals)?;
-        let (q, qd, qdd) = (&vals[..mp], &vals[mp..2 * mp], &vals[2 * mp..3 * mp]);
-        let vel = robot.tool_velocities(q, qd)?;
-        let acc = robot.tool_accelerations(q, qd, qdd)?;
-        let jerk = match jerk_limit {
-            Some(_) => {
-                steps.clear();
-                steps.extend(tags.iter().map(|&sp: &usize| {
-                    let span = sp.min(n_spans - 1);
-                    JERK_FD_REL * (b[span + 1] - b[span])
-                }));
-                taylor_shift(&vals, m, p, &steps, &mut shifted);
-                let [qp, qdp, qddp, qm, qdm, qddm] = &shifted;
-                let plus = robot.tool_accelerations(qp, qdp, qddp)?;
-                let minus = robot.tool_accelerations(qm, qdm, qddm)?;
-                Some((plus, minus))
-            }
-            None => None,
-        };
+        if self.times.len() >= TOOL_CHUNK_SAMPLES {
+            self.flush(tally)?;
+        }
+        Ok(())
+    }
 
+    /// Run the kinematics on the queued samples and feed them to the tracks.
+    fn flush(&mut self, tally: &mut Tally) -> Result<()> {
+        let m = self.times.len();
+        if m == 0 {
+            return Ok(());
+        }
+        let (s, s2, s3) = (self.s, self.s * self.s, self.s * self.s * self.s);
+        self.vel.resize(m, [0.0; 3]);
+        self.acc.resize(m, [0.0; 3]);
+        let [q, qd, qdd] = &self.state;
+        self.robot.tool_motion_into(q, qd, qdd, &mut self.vel, &mut self.acc);
+        if self.with_jerk {
+            self.acc_plus.resize(m, [0.0; 3]);
+            self.acc_minus.resize(m, [0.0; 3]);
+            self.scratch.resize(m, [0.0; 3]);
+            let [qp, qdp, qddp, qm, qdm, qddm] = &self.shifted;
+            self.robot.tool_motion_into(qp, qdp, qddp, &mut self.scratch, &mut self.acc_plus);
+            self.robot.tool_motion_into(qm, qdm, qddm, &mut self.scratch, &mut self.acc_minus);
+        }
         for i in 0..m {
-            let v = [vel[i][0] / s, vel[i][1] / s, vel[i][2] / s];
-            let a = [acc[i][0] / s2, acc[i][1] / s2, acc[i][2] / s2];
+            let (vel, acc) = (self.vel[i], self.acc[i]);
+            let v = [vel[0] / s, vel[1] / s, vel[2] / s];
+            let a = [acc[0] / s2, acc[1] / s2, acc[2] / s2];
             let speed = norm(&v);
             let a_norm = norm(&a);
             let (tangential, normal) = if speed > STOPPED_MM_S {
@@ -596,19 +709,16 @@ fn tool_pass(
             } else {
                 (0.0, a_norm)
             };
-            let t = times[i];
+            let t = self.times[i];
             let mut samples = [
                 Sample { t, f: speed, ..Sample::default() },
                 Sample { t, f: a_norm, tangential, normal },
                 Sample::default(),
             ];
-            if let Some((plus, minus)) = &jerk {
-                let inv = 1.0 / (2.0 * steps[i] * s3);
-                let jv = [
-                    (plus[i][0] - minus[i][0]) * inv,
-                    (plus[i][1] - minus[i][1]) * inv,
-                    (plus[i][2] - minus[i][2]) * inv,
-                ];
+            if self.with_jerk {
+                let (plus, minus) = (self.acc_plus[i], self.acc_minus[i]);
+                let inv = 1.0 / (2.0 * self.steps[i] * s3);
+                let jv = [(plus[0] - minus[0]) * inv, (plus[1] - minus[1]) * inv, (plus[2] - minus[2]) * inv];
                 samples[2] = Sample { t, f: norm(&jv), ..Sample::default() };
             }
             if samples.iter().any(|x| !x.f.is_finite()) {
@@ -618,23 +728,36 @@ fn tool_pass(
                 )));
             }
             // The first sample of a new span (or the final end) also ends the current one.
-            let boundary = tags[i] != current;
+            let boundary = self.tags[i] != self.current;
             let mut done = [None; 3];
-            for ((tr, &x), d) in tracks.iter_mut().zip(&samples).zip(&mut done).take(n_tracks) {
+            for ((tr, &x), d) in self.tracks.iter_mut().zip(&samples).zip(&mut done).take(self.n_tracks) {
                 *d = tr.feed(x, boundary);
             }
             if done[0].is_some() {
-                finish_tool_span(current - 1, &done[..n_tracks], s, limits, margin, tally);
+                finish_tool_span(self.current - 1, &done[..self.n_tracks], s, self.limits, self.margin, tally);
             }
             if boundary {
-                current = tags[i];
+                self.current = self.tags[i];
             }
         }
+        self.times.clear();
+        self.tags.clear();
+        self.steps.clear();
+        for v in self.state.iter_mut().chain(self.shifted.iter_mut()) {
+            v.clear();
+        }
+        Ok(())
     }
-    // The last span waits for a sample after the final end that never comes.
-    let last: [Option<Sample>; 3] = std::array::from_fn(|k| tracks[k].pending.take());
-    finish_tool_span(n_spans - 1, &last[..n_tracks], s, limits, margin, tally);
-    Ok(())
+
+    /// After the last span: the last batch, and the last span's maximum, which waits for a
+    /// sample after the final end that never comes.
+    fn finish(mut self, tally: &mut Tally) -> Result<()> {
+        self.flush(tally)?;
+        let n_spans = self.b.len() - 1;
+        let last: [Option<Sample>; 3] = std::array::from_fn(|k| self.tracks[k].pending.take());
+        finish_tool_span(n_spans - 1, &last[..self.n_tracks], self.s, self.limits, self.margin, tally);
+        Ok(())
+    }
 }
 
 /// Hand one span's tool maxima to the tally.
@@ -663,22 +786,6 @@ fn finish_tool_span(
                 normal: best.normal,
             });
         }
-    }
-}
-
-/// The joint states at `t ± step` from the derivatives 0..5 at `t` (`vals`: six blocks of
-/// `m x p`): the span's quintic Taylor-expanded exactly, `S^(l)(t ± d) = sum_r S^(r)(t)
-/// (±d)^(r-l) / (r-l)!`. Into `out`: q, qd, qdd at `+step`, then at `-step`, each `m x p`.
-fn taylor_shift(vals: &[f64], m: usize, p: usize, steps: &[f64], out: &mut [Vec<f64>; 6]) {
-    let mp = m * p;
-    for (o, buf) in out.iter_mut().enumerate() {
-        let (level, sign) = (o % 3, if o < 3 { 1.0 } else { -1.0 });
-        buf.clear();
-        buf.extend((0..mp).map(|idx| {
-            let d = sign * steps[idx / p];
-            // Horner in d over r = level..5.
-            (level..6).rev().fold(0.0, |acc, r| acc * d + vals[r * mp + idx] * INV_FACT[r - level])
-        }));
     }
 }
 

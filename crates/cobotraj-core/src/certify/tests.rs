@@ -390,3 +390,59 @@ fn certify_overflow_is_an_error_not_nan() {
     let r = certify(&spline, 1.0, &arm(), &unit_limits(4), &CertifyOptions::default());
     assert!(matches!(r, Err(PlanError::Internal { .. })), "{r:?}");
 }
+
+/// The tool pass takes the joint states at its samples from each span's polynomials (Horner on
+/// the coefficients from the span start's derivatives) instead of de Boor's evaluation: on the
+/// reference path's spline and on ringing random splines they agree within 1e-9 of each
+/// column's largest |S|, |S'|, |S''| (the monomial form could cancel; it does not here).
+#[test]
+fn span_polynomials_match_de_boor_at_the_tool_samples() {
+    let mut rng = Rng(11);
+    let mut splines = vec![reference_spline().0];
+    for _ in 0..8 {
+        splines.push(random_spline(&mut rng, 40));
+    }
+    for (which, spline) in splines.iter().enumerate() {
+        let p = spline.columns();
+        let b = spline.breakpoints();
+        let nb = b.len();
+        let mut ends = vec![0.0; 6 * nb * p];
+        spline.eval_many_derivs(b, 5, &mut ends).unwrap();
+        // Samples: 33 per span, both ends included, and the states by both methods.
+        let mut times = Vec::new();
+        let mut horner = Vec::new();
+        for span in 0..spline.n_spans() {
+            let (t0, h) = (b[span], b[span + 1] - b[span]);
+            for i in 0..=32 {
+                let tau = h * (i as f64 / 32.0);
+                times.push(t0 + tau);
+                for j in 0..p {
+                    horner.push(eval_poly(&span_poly(&ends, nb, p, span, j), tau));
+                }
+            }
+        }
+        let m = times.len();
+        let mut vals = vec![0.0; 3 * m * p];
+        spline.eval_many_derivs(&times, 2, &mut vals).unwrap();
+        let mut scale = [[0.0f64; MAX_DOF]; 3];
+        for d in 0..3 {
+            for i in 0..m {
+                for j in 0..p {
+                    scale[d][j] = scale[d][j].max(vals[(d * m + i) * p + j].abs());
+                }
+            }
+        }
+        let mut worst = 0.0f64;
+        for i in 0..m {
+            for j in 0..p {
+                for d in 0..3 {
+                    // At a span's last sample de Boor evaluates the next span (the same value).
+                    let err = (horner[i * p + j][d] - vals[(d * m + i) * p + j]).abs() / scale[d][j];
+                    worst = worst.max(err);
+                }
+            }
+        }
+        assert!(worst <= 1e-9, "spline {which}: relative error {worst:.3e}");
+        eprintln!("spline {which}: Horner vs de Boor, worst relative error {worst:.3e}");
+    }
+}

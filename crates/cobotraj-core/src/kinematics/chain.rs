@@ -188,4 +188,34 @@ impl ChainState {
         }
         out
     }
+
+    /// The tool point's linear velocity `J qd` and acceleration `J qdd + Jdot qd` (mm/s,
+    /// mm/s²) in one pass over the joints: the linear rows of [`Self::twist`] and
+    /// `twist(qdd) + jdot_qdot(qd)` without the angular rows or a second `twist`.
+    #[inline]
+    pub(crate) fn linear_motion(&self, qd: &[f64], qdd: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+        let n = self.n;
+        let p = self.tool.p;
+        let mut lever = [Vector3::zeros(); MAX_DOF];
+        let mut v = Vector3::zeros();
+        let mut a = Vector3::zeros();
+        for i in 0..n {
+            lever[i] = p - self.origin[i];
+            let col = self.axis[i].cross(&lever[i]);
+            v += col * qd[i];
+            a += col * qdd[i];
+        }
+        // Jdot qd, as in `jdot_qdot`, linear rows only.
+        let mut w = Vector3::zeros();
+        let mut dorig = Vector3::zeros();
+        for i in 0..n {
+            if i > 0 {
+                dorig += w.cross(&(self.origin[i] - self.origin[i - 1]));
+            }
+            let dz = w.cross(&self.axis[i]);
+            a += (dz.cross(&lever[i]) + self.axis[i].cross(&(v - dorig))) * qd[i];
+            w += self.axis[i] * qd[i];
+        }
+        (v, a)
+    }
 }

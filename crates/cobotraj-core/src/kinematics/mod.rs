@@ -617,6 +617,60 @@ impl Robot {
             .collect())
     }
 
+    /// The tool point's linear velocity `J qd` (mm/s) and acceleration `J qdd + Jdot qd`
+    /// (mm/s²) of `N` joint states (`q`, `qd`, `qdd` flat `N × p`) into `vel[..N]`, `acc[..N]`:
+    /// the linear rows of [`Self::tool_velocities`] and [`Self::tool_accelerations`] in one
+    /// forward pass per state, for the certification's hot loop. For the paper's arm it is the
+    /// closed form in cylindrical coordinates (no chain product; equal to the chain's to
+    /// rounding).
+    ///
+    /// Not validating: the values are not checked finite (a non-finite input gives non-finite
+    /// output). Panics if the slice lengths disagree (`q`, `qd`, `qdd` must have `N p` values
+    /// with `N = vel.len() = acc.len()`).
+    pub fn tool_motion_into(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        vel: &mut [[f64; 3]],
+        acc: &mut [[f64; 3]],
+    ) {
+        let n = self.dof();
+        let m = vel.len();
+        assert!(
+            acc.len() == m && q.len() == m * n && qd.len() == m * n && qdd.len() == m * n,
+            "tool_motion_into: {m} states need q, qd, qdd of {} values and acc of {m} rows, got {}, {}, {}, {}",
+            m * n,
+            q.len(),
+            qd.len(),
+            qdd.len(),
+            acc.len()
+        );
+        let states = q.chunks_exact(n).zip(qd.chunks_exact(n)).zip(qdd.chunks_exact(n));
+        match &self.closed_form {
+            Some(arm) => {
+                for ((((qi, qdi), qddi), v), a) in states.zip(vel.iter_mut()).zip(acc.iter_mut()) {
+                    (*v, *a) = arm.tool_motion(qi, qdi, qddi);
+                }
+            }
+            None => {
+                for ((((qi, qdi), qddi), v), a) in states.zip(vel.iter_mut()).zip(acc.iter_mut()) {
+                    let (lv, la) = self.chain.forward(qi).linear_motion(qdi, qddi);
+                    *v = lv.into();
+                    *a = la.into();
+                }
+            }
+        }
+    }
+
+    /// [`Self::tool_motion_into`] by the generic chain even for the paper's arm (the oracle
+    /// of the closed form in the tests).
+    #[cfg(test)]
+    pub(crate) fn tool_motion_chain(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> ([f64; 3], [f64; 3]) {
+        let (v, a) = self.chain.forward(q).linear_motion(qd, qdd);
+        (v.into(), a.into())
+    }
+
     fn ik_numerical(&self, target: &Target, seed: &[f64], opts: &IkOptions) -> Result<IkSolution> {
         self.check_config("seed", seed)?;
         let n = self.dof();

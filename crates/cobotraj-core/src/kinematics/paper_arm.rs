@@ -300,6 +300,39 @@ impl PaperArm {
             },
         }
     }
+
+    /// The pen tip's linear velocity and acceleration (mm/s, mm/s², world frame) at joint state
+    /// `q`, `qd`, `qdd` (4 values each), in closed form: the tip is `(R cos q1, R sin q1, Z)`
+    /// with `R = sum_k L_k cos phi_k`, `Z = d1 + sum_k L_k sin phi_k` over the planar links
+    /// `L = (a2, a3, l4)` at `phi = (q2 + pi/2, q2 + q3, q2 + q3 + q4 - pi/2)` (module docs;
+    /// general `q4`, the pitch is not assumed held). In cylindrical components the velocity is
+    /// `(R', R q1', Z')` and the acceleration `(R'' - R q1'^2, 2 R' q1' + R q1'', Z'')`.
+    #[inline]
+    pub(crate) fn tool_motion(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> ([f64; 3], [f64; 3]) {
+        let len = [PAPER_A2_MM, PAPER_A3_MM, self.l4];
+        let phi = [q[1] + FRAC_PI_2, q[1] + q[2], q[1] + q[2] + q[3] - FRAC_PI_2];
+        let w = [qd[1], qd[1] + qd[2], qd[1] + qd[2] + qd[3]];
+        let al = [qdd[1], qdd[1] + qdd[2], qdd[1] + qdd[2] + qdd[3]];
+        let (mut r, mut rd, mut rdd, mut zd, mut zdd) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for k in 0..3 {
+            let (s, c) = phi[k].sin_cos();
+            let (lc, ls) = (len[k] * c, len[k] * s);
+            let w2 = w[k] * w[k];
+            r += lc;
+            rd -= ls * w[k];
+            zd += lc * w[k];
+            rdd -= lc * w2 + ls * al[k];
+            zdd += lc * al[k] - ls * w2;
+        }
+        let (th_d, th_dd) = (qd[0], qdd[0]);
+        let (vr, vt) = (rd, r * th_d);
+        let (ar, at) = (rdd - r * th_d * th_d, 2.0 * rd * th_d + r * th_dd);
+        let (s1, c1) = q[0].sin_cos();
+        (
+            [c1 * vr - s1 * vt, s1 * vr + c1 * vt, zd],
+            [c1 * ar - s1 * at, s1 * ar + c1 * at, zdd],
+        )
+    }
 }
 
 /// `Found`, or `Singular` if the condition number exceeds `max_condition`.

@@ -747,3 +747,43 @@ fn wrap_into_range_picks_the_representative_nearest_the_previous_angle() {
     // Rounding just outside a bound is clamped onto it.
     assert_eq!(wrap_into_range(1.0 + 1e-14, -1.0, 1.0, 0.0), Some(1.0));
 }
+
+#[test]
+fn tool_motion_into_matches_the_validating_batches_and_the_closed_form_the_chain() {
+    let mut rng = Rng(2024);
+    for robot in [
+        Robot::paper_arm(60.0).unwrap(),
+        Robot::paper_arm_with_pitch(0.0, 0.3).unwrap(),
+        ur5(),
+        iiwa(),
+        craig_chain(),
+    ] {
+        let n = robot.dof();
+        let m = 200;
+        let mut q = Vec::new();
+        let mut qd = Vec::new();
+        let mut qdd = Vec::new();
+        for _ in 0..m {
+            q.extend(rng.config(&robot));
+            qd.extend((0..n).map(|_| rng.uniform(-3.0, 3.0)));
+            qdd.extend((0..n).map(|_| rng.uniform(-5.0, 5.0)));
+        }
+        let mut vel = vec![[0.0; 3]; m];
+        let mut acc = vec![[0.0; 3]; m];
+        robot.tool_motion_into(&q, &qd, &qdd, &mut vel, &mut acc);
+        let v6 = robot.tool_velocities(&q, &qd).unwrap();
+        let a6 = robot.tool_accelerations(&q, &qd, &qdd).unwrap();
+        for i in 0..m {
+            let s = n * i..n * (i + 1);
+            let (cv, ca) = robot.tool_motion_chain(&q[s.clone()], &qd[s.clone()], &qdd[s]);
+            let vs = 1.0 + (0..3).map(|r| v6[i][r].abs()).fold(0.0, f64::max);
+            let as_ = 1.0 + (0..3).map(|r| a6[i][r].abs()).fold(0.0, f64::max);
+            for r in 0..3 {
+                assert!((vel[i][r] - v6[i][r]).abs() <= 1e-9 * vs, "vel {i} {r}: {} vs {}", vel[i][r], v6[i][r]);
+                assert!((acc[i][r] - a6[i][r]).abs() <= 1e-9 * as_, "acc {i} {r}: {} vs {}", acc[i][r], a6[i][r]);
+                assert!((cv[r] - v6[i][r]).abs() <= 1e-9 * vs);
+                assert!((ca[r] - a6[i][r]).abs() <= 1e-9 * as_);
+            }
+        }
+    }
+}
