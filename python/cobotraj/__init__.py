@@ -18,6 +18,7 @@ from .cartesian import (
 from .robot import Robot
 from .spline import Spline, fit_quintic
 from .trajectory import Samples, Trajectory, plan
+from .batch import plan_batch
 from .errors import (
     InternalError,
     InvalidInput,
@@ -35,6 +36,7 @@ __all__ = [
     "Trajectory",
     "Samples",
     "plan",
+    "plan_batch",
     "Spline",
     "fit_quintic",
     "Profile",

@@ -271,3 +271,15 @@ def trajectory_from_parts(
     rounds: list[tuple[float, float, int]],
     joint_bound_segments: int,
 ) -> TrajectoryCore: ...
+def plan_batch(
+    paths: list[npt.NDArray[np.float64]],
+    robot: RobotCore,
+    v_max: float,
+    a_max: float,
+    j_max: float | None = None,
+    joint_j_max: list[float] | None = None,
+    l_step: float | None = None,
+    max_repair_rounds: int = 4,
+    allow_singular: bool = False,
+    threads: int | None = None,
+) -> list[TrajectoryCore | PlanningError]: ...

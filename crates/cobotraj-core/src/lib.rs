@@ -6,6 +6,7 @@
 //! ```
 //! Units everywhere: mm, rad, s. Pure Rust; the Python binding lives in `cobotraj-py`.
 
+pub mod batch;
 pub mod bspline;
 pub mod cartesian;
 pub mod certify;

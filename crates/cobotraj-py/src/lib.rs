@@ -1,6 +1,7 @@
 //! `cobotraj._core`: the thin pyo3 binding of `cobotraj-core`. It converts numpy arrays, releases
 //! the GIL around all work, and maps core errors to the Python exception classes; no maths here.
 
+mod batch;
 mod cartesian;
 mod convert;
 mod errors;
@@ -25,5 +26,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(plan::trajectory_from_parts, m)?)?;
     m.add_class::<plan::TrajectoryCore>()?;
+    m.add_function(wrap_pyfunction!(batch::plan_batch, m)?)?;
     Ok(())
 }

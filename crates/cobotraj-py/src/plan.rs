@@ -61,7 +61,7 @@ fn report_dict<'py>(py: Python<'py>, r: &Report) -> PyResult<Bound<'py, PyDict>>
 /// The native trajectory. Use `cobotraj.Trajectory`.
 #[pyclass(frozen, module = "cobotraj._core", name = "TrajectoryCore")]
 pub struct TrajectoryCore {
-    inner: Trajectory,
+    pub(crate) inner: Trajectory,
 }
 
 #[pymethods]

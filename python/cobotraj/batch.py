@@ -1,0 +1,97 @@
+"""Batch planning: many independent paths through the whole pipeline, in parallel in Rust.
+
+The paths are planned by ``cobotraj_core::batch::plan_batch`` on a rayon thread pool built for
+the call (no global state), with the GIL released for the whole batch; results keep the order
+of the input. Units: mm, rad, s.
+"""
+
+from __future__ import annotations
+
+import numbers
+from collections.abc import Iterable
+from typing import Any, Literal
+
+import numpy as np
+
+from . import _core
+from ._convert import as_float, as_optional_float, as_points
+from .errors import PlanningError, invalid
+from .robot import Robot
+from .trajectory import Trajectory
+
+__all__ = ["plan_batch"]
+
+
+def plan_batch(
+    paths: Iterable[Any],
+    robot: Robot,
+    v_max: float,
+    a_max: float,
+    j_max: float | None = None,
+    joint_j_max: Any = None,
+    l_step: float | None = None,
+    max_repair_rounds: int = 4,
+    allow_singular: bool = False,
+    threads: int | None = None,
+    errors: Literal["raise", "return"] = "raise",
+) -> list[Any]:
+    """Plan every path of ``paths`` on ``robot`` with the same limits, in parallel.
+
+    Parameters
+    ----------
+    paths : iterable of array_like, each shape (N_k, 3)
+        The tool paths, mm (a (B, N, 3) array is B paths).
+    robot, v_max, a_max, j_max, joint_j_max, l_step, max_repair_rounds, allow_singular
+        As for :func:`cobotraj.plan`, the same for every path.
+    threads : int, optional
+        Worker threads (default: one per available core; 1 plans serially).
+    errors : {"raise", "return"}
+        ``"raise"``: raise the error of the first path that failed (lowest index), after the
+        whole batch ran. ``"return"``: a failed path's slot holds its exception object (a
+        :class:`PlanningError`); the others hold their :class:`Trajectory`.
+
+    Returns
+    -------
+    list of Trajectory (or PlanningError with ``errors="return"``), in the order of ``paths``.
+    Every error carries ``path_index`` (which path) besides ``index`` (which point).
+    """
+    if errors not in ("raise", "return"):
+        raise invalid(f'errors must be "raise" or "return", got {errors!r}')
+    if not isinstance(robot, Robot):
+        raise invalid(f"robot must be a cobotraj.Robot, got {type(robot).__name__}")
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, numbers.Integral) or threads < 1):
+        raise invalid(f"threads must be an integer >= 1 or None, got {threads!r}")
+    if isinstance(max_repair_rounds, bool) or not isinstance(max_repair_rounds, (int, np.integer)) or max_repair_rounds < 0:
+        raise invalid(f"max_repair_rounds must be an integer >= 0, got {max_repair_rounds!r}")
+    if isinstance(paths, (str, bytes)) or not isinstance(paths, Iterable):
+        raise invalid(f"paths must be an iterable of (N, 3) arrays, got {type(paths).__name__}")
+    jj = None
+    if joint_j_max is not None:
+        arr = np.asarray(joint_j_max, dtype=np.float64)
+        jj = (np.full(robot.dof, float(arr)) if arr.ndim == 0 else arr).tolist()
+    vm, am = as_float(v_max, "v_max"), as_float(a_max, "a_max")
+    jm, ls = as_optional_float(j_max, "j_max"), as_optional_float(l_step, "l_step")
+
+    out: list[Any] = []
+    good: list[np.ndarray] = []
+    slots: list[int] = []
+    for k, p in enumerate(paths):
+        try:
+            good.append(as_points(p, f"paths[{k}]"))
+            slots.append(k)
+            out.append(None)
+        except PlanningError as exc:
+            exc.path_index = k  # type: ignore[attr-defined]
+            out.append(exc)
+    results = _core.plan_batch(good, robot._core, vm, am, jm, jj, ls, int(max_repair_rounds), bool(allow_singular), threads)
+    for k, r in zip(slots, results):
+        if isinstance(r, BaseException):
+            r.path_index = k  # type: ignore[attr-defined]
+            out[k] = r
+        else:
+            out[k] = Trajectory._wrap(r, robot)
+    if errors == "raise":
+        for r in out:
+            if isinstance(r, BaseException):
+                raise r
+    return out
