@@ -1,0 +1,182 @@
+"""Never over a limit: a seeded random sweep of paths and limits, every returned trajectory
+checked by the independent 10 kHz checker of test_plan.py, every failure a PlanningError with
+a message.
+
+COBOTRAJ_SWEEP_N paths (default 200), seed COBOTRAJ_SWEEP_SEED (default 7). Case i is drawn
+from its own generator (seed, i), so any case can be rebuilt alone with `sweep_case(seed, i)`.
+With COBOTRAJ_SWEEP_FAILURES=<dir>, every violation and unexpected error is saved there as an
+.npz reproducer (points, limits, what went wrong). The large run:
+
+    COBOTRAJ_SWEEP_N=100000 COBOTRAJ_SWEEP_FAILURES=/tmp/sweep pytest tests/test_sweep.py -s
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import cobotraj as ct
+from conftest import DUPLICATE_MM
+from test_plan import independent_check
+
+ARM = ct.Robot.paper_arm(tool_length=60.0)
+# Paths in one plan_batch call share their limits.
+BATCH = 25
+# The checker's tolerances, as in test_plan.py: joint bounds are exact per span; the tool's
+# speed, acceleration and jerk are certified by sampling with a 0.1 % margin and checked here
+# by finite differences.
+EXACT, SAMPLED = 1 + 1e-9, 1 + 1e-3
+
+
+def sweep_limits(seed: int, batch: int) -> dict[str, Any]:
+    """The limits of one batch: tool speed 5-1000 mm/s and acceleration 5-3000 mm/s², at times
+    a tool jerk limit, joint jerk limits, l_step; one batch in a hundred at an extreme."""
+    rng = np.random.default_rng([seed, 1, batch])
+    kw: dict[str, Any] = {"v_max": 10 ** rng.uniform(0.7, 3.0), "a_max": 10 ** rng.uniform(0.7, 3.5)}
+    if rng.random() < 0.01:
+        kw["v_max"], kw["a_max"] = rng.choice([1e-2, 1e4]), rng.choice([1e-2, 1e5])
+    if rng.random() < 0.2:
+        kw["j_max"] = 10 ** rng.uniform(1.5, 5.0)
+    if rng.random() < 0.2:
+        kw["joint_j_max"] = 10 ** rng.uniform(0.0, 3.0)
+    if rng.random() < 0.2:
+        kw["l_step"] = 10 ** rng.uniform(-0.5, 1.5)
+    return kw
+
+
+def sweep_case(seed: int, i: int) -> np.ndarray:
+    """Path i of the sweep: 5-40 points of lines, corners (sharp, shallow, within 1e-9 rad of
+    straight), 180° reversals, arcs of 0.01-2 mm segments, repeated points and sub-micron
+    steps, in a plane or a ramp at some height; clipped into the reachable annulus in front of
+    the arm, except for one path in thirty, shifted anywhere (near the base axis, behind the
+    arm, out of reach)."""
+    rng = np.random.default_rng([seed, 0, i])
+    n = int(rng.integers(5, 41))
+    r0, phi0 = rng.uniform(260.0, 440.0), rng.uniform(-0.9, 0.9)
+    pts = [np.array([r0 * np.cos(phi0), r0 * np.sin(phi0)])]
+    heading = rng.uniform(-np.pi, np.pi)
+
+    def line(length: float, steps: int) -> None:
+        d = np.array([np.cos(heading), np.sin(heading)])
+        pts.extend(pts[-1] + length * (k / steps) * d for k in range(1, steps + 1))
+
+    while len(pts) < n:
+        kind = rng.choice(["line", "corner", "shallow", "straight", "reverse", "arc", "repeat", "tiny"],
+                          p=[0.2, 0.2, 0.1, 0.05, 0.1, 0.2, 0.1, 0.05])  # fmt: skip
+        if kind == "repeat":
+            pts.append(pts[-1].copy())
+            continue
+        if kind == "tiny":  # below, at and above the 1e-6 mm merge distance
+            line(rng.choice([3e-7, 1e-6, 3e-6, 1e-4]), 1)
+            continue
+        if kind == "arc":
+            radius = 10 ** rng.uniform(0.5, 2.0)
+            seg = rng.choice([0.01, 0.05, 0.3, 1.0, 2.0])
+            sweep = rng.uniform(0.1, 3.0) * rng.choice([-1, 1])
+            m = int(min(n - len(pts), max(2, abs(sweep) * radius / seg)))
+            side = np.sign(sweep)
+            centre = pts[-1] + radius * side * np.array([-np.sin(heading), np.cos(heading)])
+            a0 = np.arctan2(*(pts[-1] - centre)[::-1])
+            sweep = side * min(abs(sweep), m * seg / radius)
+            for k in range(1, m + 1):
+                a = a0 + sweep * k / m
+                pts.append(centre + radius * np.array([np.cos(a), np.sin(a)]))
+            heading += sweep
+            continue
+        heading += {
+            "line": 0.0,
+            "corner": rng.choice([-1, 1]) * rng.uniform(0.3, 2.9),
+            "shallow": rng.choice([-1, 1]) * rng.uniform(0.01, 0.3),
+            "straight": rng.choice([-1, 1]) * 10 ** rng.uniform(-12, -9),
+            "reverse": np.pi,
+        }[kind]
+        line(10 ** rng.uniform(-1.0, 2.0), int(rng.integers(1, 4)))
+    xy = np.array(pts[:n])
+    if rng.random() < 1 / 30:  # anywhere, near the base axis and out of reach included
+        xy += rng.uniform(-500.0, 200.0, 2) * [1.0, 1.5]
+    else:
+        r = np.clip(np.hypot(xy[:, 0], xy[:, 1]), 230.0, 470.0)
+        phi = np.clip(np.arctan2(xy[:, 1], xy[:, 0]), -np.pi / 3, np.pi / 3)
+        xy = np.column_stack([r * np.cos(phi), r * np.sin(phi)])
+    z = np.full(n, rng.uniform(-60.0, 120.0) if rng.random() < 0.5 else 0.0)
+    if rng.random() < 0.2:
+        z += np.linspace(0.0, rng.uniform(-40.0, 40.0), n)
+    return np.column_stack([xy, z])
+
+
+def check(traj: ct.Trajectory, points: np.ndarray, kw: dict[str, Any]) -> tuple[dict[str, float], list[str]]:
+    """The independent checker's ratios (plus joint and tool jerk where limited) and every
+    problem found: a ratio over its tolerance, a NaN or inf in any output, a missed point."""
+    r = independent_check(traj, ARM, kw["v_max"], kw["a_max"])
+    ratios = {k: r[k] for k in ("qd", "qdd", "v", "a")}
+    ratios["range_over"] = r["range_over"]
+    bs = traj.to_scipy()
+    if "joint_j_max" in kw:
+        t = np.linspace(0.0, traj.duration, int(min(400_000, np.ceil(traj.duration * 10_000.0))) + 1)
+        ratios["qddd"] = float(np.max(np.abs(bs(t, 3))) / kw["joint_j_max"])
+    if "j_max" in kw:
+        # Third differences at 2 kHz: at 10 kHz the rounding of the FK (~1e-13 mm) divided by
+        # dt³ is ~0.5 mm/s³, a false 0.1 % over a 300 mm/s³ limit.
+        t = np.linspace(0.0, traj.duration, int(min(400_000, np.ceil(traj.duration * 2_000.0))) + 1)
+        x, dt = ARM.fk(bs(t)), t[1] - t[0]
+        jerk = np.linalg.norm(x[3:] - 3 * x[2:-1] + 3 * x[1:-2] - x[:-3], axis=1) / dt**3
+        ratios["j"] = float(jerk.max() / kw["j_max"])
+    problems = [f"{k} ratio {v:.6g}" for k, v in ratios.items()
+                if k != "range_over" and v > (EXACT if k in ("qd", "qdd", "qddd") else SAMPLED)]  # fmt: skip
+    if ratios["range_over"] > 0.0:
+        problems.append(f"joint range exceeded by {ratios['range_over']:.3g} rad")
+    outputs = {"knots": traj.knots, "control_points": traj.control_points, "times": traj.times,
+               "planned_times": traj.planned_times, "lookahead_speeds": traj.lookahead_speeds}  # fmt: skip
+    problems += [f"non-finite {name}" for name, a in outputs.items() if not np.all(np.isfinite(a))]
+    if not np.all(np.isfinite(list(traj.report()["limit_ratios"].values()))):
+        problems.append("non-finite report")
+    miss = float(np.max(np.linalg.norm(ARM.fk(bs(traj.times)) - points, axis=1)))
+    if not miss <= DUPLICATE_MM + 1e-9:  # a merged point is up to DUPLICATE_MM from its twin
+        problems.append(f"misses an input point by {miss:.3g} mm")
+    return ratios, problems
+
+
+def test_random_sweep_never_exceeds_a_limit():
+    n = int(os.environ.get("COBOTRAJ_SWEEP_N", "200"))
+    seed = int(os.environ.get("COBOTRAJ_SWEEP_SEED", "7"))
+    out_dir = os.environ.get("COBOTRAJ_SWEEP_FAILURES")
+    outcomes: collections.Counter[str] = collections.Counter()
+    worst: dict[str, tuple[float, int]] = {}
+    bad: list[str] = []
+    start = time.monotonic()
+    for b in range(0, (n + BATCH - 1) // BATCH):
+        kw = sweep_limits(seed, b)
+        cases = list(range(b * BATCH, min(n, (b + 1) * BATCH)))
+        paths = [sweep_case(seed, i) for i in cases]
+        results = ct.plan_batch(paths, ARM, threads=1, errors="return", **kw)
+        for i, pts, res in zip(cases, paths, results):
+            if isinstance(res, ct.Trajectory):
+                ratios, problems = check(res, pts, kw)
+                outcomes["planned"] += 1
+                for k, v in ratios.items():
+                    if v > worst.get(k, (-np.inf, -1))[0]:
+                        worst[k] = (v, i)
+            elif isinstance(res, ct.InternalError) or not isinstance(res, ct.PlanningError) or not str(res):
+                problems = [f"{type(res).__name__}: {res!r}"]
+            else:
+                outcomes[type(res).__name__] += 1
+                problems = []
+            if problems:
+                bad.append(f"case {i}: " + "; ".join(problems))
+                if out_dir:
+                    Path(out_dir).mkdir(parents=True, exist_ok=True)
+                    np.savez(Path(out_dir) / f"seed{seed}_case{i}.npz", points=pts, limits=json.dumps(kw),
+                             problems=json.dumps(problems), seed=seed, case=i)  # fmt: skip
+        if (b + 1) % 400 == 0:
+            print(f"[{time.monotonic() - start:7.0f} s] {cases[-1] + 1}/{n}: {dict(outcomes)}, {len(bad)} bad", flush=True)
+    summary = {k: f"{v:.6g} (case {i})" for k, (v, i) in worst.items()}
+    print(f"\nsweep seed {seed}, {n} paths in {time.monotonic() - start:.0f} s: {dict(outcomes)}; worst {summary}; {len(bad)} bad")
+    assert not bad, "\n".join(bad[:20])
+    # The sweep must mostly plan, or it checks little.
+    assert outcomes["planned"] >= 0.8 * n, outcomes
