@@ -55,15 +55,17 @@ def _brute_force_deviation(x: np.ndarray, poly: np.ndarray, chunk: int = 2048) -
     return out
 
 
-def polyline_deviation(x: np.ndarray, poly: np.ndarray, k: int = 4) -> np.ndarray:
+def polyline_deviation(x: np.ndarray, poly: np.ndarray, ks: tuple[int, ...] = (4, 32, 256)) -> np.ndarray:
     """Exact distance of every point of x (m, 3) to the polyline poly (n, 3).
 
     Fast path: for each point only the segments touching its k nearest vertices are tried. That
     is exact whenever the found distance d <= r_k - L_max/2 (r_k: distance to the k-th nearest
     vertex, L_max: longest segment), because any other segment has both ends at >= r_k and so
     every point on it is at >= r_k - L/2 (triangle inequality through its nearer end). Points
-    that fail this proof (and all points when scipy is missing) get the brute force over all
-    segments, so the answer is always exact.
+    that fail this proof are tried again with the next, larger k of `ks` (points far from the
+    path, e.g. a rest-to-rest move cutting across, need many vertices for the proof), and the
+    rest (all points when scipy is missing) get the brute force over all segments, so the answer
+    is always exact.
     """
     poly = np.asarray(poly, float)
     x = np.asarray(x, float)
@@ -74,17 +76,25 @@ def polyline_deviation(x: np.ndarray, poly: np.ndarray, k: int = 4) -> np.ndarra
         from scipy.spatial import cKDTree
     except ImportError:
         return _brute_force_deviation(x, poly)
-    k = min(k, n)
-    r, idx = cKDTree(poly).query(x, k=k)
-    r, idx = r.reshape(len(x), k), idx.reshape(len(x), k)
-    # Segments j-1 and j touch vertex j; clip to the valid range 0 .. n-2.
-    seg = np.concatenate([np.clip(idx - 1, 0, n - 2), np.clip(idx, 0, n - 2)], axis=1)
-    d = _segment_distance(x[:, None, :], poly[seg], poly[seg + 1]).min(axis=1)
+    tree = cKDTree(poly)
     l_max = np.linalg.norm(np.diff(poly, axis=0), axis=1).max()
-    unproven = d > r[:, -1] - 0.5 * l_max
-    if k < n and unproven.any():
-        d[unproven] = _brute_force_deviation(x[unproven], poly)
+    d = np.empty(len(x))
+    todo = np.arange(len(x))
+    for k in ks:
+        if k >= n or not len(todo):
+            break
+        r, idx = tree.query(x[todo], k=k)
+        # Segments j-1 and j touch vertex j; clip to the valid range 0 .. n-2.
+        seg = np.concatenate([np.clip(idx - 1, 0, n - 2), np.clip(idx, 0, n - 2)], axis=1)
+        d[todo] = _segment_distance(x[todo, None, :], poly[seg], poly[seg + 1]).min(axis=1)
+        todo = todo[d[todo] > r[:, -1] - 0.5 * l_max]
+    if len(todo):
+        d[todo] = _brute_force_deviation(x[todo], poly)
     return d
+
+
+CHUNK = 200_000  # samples per block: bounds the memory of long trajectories (mstraj: minutes)
+HALO = 2  # samples either side of a block: the second differences at its edges are then exact
 
 
 def check(
@@ -105,47 +115,73 @@ def check(
     robot : ct.Robot; its joint_ranges, v_max and a_max are the joint limits.
     v_max, a_max : tool speed (mm/s) and tool acceleration-norm (mm/s^2) limits.
     path : the input polyline (n, 3), mm.
+
+    The samples are processed in blocks of CHUNK with HALO samples of overlap, which gives the
+    same numbers as one pass over all samples (central differences inside, second-order
+    one-sided ones at the trajectory's two ends only) in bounded memory.
     """
     t = sample_times(duration, rate_hz)
     dt = t[1] - t[0]
-    Q = np.asarray(q(t), float)
-    QD = np.asarray(qd(t), float) if qd is not None else _diff(Q, dt)
-    QDD = np.asarray(qdd(t), float) if qdd is not None else _diff(QD, dt)
-
+    m = len(t)
+    path = np.asarray(path, float)
     lo, hi = np.asarray(robot.joint_ranges, float).T
     mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
-    jv = np.broadcast_to(np.asarray(robot.v_max, float), Q.shape[1:])
-    ja = np.broadcast_to(np.asarray(robot.a_max, float), Q.shape[1:])
+    p = len(lo)
+    jv = np.broadcast_to(np.asarray(robot.v_max, float), (p,))
+    ja = np.broadcast_to(np.asarray(robot.a_max, float), (p,))
 
-    # Tool motion from FK of the sampled joints only (independent of the planner's Jacobians).
-    X = np.asarray(robot.fk(Q), float)
-    V = _diff(X, dt)
-    A = _diff(V, dt)
-    speed = np.linalg.norm(V, axis=1)
-    acc = np.linalg.norm(A, axis=1)
+    worst = dict.fromkeys(("joint_range", "joint_velocity", "joint_acceleration", "tool_speed",
+                           "tool_acceleration", "joint_acc_jump", "tool_acc_jump", "deviation"), 0.0)
+    prev = None  # (qdd, a) of the last sample of the previous block, for the jumps across blocks
+    for b0 in range(0, m, CHUNK):
+        b1 = min(b0 + CHUNK, m)
+        e0, e1 = max(b0 - HALO, 0), min(b1 + HALO, m)
+        te = t[e0:e1]
+        Q = np.asarray(q(te), float)
+        QD = np.asarray(qd(te), float) if qd is not None else _diff(Q, dt)
+        QDD = np.asarray(qdd(te), float) if qdd is not None else _diff(QD, dt)
+        # Tool motion from FK of the sampled joints only (independent of the planner's Jacobians).
+        X = np.asarray(robot.fk(Q), float)
+        V = _diff(X, dt)
+        A = _diff(V, dt)
+        inner = slice(b0 - e0, b1 - e0)
+        Q, QD, QDD, X, V, A = Q[inner], QD[inner], QDD[inner], X[inner], V[inner], A[inner]
+        if prev is not None:  # the step from the previous block's last sample to this one's first
+            QDD_j, A_j = np.vstack([prev[0], QDD]), np.vstack([prev[1], A])
+        else:
+            QDD_j, A_j = QDD, A
+        prev = (QDD[-1:], A[-1:])
+        for key, val in (
+            # |q - centre| / half-width: 1.0 touches a bound of the range.
+            ("joint_range", (np.abs(Q - mid) / half).max()),
+            ("joint_velocity", (np.abs(QD) / jv).max()),
+            ("joint_acceleration", (np.abs(QDD) / ja).max()),
+            ("tool_speed", np.linalg.norm(V, axis=1).max() / v_max),
+            ("tool_acceleration", np.linalg.norm(A, axis=1).max() / a_max),
+            ("joint_acc_jump", np.abs(np.diff(QDD_j, axis=0)).max(initial=0.0)),
+            ("tool_acc_jump", np.linalg.norm(np.diff(A_j, axis=0), axis=1).max(initial=0.0)),
+            ("deviation", polyline_deviation(X, path).max()),
+        ):
+            worst[key] = max(worst[key], float(val))
+        if b0 == 0:
+            x_start = X[0]
+        x_end = X[-1]
 
-    ratios = {
-        # |q - centre| / half-width: 1.0 touches a bound of the range.
-        "joint_range": float((np.abs(Q - mid) / half).max()),
-        "joint_velocity": float((np.abs(QD) / jv).max()),
-        "joint_acceleration": float((np.abs(QDD) / ja).max()),
-        "tool_speed": float(speed.max() / v_max),
-        "tool_acceleration": float(acc.max() / a_max),
-    }
-    worst = max(ratios, key=ratios.get)
-    dev = polyline_deviation(X, path)
+    ratios = {k: worst[k] for k in ("joint_range", "joint_velocity", "joint_acceleration", "tool_speed",
+                                    "tool_acceleration")}
+    name = max(ratios, key=ratios.get)
     return {
         "rate_hz": rate_hz,
-        "samples": len(t),
+        "samples": m,
         "limit_ratios": ratios,
-        "worst_limit": worst,
-        "worst_ratio": ratios[worst],
-        "ok": bool(ratios[worst] <= 1.0 + 1e-9),
-        "joint_acc_jump_rad_s2": float(np.abs(np.diff(QDD, axis=0)).max()),
-        "tool_acc_jump_mm_s2": float(np.linalg.norm(np.diff(A, axis=0), axis=1).max()),
-        "max_deviation_mm": float(dev.max()),
+        "worst_limit": name,
+        "worst_ratio": ratios[name],
+        "ok": bool(ratios[name] <= 1.0 + 1e-9),
+        "joint_acc_jump_rad_s2": worst["joint_acc_jump"],
+        "tool_acc_jump_mm_s2": worst["tool_acc_jump"],
+        "max_deviation_mm": worst["deviation"],
         # Does the motion start and end at the path's ends? (a rest-to-rest move may, a
         # path-following one must.)
-        "start_error_mm": float(np.linalg.norm(X[0] - path[0])),
-        "end_error_mm": float(np.linalg.norm(X[-1] - path[-1])),
+        "start_error_mm": float(np.linalg.norm(x_start - path[0])),
+        "end_error_mm": float(np.linalg.norm(x_end - path[-1])),
     }

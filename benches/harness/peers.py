@@ -48,8 +48,11 @@ def cobotraj_plan(path, robot, v_max, a_max, quick):
     def view(tr):
         return tr.q, tr.qd, tr.qdd, tr.duration
 
-    return [Entry("cobotraj", "plan()", lambda: ct.plan(path, robot, v_max, a_max), view,
-                  "all stages, certified")]
+    tr = ct.plan(path, robot, v_max, a_max)
+    e = Entry("cobotraj", "plan()", lambda: ct.plan(path, robot, v_max, a_max), view, "all stages, certified")
+    # What made this shape's plan slow or fast: refits of the local repair, the global time scale.
+    e.extra = {"repair_rounds": len(tr.repair_rounds) - 1, "time_scale": tr.time_scale}
+    return [e]
 
 
 # ---------------------------------------------------------------------------- scipy
@@ -89,35 +92,44 @@ def _path_parameter(path: np.ndarray) -> np.ndarray:
     return s / s[-1]
 
 
+def _toppra_problem(path, robot):
+    """TOPP-RA's modules and its joint path data, or a Skip when toppra is missing: the IK joint
+    points of the path over the normalised chord-length parameter s in [0, 1]."""
+    try:
+        import toppra as ta
+        import toppra.algorithm as algo
+        import toppra.constraint as constraint
+    except ImportError as e:
+        return Skip("TOPP-RA", f"toppra missing ({e}); pip install toppra")
+    ta.setup_logging("WARNING")
+    q = np.asarray(robot.ik(path), float)
+    ss = _path_parameter(path)
+    # Points closer than 1e-12 in s would make the spline singular; cobotraj merges them too.
+    keep = np.r_[True, np.diff(ss) > 1e-12]
+    return (ta, algo, constraint), ss[keep], q[keep]
+
+
 def toppra_joint(path, robot, v_max, a_max, quick):
     """TOPP-RA: time-optimal parameterisation of one joint path (a cubic spline through the IK
     joint points over s in [0, 1]) under the joint velocity and acceleration limits only, at
     several gridpoint counts; then the same with the tool speed and acceleration-norm limits
     added (``_tool_constraints``). TOPP-RA enforces its constraints at the gridpoints only; the
     checker shows what happens between them."""
-    try:
-        import toppra as ta
-        import toppra.algorithm as algo
-        import toppra.constraint as constraint
-    except ImportError as e:
-        return [Skip("TOPP-RA", f"toppra missing ({e}); pip install toppra")]
-    ta.setup_logging("WARNING")
-    q = np.asarray(robot.ik(path), float)
-    ss = _path_parameter(path)
-    # Points closer than 1e-9 in s would make the spline singular; cobotraj merges them too.
-    keep = np.r_[True, np.diff(ss) > 1e-12]
-    ss, q = ss[keep], q[keep]
-    p = q.shape[1]
-    vj = np.broadcast_to(np.asarray(robot.v_max, float), (p,))
-    aj = np.broadcast_to(np.asarray(robot.a_max, float), (p,))
-    vlim = np.c_[-vj, vj]
-    alim = np.c_[-aj, aj]
+    prob = _toppra_problem(path, robot)
+    if isinstance(prob, Skip):
+        return [prob]
     grids = TOPPRA_GRIDS[:2] if quick else TOPPRA_GRIDS
-    out = []
-    for tool in (False, True):
-        for n in grids:
-            out.append(_toppra_entry(ta, algo, constraint, robot, ss, q, vlim, alim, v_max, a_max, n, tool))
-    return out
+    return [_toppra_entry(*prob, robot, v_max, a_max, n, tool) for tool in (False, True) for n in grids]
+
+
+def toppra_at(path, robot, v_max, a_max, n, scale=1.0):
+    """One joint + tool limit TOPP-RA entry at n gridpoints, every limit it is given multiplied
+    by `scale` (< 1: a safety margin against the excursions between gridpoints); for the
+    gridpoint search. A Skip when toppra is missing."""
+    prob = _toppra_problem(path, robot)
+    if isinstance(prob, Skip):
+        return prob
+    return _toppra_entry(*prob, robot, v_max, a_max, n, True, scale)
 
 
 TOOL_POLYGON = 16  # sides of the polygon that stands in for the tool-acceleration disc
@@ -154,15 +166,20 @@ def _tool_constraints(constraint, robot, joint_path, vj, v_max, a_max):
             constraint.SecondOrderConstraint(inv_dyn, lambda q: F, lambda q: g, dof=len(vj))]
 
 
-def _toppra_entry(ta, algo, constraint, robot, ss, q, vlim, alim, v_max, a_max, n, tool):
+def _toppra_entry(mods, ss, q, robot, v_max, a_max, n, tool, scale=1.0):
     """One TOPP-RA run (what is timed: spline setup, constraints, solve, trajectory)."""
+    ta, algo, constraint = mods
+    p = q.shape[1]
+    vj = scale * np.broadcast_to(np.asarray(robot.v_max, float), (p,))
+    aj = scale * np.broadcast_to(np.asarray(robot.a_max, float), (p,))
+    vlim, alim = np.c_[-vj, vj], np.c_[-aj, aj]
 
-    def run(n=n):
+    def run():
         joint_path = ta.SplineInterpolator(ss, q)
         cons = [constraint.JointVelocityConstraint(vlim),
                 constraint.JointAccelerationConstraint(alim)]
         if tool:
-            cons += _tool_constraints(constraint, robot, joint_path, vlim[:, 1], v_max, a_max)
+            cons += _tool_constraints(constraint, robot, joint_path, vj, scale * v_max, scale * a_max)
         inst = algo.TOPPRA(cons, joint_path, gridpoints=np.linspace(0.0, 1.0, n),
                            parametrizer="ParametrizeConstAccel")
         jt = inst.compute_trajectory(0.0, 0.0)
@@ -174,8 +191,11 @@ def _toppra_entry(ta, algo, constraint, robot, ss, q, vlim, alim, v_max, a_max, 
         return jt.eval, jt.evald, jt.evaldd, float(jt.duration)
 
     what = "joint + tool limits" if tool else "joint limits"
-    return Entry("TOPP-RA", f"{what}, {n} gridpoints", run, view,
-                 f"{what}; spline setup + solve + trajectory")
+    if scale != 1.0:
+        what += f" x{scale:g}"
+    e = Entry("TOPP-RA", f"{what}, {n} gridpoints", run, view, f"{what}; spline setup + solve + trajectory")
+    e.extra = {"gridpoints": n, "tool_limits": tool, "scale": scale}
+    return e
 
 
 # ---------------------------------------------------------------------------- Ruckig
@@ -223,13 +243,17 @@ def ruckig_rest_to_rest(path, robot, v_max, a_max, quick):
         return traj
 
     def view(traj):
-        # at_time is per time point; vectorise by a Python loop (only for the checker, untimed).
-        def sampler(k):
-            def f(t):
-                return np.array([traj.at_time(float(ti))[k] for ti in np.atleast_1d(t)])
-            return f
+        # at_time gives (q, qd, qdd) of one time point: a Python loop (only for the checker,
+        # untimed), run once per array of times the checker asks all three for.
+        last = {"t": None}
 
-        return sampler(0), sampler(1), sampler(2), float(traj.duration)
+        def states(t):
+            if last["t"] is not t:
+                last["t"], last["s"] = t, np.array([traj.at_time(float(ti)) for ti in np.atleast_1d(t)])
+            return last["s"]
+
+        return (lambda t: states(t)[:, 0], lambda t: states(t)[:, 1], lambda t: states(t)[:, 2],
+                float(traj.duration))
 
     out = [Entry("Ruckig", f"rest-to-rest q[0] -> q[{far}]", run, view,
                  "state-to-state only; does not follow the path")]
@@ -243,4 +267,93 @@ def ruckig_rest_to_rest(path, robot, v_max, a_max, quick):
     return out
 
 
-ADAPTERS = [cobotraj_plan, scipy_spline, toppra_joint, ruckig_rest_to_rest]
+# ---------------------------------------------------------------------------- Robotics Toolbox
+MSTRAJ_DT = 1e-3  # s: mstraj samples at a 1 kHz controller rate
+# Peak accelerations of RTB's jtraj quintic blends (zero end accelerations), v = segment velocity:
+# a blend between segments, position-consistent as mstraj makes it, peaks at 1.5 dv / T; the
+# half-length first and last blends, which start or end at rest but cover v T, at 3.94 v / T
+# (the maximum of y'' for y = 3s^5 - 8s^4 + 6s^3 on [0, 1]).
+BLEND_PEAK, END_BLEND_PEAK = 1.5, 3.94
+
+
+def mstraj_tacc(qv: np.ndarray, aj: np.ndarray, dt: float = MSTRAJ_DT) -> float:
+    """The smallest blend time whose blends keep every joint within its acceleration limit.
+
+    mstraj takes joint speed limits but no acceleration limit; each segment lasts at least
+    2 tacc, which on a dense path (segments of 1.6 mm, a few ms at the speed limits) is always
+    the binding term. With every segment at 2 tacc, segment k moves at dq_k / (2 tacc); a blend
+    (time tacc) changes that by ddq / (2 tacc), peaking at 0.75 |ddq| / tacc^2, and the end
+    blends (time tacc / 2) peak at 3.94 |dq| / tacc^2. Rounded up to the sample step as mstraj
+    does."""
+    dq = np.diff(qv, axis=0)
+    need = np.maximum(BLEND_PEAK / 2 * np.abs(np.diff(dq, axis=0)).max(axis=0),
+                      END_BLEND_PEAK * np.maximum(np.abs(dq[0]), np.abs(dq[-1])))
+    tacc = float(np.sqrt((need / aj).max()))
+    return float(np.ceil(tacc / dt) * dt)
+
+
+def quintic_hermite(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray):
+    """(q, qd, qdd) callables of time from samples of position, velocity and acceleration on a
+    uniform grid t: on each step the quintic matching both ends' q, qd, qdd. mstraj's motion is
+    piecewise linear and quintic (its blends are RTB's jtraj) with every piece joining at a
+    sample, so this reproduces it exactly between the samples, not only at them."""
+    h = float(t[1] - t[0])
+
+    def evaluate(x, r):
+        x = np.clip(np.asarray(x, float), t[0], t[-1])
+        i = np.minimum(((x - t[0]) / h).astype(np.int64), len(t) - 2)
+        s = ((x - t[i]) / h)[:, None]
+        y0, y1 = q[i], q[i + 1]
+        v0, v1 = qd[i] * h, qd[i + 1] * h
+        a0, a1 = qdd[i] * h * h, qdd[i + 1] * h * h
+        dy = y1 - y0
+        c = [y0, v0, 0.5 * a0,
+             10 * dy - 6 * v0 - 4 * v1 - 1.5 * a0 + 0.5 * a1,
+             -15 * dy + 8 * v0 + 7 * v1 + 1.5 * a0 - a1,
+             6 * dy - 3 * v0 - 3 * v1 - 0.5 * a0 + 0.5 * a1]
+        out = np.zeros_like(y0)
+        for k in range(5, r - 1, -1):  # Horner on the r-th derivative of sum c_k s^k
+            falling = np.prod(np.arange(k - r + 1, k + 1)) if r else 1
+            out = out * s + falling * c[k]
+        return out / h**r
+
+    return (lambda x: evaluate(x, 0)), (lambda x: evaluate(x, 1)), (lambda x: evaluate(x, 2))
+
+
+def rtb_mstraj(path, robot, v_max, a_max, quick):
+    """Robotics Toolbox ``mstraj`` through cobotraj's joint points (``robot.ik`` of the planned
+    polyline), joint speed limits as qdmax, sampled at 1 kHz; two blend times: the smallest that
+    keeps the blends within the joint accelerations (``mstraj_tacc``) and the one that gives
+    cobotraj's duration (every segment at its 2 tacc minimum). It is a joint-space planner: it
+    knows no tool limit and no acceleration limit, and its blends cut the via points."""
+    try:
+        from roboticstoolbox.tools.trajectory import mstraj
+    except ImportError as e:
+        return [Skip("RTB", f"roboticstoolbox-python missing ({e}); pip install roboticstoolbox-python",
+                     "mstraj")]
+    tr = ct.plan(path, robot, v_max, a_max)
+    qv = np.asarray(robot.ik(tr.planned_points), float)
+    vj = np.broadcast_to(np.asarray(robot.v_max, float), (qv.shape[1],))
+    aj = np.broadcast_to(np.asarray(robot.a_max, float), (qv.shape[1],))
+    tacc_a = mstraj_tacc(qv, aj)
+    tacc_t = float(np.ceil(tr.duration / (2 * (len(qv) - 1)) / MSTRAJ_DT) * MSTRAJ_DT)
+
+    def entry(tacc, why):
+        def run():
+            return mstraj(qv, MSTRAJ_DT, tacc, qdmax=vj)
+
+        def view(tj):
+            t = np.asarray(tj.t, float)
+            return (*quintic_hermite(t, np.asarray(tj.q), np.asarray(tj.qd), np.asarray(tj.qdd)), float(t[-1]))
+
+        e = Entry("RTB", f"mstraj, tacc {tacc * 1e3:.0f} ms ({why})", run, view,
+                  "joint points of cobotraj's polyline; joint speed limits; 1 kHz samples")
+        e.extra = {"tacc_s": tacc, "dt_s": MSTRAJ_DT, "via_points": len(qv)}
+        return e
+
+    same = entry(tacc_t, "cobotraj's duration")
+    # --quick keeps the short one: the other lasts minutes, a long check for a smoke run.
+    return [same] if quick else [entry(tacc_a, "blends within joint a_max"), same]
+
+
+ADAPTERS = [cobotraj_plan, scipy_spline, toppra_joint, ruckig_rest_to_rest, rtb_mstraj]
