@@ -4,7 +4,7 @@
 //! points ─► Polyline (validate, merge, l_step) ─► IK (stage 3) ─► Geometry (stage 4 caps)
 //!        ─► ┌► timing (stage 4) ─► quintic fit (stage 5) ─► certify (stage 6) ─┐
 //!           └──────────── local repair: lower caps where a limit broke ◄──────────┘
-//!        ─► global time scale s ≥ 1 for what is left ─► certify again ─► Trajectory
+//!        ─► global time scale s ≥ 1 for what is left (certificate scaled with it, or certified again) ─► Trajectory
 //! ```
 //! The repair (DESIGN §6; rules from `benches/timing_prototype/final.py`) works per violating
 //! span k, on the v² caps of its two end points and on its average acceleration:
@@ -23,7 +23,7 @@ use crate::kinematics::{IkOptions, Robot};
 use crate::lookahead::CartesianLimits;
 use crate::path::{Point, Polyline};
 use crate::timing::{Geometry, TimingOptions, TimingState};
-use crate::tolerances::DUPLICATE_MM;
+use crate::tolerances::{DUPLICATE_MM, RESCALE_WITHOUT_RESAMPLING};
 use crate::trajectory::{RepairRound, Trajectory};
 
 /// Everything `plan` takes besides the points and the robot. Units mm, rad, s.
@@ -251,10 +251,18 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
     let p = robot.dof();
     let mut state = geom.initial_state();
     let mut rounds = Vec::new();
+    // Sampled a little denser than asked, so that a final time scale up to
+    // RESCALE_WITHOUT_RESAMPLING keeps the requested spacing and its certificate follows from
+    // this one by `Certificate::time_scaled`, without a second certification.
+    let dense = CertifyOptions {
+        max_sample_dt: opts.certify.max_sample_dt / RESCALE_WITHOUT_RESAMPLING,
+        min_sample_dt: opts.certify.min_sample_dt / RESCALE_WITHOUT_RESAMPLING,
+        ..opts.certify
+    };
     let (spline, cert, timing) = loop {
         let timing = geom.timing(&cart, &joint, &opts.timing, &state)?;
         let spline = fit_quintic_at_rest(&timing.times, &q, p)?;
-        let cert = certify(&spline, 1.0, robot, &limits, &opts.certify)?;
+        let cert = certify(&spline, 1.0, robot, &limits, &dense)?;
         let worst = cert.max_ratio.iter().copied().fold(0.0, f64::max);
         rounds.push(RepairRound {
             duration: spline.t_end(),
@@ -285,9 +293,11 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
         state = repair(&state, &timing.speeds, &to_repair, opts);
     };
     // The global time scale for what is left (velocity ~ 1/s, acceleration ~ 1/s², jerk ~ 1/s³).
-    // The tool is sampled, and the samples move when the time axis stretches, so the scaled
-    // spline is certified again and, rarely, stretched once more.
+    // Up to RESCALE_WITHOUT_RESAMPLING the certificate is scaled with the spline; beyond it the
+    // tool samples would end too far apart, so the scaled spline is certified again and, rarely,
+    // stretched once more.
     let mut scale = 1.0f64;
+    let fitted = (spline.knots().to_vec(), cert.clone());
     let (mut spline, mut cert) = (spline, cert);
     for _ in 0..4 {
         let r = |k: LimitKind| cert.max_ratio[k as usize];
@@ -303,9 +313,13 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
         }
         let step = needed * (1.0 + 1e-6);
         scale *= step;
-        let knots: Vec<f64> = spline.knots().iter().map(|t| t * step).collect();
+        let knots: Vec<f64> = fitted.0.iter().map(|t| t * scale).collect();
         spline = QuinticSpline::from_parts(knots, spline.control_points().to_vec(), p)?;
-        cert = certify(&spline, 1.0, robot, &limits, &opts.certify)?;
+        cert = if scale <= RESCALE_WITHOUT_RESAMPLING {
+            fitted.1.time_scaled(scale)
+        } else {
+            certify(&spline, 1.0, robot, &limits, &opts.certify)?
+        };
     }
     if !cert.ok {
         return Err(PlanError::internal(format!(

@@ -45,6 +45,7 @@ mod tests;
 use crate::bspline::QuinticSpline;
 use crate::error::{check_non_negative, PlanError, Result};
 use crate::kinematics::{JointLimits, Robot, MAX_DOF};
+use rayon::prelude::*;
 
 /// Central-difference step of the tool jerk, relative to the span's length. The truncation
 /// error is about `(step / h)^2` times the jerk's variation over the span (1e-10), the rounding
@@ -109,6 +110,18 @@ impl LimitKind {
             LimitKind::ToolJerk => "tool_jerk",
         }
     }
+
+    /// The power of the time scale that divides this limit's ratio when the time axis is
+    /// stretched by `s` (`q(t/s)`): 0 for the range, 1 for speeds, 2 for accelerations, 3 for
+    /// jerks. For the tool too: `J q̇` scales as `1/s`, `J q̈ + J̇ q̇` as `1/s²`.
+    pub fn time_order(&self) -> i32 {
+        match self {
+            LimitKind::JointRange => 0,
+            LimitKind::JointVelocity | LimitKind::ToolSpeed => 1,
+            LimitKind::JointAcceleration | LimitKind::ToolAcceleration => 2,
+            LimitKind::JointJerk | LimitKind::ToolJerk => 3,
+        }
+    }
 }
 
 /// Joint limits (range rad, velocity rad/s, acceleration rad/s², optional jerk rad/s³ from
@@ -130,25 +143,32 @@ pub struct CertifyOptions {
     /// Largest time between tool samples inside a span (s, scaled time; `inf`: only
     /// `min_samples_per_span`).
     pub max_sample_dt: f64,
-    /// Fewest tool samples per span, both ends included (≥ 2).
+    /// Fewest tool samples per span, both ends included (≥ 2), but never closer together than
+    /// `min_sample_dt`: a span shorter than `(min_samples_per_span - 1) min_sample_dt` gets the
+    /// intervals of that spacing (at least one).
     pub min_samples_per_span: usize,
+    /// Closest spacing (s, scaled time) that `min_samples_per_span` may ask for; `0`: none.
+    pub min_sample_dt: f64,
 }
 
 impl Default for CertifyOptions {
-    /// 1 ms between samples (at least 8 per span), with the parabolic peak estimate at every local
-    /// maximum and the 0.1 % margin. Measured: on a hypothesis path (fine 0.05 mm arcs at 31 mm/s)
+    /// 1 ms between samples (at least 8 per span, but not closer than 62.5 µs: 16 kHz, finer than
+    /// the independent 10 kHz check; it binds only on spans under 0.44 ms, as on paths of 10⁶
+    /// points, where 8 per span would be 8 million samples), with the parabolic peak estimate at
+    /// every local maximum and the 0.1 % margin. Measured: on a hypothesis path (fine 0.05 mm arcs at 31 mm/s)
     /// a 5 ms-wide acceleration bump inside an 11 ms span was under-read by 0.3 % at 2 ms spacing
     /// (certified 0.9991, a 100 kHz check found 1.0011); at 1 ms and at 0.5 ms the same spline
     /// reads 1.0021 (with the margin), i.e. caught. On the reference path 2 ms matched a 10 kHz
     /// check to 2.4e-5, so 1 ms leaves room.
     fn default() -> Self {
-        CertifyOptions { tool_margin: 1e-3, max_sample_dt: 1e-3, min_samples_per_span: 8 }
+        CertifyOptions { tool_margin: 1e-3, max_sample_dt: 1e-3, min_samples_per_span: 8, min_sample_dt: 62.5e-6 }
     }
 }
 
 impl CertifyOptions {
     pub fn validate(&self) -> Result<()> {
         check_non_negative("tool_margin", self.tool_margin)?;
+        check_non_negative("min_sample_dt", self.min_sample_dt)?;
         if self.max_sample_dt.is_nan() || self.max_sample_dt <= 0.0 {
             return Err(PlanError::invalid(format!(
                 "max_sample_dt must be > 0 (s; inf allowed), got {}",
@@ -198,6 +218,28 @@ pub struct Certificate {
     pub ok: bool,
 }
 
+impl Certificate {
+    /// The certificate of the same spline with its time axis stretched by `s ≥ 1`, derived
+    /// without sampling again: every ratio is divided by `s^time_order`, every time multiplied
+    /// by `s`. Exact for the joint limits (certified per span); for the tool limits the samples
+    /// keep their places on the curve and end `s` times further apart in time, so a certificate
+    /// sampled at `max_sample_dt / s` stands for one sampled at `max_sample_dt`.
+    pub fn time_scaled(&self, s: f64) -> Certificate {
+        let scale = |p: &Peak| {
+            let f = s.powi(p.kind.time_order());
+            Peak { time: p.time * s, ratio: p.ratio / f, tangential: p.tangential / (s * s), normal: p.normal / (s * s), ..*p }
+        };
+        let worst = std::array::from_fn(|k| self.worst[k].as_ref().map(scale));
+        let violations: Vec<Peak> = self.violations.iter().map(scale).filter(|p| p.ratio > 1.0).collect();
+        Certificate {
+            max_ratio: std::array::from_fn(|k| self.worst[k].as_ref().map_or(0.0, |p| scale(p).ratio)),
+            worst,
+            ok: violations.is_empty(),
+            violations,
+        }
+    }
+}
+
 /// Certify `q(t) = spline(t / time_scale)` on `robot` against `limits` (DESIGN §6).
 ///
 /// Errors: [`PlanError::InvalidInput`] for a time scale that is not finite or below 1, a robot
@@ -212,11 +254,46 @@ pub fn certify(
     opts: &CertifyOptions,
 ) -> Result<Certificate> {
     validate(spline, time_scale, robot, limits, opts)?;
-    let mut tally = Tally::new();
-    let mut tool = ToolPass::new(spline, time_scale, robot, limits, opts)?;
-    joint_pass(spline, time_scale, &limits.joint, &mut tool, &mut tally)?;
-    tool.finish(&mut tally)?;
-    tally.finish()
+    let n = spline.n_spans();
+    let b = spline.breakpoints();
+    let total: f64 = (0..n).map(|k| intervals(b, time_scale, opts, k)).sum::<f64>() + 1.0;
+    if total > MAX_TOOL_SAMPLES {
+        return Err(PlanError::invalid(format!(
+            "the tool check would take {total:.3e} samples (more than {MAX_TOOL_SAMPLES:.0e}): \
+             raise max_sample_dt ({} s) or lower time_scale ({time_scale})",
+            opts.max_sample_dt
+        )));
+    }
+    // Long splines in contiguous parts, one per thread of the current rayon pool (one thread:
+    // one part, as inside a serial batch). Each part's tool pass runs one span past its end,
+    // so that the peaks at the part's last breakpoint see both neighbours; that span's tool
+    // maxima are offered twice and `Tally::merge` keeps the larger.
+    let parts = rayon::current_num_threads().min(n / PARALLEL_MIN_SPANS).max(1);
+    let cut: Vec<usize> = (0..=parts).map(|k| k * n / parts).collect();
+    let tallies = (0..parts)
+        .into_par_iter()
+        .map(|k| {
+            let mut tally = Tally::new();
+            let end = (cut[k + 1] + 1).min(n);
+            let mut tool = ToolPass::new(spline, time_scale, robot, limits, opts, cut[k], end);
+            joint_pass(spline, time_scale, &limits.joint, &mut tool, &mut tally, cut[k]..cut[k + 1])?;
+            tool.finish(&mut tally)?;
+            Ok(tally)
+        })
+        .collect::<Result<Vec<Tally>>>()?;
+    tallies.into_iter().reduce(Tally::merge).expect("at least one part").finish()
+}
+
+/// Splines of at least twice this many spans are certified in parallel parts (per-part work
+/// of ~10 ms and more, well above the cost of a rayon task).
+pub const PARALLEL_MIN_SPANS: usize = 32_768;
+
+/// Intervals of span `k` (breakpoints `b`, time scale `s`): spacing ≤ `max_sample_dt` in scaled
+/// time, and at least `min_samples - 1` unless that would put them closer than `min_sample_dt`.
+fn intervals(b: &[f64], s: f64, opts: &CertifyOptions, k: usize) -> f64 {
+    let h = s * (b[k + 1] - b[k]);
+    let fewest = ((opts.min_samples_per_span - 1) as f64).min((h / opts.min_sample_dt).ceil()).max(1.0);
+    (h / opts.max_sample_dt).ceil().max(fewest)
 }
 
 fn validate(
@@ -282,11 +359,34 @@ impl Tally {
         }
     }
 
+    /// The tally of two parts: the larger worst peak, every violation, and of a (span, kind,
+    /// joint) offered by both (the span the parts share for the tool) the larger.
+    fn merge(mut self, other: Tally) -> Tally {
+        self.nan |= other.nan;
+        for (w, o) in self.worst.iter_mut().zip(other.worst) {
+            if let Some(o) = o {
+                if w.is_none_or(|w| o.ratio > w.ratio) {
+                    *w = Some(o);
+                }
+            }
+        }
+        self.violations.extend(other.violations);
+        self
+    }
+
     fn finish(mut self) -> Result<Certificate> {
         if self.nan {
             return Err(PlanError::internal("certify: a limit ratio is NaN"));
         }
         self.violations.sort_by_key(|p| (p.span, p.kind as usize, p.joint));
+        // Of duplicates (parts' shared spans) keep the larger: sorted by key, so adjacent.
+        self.violations.dedup_by(|later, kept| {
+            let same = (later.span, later.kind, later.joint) == (kept.span, kept.kind, kept.joint);
+            if same && later.ratio > kept.ratio {
+                *kept = *later;
+            }
+            same
+        });
         let max_ratio = std::array::from_fn(|k| self.worst[k].map_or(0.0, |p| p.ratio));
         Ok(Certificate {
             max_ratio,
@@ -327,18 +427,19 @@ impl Best {
     }
 }
 
-/// The exact joint limits (range, velocity, acceleration, jerk) span by span.
-/// Each chunk's breakpoint derivatives also go to the tool pass, which samples the same spans.
+/// The exact joint limits (range, velocity, acceleration, jerk) span by span, on the spans
+/// `own`. Each chunk's breakpoint derivatives also go to the tool pass, which samples the same
+/// spans and the ones up to its own end.
 fn joint_pass(
     spline: &QuinticSpline,
     s: f64,
     lim: &JointLimits,
     tool: &mut ToolPass,
     tally: &mut Tally,
+    own: std::ops::Range<usize>,
 ) -> Result<()> {
     let p = spline.columns();
     let b = spline.breakpoints();
-    let n_spans = spline.n_spans();
     let with_jerk = lim.j_max.is_some();
     let max_d = if with_jerk { 3 } else { 2 };
     let kinds = &LimitKind::ALL[..=max_d];
@@ -368,8 +469,8 @@ fn joint_pass(
     let mut times = Vec::with_capacity(JOINT_CHUNK_SPANS * 10 * p);
     let mut starts = Vec::with_capacity(JOINT_CHUNK_SPANS + 1);
     let mut vals = Vec::new();
-    for s0 in (0..n_spans).step_by(JOINT_CHUNK_SPANS) {
-        let s1 = (s0 + JOINT_CHUNK_SPANS).min(n_spans);
+    for s0 in (own.start..tool.end).step_by(JOINT_CHUNK_SPANS) {
+        let s1 = (s0 + JOINT_CHUNK_SPANS).min(tool.end);
         // Derivatives 0..5 at the chunk's breakpoints, once: at b[span] they are the span's
         // right-hand derivatives, i.e. its monomial coefficients times r! (what
         // `span_polynomial` computes, without a second evaluation of the ends), and every
@@ -379,6 +480,8 @@ fn joint_pass(
         spline.eval_many_derivs(&b[s0..=s1], 5, &mut ends)?;
         check_finite("joint derivative", &ends)?;
         tool.spans(s0, s1, &ends, nb, tally)?;
+        // The tool's extra span past `own` has no joint work here.
+        let s1 = s1.min(own.end);
         // The interior candidates of span s0 + k: times[starts[k]..starts[k + 1]].
         times.clear();
         starts.clear();
@@ -546,6 +649,8 @@ struct ToolPass<'a> {
     tracks: [Track; 3],
     /// The span the samples fed so far belong to.
     current: usize,
+    /// One past the last span sampled (the spline's, or a part's plus one).
+    end: usize,
     // The batch of samples awaiting the kinematics: spline times, spans (the final end is
     // tagged n_spans), joint states q, qd, qdd (each `m x p`), for the jerk the states at
     // `t ± step` and the steps; and the kinematics' outputs.
@@ -562,16 +667,17 @@ struct ToolPass<'a> {
 }
 
 impl<'a> ToolPass<'a> {
-    /// Checks the number of samples against [`MAX_TOOL_SAMPLES`] before any work.
+    /// The pass over spans `start..end`.
     fn new(
         spline: &'a QuinticSpline,
         s: f64,
         robot: &'a Robot,
         limits: &'a Limits,
         opts: &'a CertifyOptions,
-    ) -> Result<Self> {
+        start: usize,
+        end: usize,
+    ) -> Self {
         let b = spline.breakpoints();
-        let n_spans = spline.n_spans();
         let mut pass = ToolPass {
             robot,
             b,
@@ -583,7 +689,8 @@ impl<'a> ToolPass<'a> {
             with_jerk: limits.tool_j_max.is_some(),
             n_tracks: if limits.tool_j_max.is_some() { 3 } else { 2 },
             tracks: [Track::default(); 3],
-            current: 0,
+            current: start,
+            end,
             times: Vec::new(),
             tags: Vec::new(),
             state: Default::default(),
@@ -595,14 +702,7 @@ impl<'a> ToolPass<'a> {
             acc_minus: Vec::new(),
             scratch: Vec::new(),
         };
-        let total: f64 = (0..n_spans).map(|k| pass.intervals(k)).sum::<f64>() + 1.0;
-        if total > MAX_TOOL_SAMPLES {
-            return Err(PlanError::invalid(format!(
-                "the tool check would take {total:.3e} samples (more than {MAX_TOOL_SAMPLES:.0e}): \
-                 raise max_sample_dt ({} s) or lower time_scale ({s})",
-                opts.max_sample_dt
-            )));
-        }
+        let total: f64 = (start..end).map(|k| intervals(b, s, opts, k)).sum::<f64>() + 1.0;
         let cap = (total as usize).min(TOOL_CHUNK_SAMPLES);
         let p = pass.p;
         pass.times.reserve(cap);
@@ -616,34 +716,28 @@ impl<'a> ToolPass<'a> {
             }
             pass.steps.reserve(cap);
         }
-        Ok(pass)
+        pass
     }
 
-    /// Intervals of span `k`: at least `min_samples - 1`, spacing ≤ `max_sample_dt` in scaled time.
-    fn intervals(&self, k: usize) -> f64 {
-        let h = self.s * (self.b[k + 1] - self.b[k]);
-        ((h / self.opts.max_sample_dt).ceil()).max((self.opts.min_samples_per_span - 1) as f64)
-    }
 
     /// Sample spans `s0..s1`, whose start derivatives 0..5 are rows `0..s1-s0` of `ends` (six
     /// blocks of `nb x p`).
     fn spans(&mut self, s0: usize, s1: usize, ends: &[f64], nb: usize, tally: &mut Tally) -> Result<()> {
         let p = self.p;
-        let n_spans = self.b.len() - 1;
         let mut polys = [[[0.0; 6]; 3]; MAX_DOF];
         for (k, span) in (s0..s1).enumerate() {
             for (j, poly) in polys.iter_mut().enumerate().take(p) {
                 *poly = span_poly(ends, nb, p, k, j);
             }
             let (t0, h) = (self.b[span], self.b[span + 1] - self.b[span]);
-            let n = self.intervals(span) as usize;
+            let n = intervals(self.b, self.s, self.opts, span) as usize;
             let step = JERK_FD_REL * h;
             for i in 0..n {
                 let tau = h * (i as f64 / n as f64);
                 self.push(t0 + tau, span, tau, step, &polys[..p], tally)?;
             }
-            if span == n_spans - 1 {
-                self.push(self.b[n_spans], n_spans, h, step, &polys[..p], tally)?;
+            if span == self.end - 1 {
+                self.push(self.b[self.end], self.end, h, step, &polys[..p], tally)?;
             }
         }
         Ok(())
@@ -753,9 +847,8 @@ impl<'a> ToolPass<'a> {
     /// sample after the final end that never comes.
     fn finish(mut self, tally: &mut Tally) -> Result<()> {
         self.flush(tally)?;
-        let n_spans = self.b.len() - 1;
         let last: [Option<Sample>; 3] = std::array::from_fn(|k| self.tracks[k].pending.take());
-        finish_tool_span(n_spans - 1, &last[..self.n_tracks], self.s, self.limits, self.margin, tally);
+        finish_tool_span(self.end - 1, &last[..self.n_tracks], self.s, self.limits, self.margin, tally);
         Ok(())
     }
 }

@@ -199,23 +199,23 @@ fn certify_time_scaling() {
     let spline = random_spline(&mut rng, 8);
     let limits = unit_limits(4);
     let opts =
-        CertifyOptions { max_sample_dt: f64::INFINITY, min_samples_per_span: 64, ..Default::default() };
+        CertifyOptions { max_sample_dt: f64::INFINITY, min_samples_per_span: 64, min_sample_dt: 0.0, ..Default::default() };
     let c1 = certify(&spline, 1.0, &arm(), &limits, &opts).unwrap();
     let c2 = certify(&spline, 2.0, &arm(), &limits, &opts).unwrap();
+    // The same samples on the curve: the derived certificate is the sampled one.
+    let derived = c1.time_scaled(2.0);
     for kind in LimitKind::ALL {
-        let power = match kind {
-            LimitKind::JointRange => 0,
-            LimitKind::JointVelocity | LimitKind::ToolSpeed => 1,
-            LimitKind::JointAcceleration | LimitKind::ToolAcceleration => 2,
-            LimitKind::JointJerk | LimitKind::ToolJerk => 3,
-        };
         let (r1, r2) = (ratio(&c1, kind), ratio(&c2, kind));
-        let want = r1 / 2f64.powi(power);
+        let want = r1 / 2f64.powi(kind.time_order());
         assert!(r1 > 0.0 && (r2 - want).abs() <= 1e-12 * want, "{}: {r1} -> {r2}", kind.name());
+        assert!((ratio(&derived, kind) - r2).abs() <= 1e-12 * r2, "{}", kind.name());
         let (w1, w2) = (c1.worst[kind as usize].unwrap(), c2.worst[kind as usize].unwrap());
         assert_eq!(w2.span, w1.span, "{}", kind.name());
         assert!((w2.time - 2.0 * w1.time).abs() < 1e-12, "{}", kind.name());
+        assert!((derived.worst[kind as usize].unwrap().time - w2.time).abs() < 1e-12, "{}", kind.name());
     }
+    assert_eq!(derived.violations.len(), c2.violations.len());
+    assert_eq!(derived.ok, c2.ok);
 }
 
 /// The tool maxima of an independent check: FK positions at 10 kHz (scaled time), speed and
@@ -368,6 +368,7 @@ fn certify_rejects_bad_inputs() {
     for o in [
         CertifyOptions { tool_margin: -1e-3, ..opts },
         CertifyOptions { tool_margin: f64::NAN, ..opts },
+        CertifyOptions { min_sample_dt: -1e-6, ..opts },
         CertifyOptions { min_samples_per_span: 1, ..opts },
         // 1e-13 s between samples over a few seconds: far more than MAX_TOOL_SAMPLES.
         CertifyOptions { max_sample_dt: 1e-13, ..opts },
@@ -445,4 +446,33 @@ fn span_polynomials_match_de_boor_at_the_tool_samples() {
         assert!(worst <= 1e-9, "spline {which}: relative error {worst:.3e}");
         eprintln!("spline {which}: Horner vs de Boor, worst relative error {worst:.3e}");
     }
+}
+
+#[test]
+fn certify_in_parts_matches_serial() {
+    // Long enough for two parts; few samples per span so that the test stays quick.
+    let mut rng = Rng(11);
+    let spline = random_spline(&mut rng, 2 * PARALLEL_MIN_SPANS + 5);
+    let limits = unit_limits(4);
+    let opts = CertifyOptions { max_sample_dt: f64::INFINITY, min_samples_per_span: 3, ..Default::default() };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| certify(&spline, 1.0, &arm(), &limits, &opts).unwrap())
+    };
+    let (serial, parts) = (run(1), run(2));
+    // The same samples; their values can differ in the last bits (the kinematics run in
+    // batches, and a sample's place in its batch moves with the parts).
+    let same = |a: &Peak, b: &Peak| {
+        (a.kind, a.joint, a.span) == (b.kind, b.joint, b.span)
+            && (a.ratio - b.ratio).abs() <= 1e-12 * a.ratio
+            && (a.time - b.time).abs() <= 1e-9
+    };
+    for (a, b) in serial.worst.iter().zip(&parts.worst) {
+        assert!(same(a.as_ref().unwrap(), b.as_ref().unwrap()), "{a:?} {b:?}");
+    }
+    assert_eq!(serial.violations.len(), parts.violations.len());
+    for (a, b) in serial.violations.iter().zip(&parts.violations) {
+        assert!(same(a, b), "{a:?} {b:?}");
+    }
+    assert!(!serial.violations.is_empty(), "unit limits: the test needs violations to compare");
 }
