@@ -33,7 +33,39 @@ def as_float(value: Any, name: str) -> float:
     """A Python float from a real scalar (bool and non-numbers are rejected)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise invalid(f"{name} must be a real number, got {value!r}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:  # an int beyond the float range
+        raise invalid(f"{name} is beyond the float64 range (more than 1.8e308)") from None
+
+
+# Counts cross into the core as 64-bit integers (usize); a larger Python int would overflow there.
+_MAX_COUNT = 2**63 - 1
+
+
+def as_count(value: Any, name: str, lo: int) -> int:
+    """A Python int in [lo, 2**63) from an integer (bool, floats and non-numbers are rejected)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise invalid(f"{name} must be an integer >= {lo}, got {value!r}")
+    if not lo <= value <= _MAX_COUNT:
+        raise invalid(f"{name} must be an integer in [{lo}, 2**63), got {value!r}")
+    return int(value)
+
+
+def as_limit_vector(value: Any, name: str, p: int) -> list[float]:
+    """One real value per joint (a scalar applies to every joint); values are checked in the core."""
+    try:
+        arr = np.asarray(value)
+    except (ValueError, TypeError) as exc:  # ragged lists and the like
+        raise invalid(f"{name} must be a number or one number per joint: {exc}") from None
+    if arr.dtype.kind not in "fiu":
+        raise invalid(f"{name} must hold real numbers, got dtype {arr.dtype}")
+    arr = arr.astype(np.float64)
+    if arr.ndim == 0:
+        return [float(arr)] * p
+    if arr.shape != (p,):
+        raise invalid(f"{name} must be a scalar or have shape ({p},) (one value per joint), got shape {arr.shape}")
+    return arr.tolist()
 
 
 def as_optional_float(value: Any, name: str) -> float | None:

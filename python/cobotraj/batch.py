@@ -7,14 +7,13 @@ of the input. Units: mm, rad, s.
 
 from __future__ import annotations
 
-import numbers
 from collections.abc import Iterable
 from typing import Any, Literal
 
 import numpy as np
 
 from . import _core
-from ._convert import as_float, as_optional_float, as_points
+from ._convert import as_count, as_float, as_limit_vector, as_optional_float, as_points
 from .errors import PlanningError, invalid
 from .robot import Robot
 from .trajectory import Trajectory
@@ -59,16 +58,11 @@ def plan_batch(
         raise invalid(f'errors must be "raise" or "return", got {errors!r}')
     if not isinstance(robot, Robot):
         raise invalid(f"robot must be a cobotraj.Robot, got {type(robot).__name__}")
-    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, numbers.Integral) or threads < 1):
-        raise invalid(f"threads must be an integer >= 1 or None, got {threads!r}")
-    if isinstance(max_repair_rounds, bool) or not isinstance(max_repair_rounds, (int, np.integer)) or max_repair_rounds < 0:
-        raise invalid(f"max_repair_rounds must be an integer >= 0, got {max_repair_rounds!r}")
+    n_threads = None if threads is None else as_count(threads, "threads", 1)
+    rounds = as_count(max_repair_rounds, "max_repair_rounds", 0)
     if isinstance(paths, (str, bytes)) or not isinstance(paths, Iterable):
         raise invalid(f"paths must be an iterable of (N, 3) arrays, got {type(paths).__name__}")
-    jj = None
-    if joint_j_max is not None:
-        arr = np.asarray(joint_j_max, dtype=np.float64)
-        jj = (np.full(robot.dof, float(arr)) if arr.ndim == 0 else arr).tolist()
+    jj = None if joint_j_max is None else as_limit_vector(joint_j_max, "joint_j_max", robot.dof)
     vm, am = as_float(v_max, "v_max"), as_float(a_max, "a_max")
     jm, ls = as_optional_float(j_max, "j_max"), as_optional_float(l_step, "l_step")
 
@@ -83,7 +77,7 @@ def plan_batch(
         except PlanningError as exc:
             exc.path_index = k  # type: ignore[attr-defined]
             out.append(exc)
-    results = _core.plan_batch(good, robot._core, vm, am, jm, jj, ls, int(max_repair_rounds), bool(allow_singular), threads)
+    results = _core.plan_batch(good, robot._core, vm, am, jm, jj, ls, rounds, bool(allow_singular), n_threads)
     for k, r in zip(slots, results):
         if isinstance(r, BaseException):
             r.path_index = k  # type: ignore[attr-defined]

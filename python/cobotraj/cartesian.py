@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._convert import as_float, as_method, as_optional_float, as_points
+from ._convert import as_count, as_float, as_method, as_optional_float, as_points
 from ._core import CartesianPlan, Profile
 
 __all__ = ["lookahead", "cartesian_plan", "reference_path", "spiral_path", "Profile", "CartesianPlan"]
@@ -102,8 +102,4 @@ def reference_path() -> np.ndarray:
 def spiral_path(n: int) -> np.ndarray:
     """A reproducible (n, 3) benchmark path (mm): a ten-turn Archimedean spiral in z = 0, centre
     (330, 0), radius 60 to 140 mm."""
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
-        from .errors import invalid
-
-        raise invalid(f"n must be an integer >= 2, got {n!r}")
-    return _core.spiral_path(int(n))
+    return _core.spiral_path(as_count(n, "n", 2))

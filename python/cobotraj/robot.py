@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._convert import as_float, as_points
+from ._convert import as_count, as_float, as_points
 from .errors import invalid
 
 __all__ = ["Robot"]
@@ -271,7 +271,7 @@ class Robot:
             if s.shape != (self.dof,):
                 raise invalid(f"seed must have shape ({self.dof},), got shape {s.shape}")
             seed_list = s.tolist()
-        out = self._core.ik(pts, seed_list, method == "numerical", bool(allow_singular), as_float(tol, "tol"), int(max_iterations))
+        out = self._core.ik(pts, seed_list, method == "numerical", bool(allow_singular), as_float(tol, "tol"), as_count(max_iterations, "max_iterations", 1))
         return out[0] if single else out
 
     def joint_velocities(self, q: Any, v: Any, allow_singular: bool = False) -> np.ndarray:

@@ -12,7 +12,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import _core
-from ._convert import as_float, as_optional_float, as_points
+from ._convert import as_count, as_float, as_limit_vector, as_optional_float, as_points
 from .errors import invalid
 from .robot import Robot
 
@@ -27,6 +27,10 @@ class Samples(NamedTuple):
     qd: np.ndarray
     qdd: np.ndarray
     qddd: np.ndarray
+
+
+# Trajectory.sample refuses more samples than this: past it the arrays pass 10 GB.
+_MAX_SAMPLES = 10**8
 
 
 def _times(t: Any) -> tuple[np.ndarray, tuple[int, ...]]:
@@ -150,8 +154,11 @@ class Trajectory:
         rate = as_float(rate_hz, "rate_hz")
         if not (np.isfinite(rate) and rate > 0):
             raise invalid(f"rate_hz must be a finite number > 0, got {rate_hz!r}")
-        n = max(1, int(np.ceil(self.duration * rate)))
-        t = np.linspace(0.0, self.duration, n + 1)
+        n = max(1.0, np.ceil(self.duration * rate))
+        if n > _MAX_SAMPLES:
+            gb = n * 8 * (1 + 4 * self.dof) / 1e9
+            raise invalid(f"sampling {self.duration:.6g} s at {rate:.6g} Hz would take {n:.3g} samples ({gb:.3g} GB), more than {_MAX_SAMPLES:.0e}")
+        t = np.linspace(0.0, self.duration, int(n) + 1)
         q, qd, qdd, qddd = self._core.joint_states(t, 3)
         return Samples(t, q, qd, qdd, qddd)
 
@@ -242,12 +249,8 @@ def plan(
     """
     if not isinstance(robot, Robot):
         raise invalid(f"robot must be a cobotraj.Robot, got {type(robot).__name__}")
-    jj = None
-    if joint_j_max is not None:
-        arr = np.asarray(joint_j_max, dtype=np.float64)
-        jj = (np.full(robot.dof, float(arr)) if arr.ndim == 0 else arr).tolist()
-    if isinstance(max_repair_rounds, bool) or not isinstance(max_repair_rounds, (int, np.integer)) or max_repair_rounds < 0:
-        raise invalid(f"max_repair_rounds must be an integer >= 0, got {max_repair_rounds!r}")
+    jj = None if joint_j_max is None else as_limit_vector(joint_j_max, "joint_j_max", robot.dof)
+    rounds = as_count(max_repair_rounds, "max_repair_rounds", 0)
     core = _core.plan(
         as_points(points),
         robot._core,
@@ -256,7 +259,7 @@ def plan(
         as_optional_float(j_max, "j_max"),
         jj,
         as_optional_float(l_step, "l_step"),
-        int(max_repair_rounds),
+        rounds,
         bool(allow_singular),
     )
     return Trajectory._wrap(core, robot)
