@@ -6,15 +6,19 @@ a different planning problem of the reference's size and kind (lines, arcs, corn
 same working area. Both sides plan the same list with the same limits, without a warm-up (one
 run plans `count` paths, far more work than any one-time cost), alternating so that a load change
 on the shared machine hits both alike. The batch uses every available core (``threads=None``),
-and its results are compared with the serial ones.
+and its results are compared with the serial ones. Each run's CPU time over its wall time says
+how many cores it actually got.
 """
 
 from __future__ import annotations
 
+import statistics
+import time
+
 import numpy as np
 
 import cobotraj as ct
-from timing import cpus, stats, time_runs
+from timing import cpus, stats
 
 
 def perturbed_references(count: int, seed: int = 6) -> list[np.ndarray]:
@@ -45,17 +49,25 @@ def run(robot, v_max, a_max, count: int, repeat: int) -> dict:
     def batch():
         return ct.plan_batch(paths, robot, v_max, a_max)
 
-    t_serial, t_batch = [], []
+    sides = {"serial": serial, "batch": batch}
+    wall: dict[str, list[float]] = {k: [] for k in sides}
+    cpu: dict[str, list[float]] = {k: [] for k in sides}
+    last = {}
     for _ in range(repeat):
-        ts, res_s = time_runs(serial, 1, 0.0, warmup=False)
-        t_serial += ts
-        ts, res_b = time_runs(batch, 1, 0.0, warmup=False)
-        t_batch += ts
+        for side, fn in sides.items():
+            c0, t0 = time.process_time(), time.perf_counter()
+            last[side] = fn()
+            wall[side].append(time.perf_counter() - t0)
+            cpu[side].append(time.process_time() - c0)
     same = all(a.duration == b.duration and np.array_equal(a.control_points, b.control_points)
-               for a, b in zip(res_s, res_b))
-    s_serial, s_batch = stats(t_serial), stats(t_batch)
+               for a, b in zip(last["serial"], last["batch"]))
+    st = {side: stats(wall[side]) for side in sides}
+    # CPU time / wall time: the cores each side actually got (on a machine shared with other
+    # work, the batch's speed-up cannot exceed what it was given).
+    cores = {side: statistics.median(c / w for c, w in zip(cpu[side], wall[side])) for side in sides}
     return {"paths": count, "points_per_path": len(paths[0]), "threads": cpus(),
-            "serial": s_serial, "batch": s_batch,
-            "speedup": s_serial["median_s"] / s_batch["median_s"],
-            "per_path_serial_s": s_serial["median_s"] / count,
+            "serial": st["serial"], "batch": st["batch"],
+            "speedup": st["serial"]["median_s"] / st["batch"]["median_s"],
+            "per_path_serial_s": st["serial"]["median_s"] / count,
+            "cores_used_serial": cores["serial"], "cores_used_batch": cores["batch"],
             "identical_results": bool(same)}

@@ -2,7 +2,7 @@
 scaling, timed and checked in one run.
 
     python benches/harness/run.py [--quick] [--out benches/results/harness] [--repeat N] [--budget S]
-                                  [--sections peers,grid,batch,scaling]
+                                  [--sections peers,grid,batch,scaling] [--render harness.json]
 
 Sections, each a table of harness.md (everything in harness.json, plots as PNG):
 
@@ -165,6 +165,70 @@ def _f(x, spec=".3f") -> str:
     return "—" if x is None else format(x, spec)
 
 
+def md_summary(res: dict) -> list[str]:
+    """The headline numbers: every planner on the reference path (trimmed columns), cobotraj and
+    TOPP-RA's passing grid on every shape, then batch and scaling in a line each."""
+    out = ["## Summary", ""]
+    rows = res.get("peers", {}).get("rows", [])
+    ref = [r for r in rows if r["shape"] == "reference"]
+    if ref:
+        out += [f"Reference path ({ref[0]['points']} points), every planner; worst = the checker's largest limit "
+                "ratio (> 1: violated):", "",
+                "| planner | variant | time (median) | × cobotraj | duration (s) | worst limit | ok | deviation (mm) |",
+                "|---|---|---|---|---|---|---|---|"]
+        for r in ref:
+            c = r["check"]
+            out.append(f"| {r['planner']} | {r['variant']} | {fmt_time(r['time']['median_s'])} | "
+                       f"{_f(r['ratio_to_cobotraj'], '.3g')} | {r['duration_s']:.2f} | {c['worst_limit']} "
+                       f"{c['worst_ratio']:.3f} | {'yes' if c['ok'] else '**no**'} | {c['max_deviation_mm']:.3f} |")
+        for s in res["peers"].get("ik", []):
+            if s["shape"] != "reference":
+                continue
+            for r in s["rows"][1:]:
+                out.append(f"| {r['planner']} (IK step) | {r['variant']} | {fmt_time(r['time']['median_s'])} | "
+                           f"{_f(r['ratio_to_cobotraj_plan'], '.3g')} ({r['ratio_to_cobotraj_ik']:.3g} × robot.ik) "
+                           f"| — | FK error {r['fk_error_mm']:.3g} mm | — | — |")
+        out.append("")
+    grid = {(s["shape"], s.get("scale")): s for s in res.get("grid_search", [])}
+    if rows:
+        out += ["Every shape: cobotraj, and TOPP-RA (joint + tool limits) at the smallest gridpoint count the "
+                "checker passes (limits as given / scaled by "
+                f"{grid_search.MARGIN:g}; × = its time / cobotraj's):", "",
+                "| shape | points | cobotraj plan() | repair rounds | cobotraj worst limit | TOPP-RA, limits as given "
+                f"| TOPP-RA, limits × {grid_search.MARGIN:g} |", "|---|---|---|---|---|---|---|"]
+        for r in (r for r in rows if r["planner"] == "cobotraj"):
+            cells = []
+            for scale in (1.0, grid_search.MARGIN):
+                g = grid.get((r["shape"], scale))
+                if g is None or "skipped" in g:
+                    cells.append("—")
+                elif g["first_pass"]:
+                    fp = g["first_pass"]
+                    cells.append(f"{fp['gridpoints']} gridpoints, {fmt_time(fp['time']['median_s'])}, "
+                                 f"{fp['ratio_to_cobotraj']:.0f}×")
+                else:
+                    last = g["steps"][-1]
+                    cells.append(f"none up to {last['gridpoints']} (worst {last['worst_ratio']:.4f})")
+            out.append(f"| {r['shape']} | {r['points']} | {fmt_time(r['time']['median_s'])} | "
+                       f"{r['extra']['repair_rounds']} | {r['check']['worst_limit']} {r['check']['worst_ratio']:.3f} "
+                       f"| {cells[0]} | {cells[1]} |")
+        out.append("")
+    if "batch" in res:
+        b = res["batch"]
+        out.append(f"- plan_batch of {b['paths']} reference-size paths on {b['threads']} cores: "
+                   f"{fmt_time(b['batch']['median_s'])} vs {fmt_time(b['serial']['median_s'])} serial, "
+                   f"speed-up **{b['speedup']:.2f}** (target ≥ 1.8; cores it got: {b['cores_used_batch']:.2f}).")
+    if "scaling" in res:
+        sc = res["scaling"]
+        big = sc["rows"][-1]
+        fits = "; ".join(f"n^{_f(f['time_exponent'], '.2f')} over {f['range'][0]:,}..{f['range'][1]:,}" for f in sc["fits"])
+        out.append(f"- Scaling on ct.spiral_path(n): time ∝ {fits} (target ≤ 1.1); n = {big['n']:,}: "
+                   f"{fmt_time(big['time']['median_s'])}, peak {big['memory']['peak_mb']:.0f} MB "
+                   f"(+{big['memory']['increase_mb']:.0f} MB over the imports).")
+    out.append("")
+    return out
+
+
 def md_peers(res: dict) -> list[str]:
     p = res["peers"]
     out = ["## Peers, per shape", "",
@@ -252,11 +316,13 @@ def md_batch(res: dict) -> list[str]:
             f"{b['paths']} reference-size paths ({b['points_per_path']} points each: the reference path rotated "
             "by up to ±4°, scaled 0.97–1.03, shifted up to ±5 mm), the same limits; median of "
             f"{b['serial']['runs']} alternating runs each; plan_batch on all {b['threads']} cores.", "",
-            "| paths | serial plan() loop | IQR | plan_batch | IQR | speed-up | per path (serial) | identical results |",
-            "|---|---|---|---|---|---|---|---|",
+            "| paths | serial plan() loop | IQR | plan_batch | IQR | speed-up | per path (serial) | "
+            "cores used serial / batch (CPU ÷ wall) | identical results |",
+            "|---|---|---|---|---|---|---|---|---|",
             f"| {b['paths']} | {fmt_time(b['serial']['median_s'])} | {fmt_time(b['serial']['iqr_s'])} | "
             f"{fmt_time(b['batch']['median_s'])} | {fmt_time(b['batch']['iqr_s'])} | **{b['speedup']:.2f}** | "
-            f"{fmt_time(b['per_path_serial_s'])} | {'yes' if b['identical_results'] else '**no**'} |", ""]
+            f"{fmt_time(b['per_path_serial_s'])} | {b['cores_used_serial']:.2f} / {b['cores_used_batch']:.2f} | "
+            f"{'yes' if b['identical_results'] else '**no**'} |", ""]
 
 
 def md_scaling(res: dict) -> list[str]:
@@ -265,16 +331,19 @@ def md_scaling(res: dict) -> list[str]:
            "Time: median of repeated runs in this process. Memory: peak resident set (VmHWM) of a fresh "
            "subprocess that imports, builds the path and plans it once; 'increase' is over its own peak "
            "after the imports (ru_maxrss would carry this harness's own peak into the child).", "",
-           "| n | time median | IQR | runs | time per point | trajectory duration (s) | repair rounds | "
-           "peak memory (MB) | increase (MB) |",
-           "|---|---|---|---|---|---|---|---|---|"]
+           "| n | planned points | time median | IQR | runs | CPU time median | time per point | "
+           "trajectory duration (s) | repair rounds | peak memory (MB) | increase (MB) |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in sc["rows"]:
         t, m = r["time"], r["memory"]
-        out.append(f"| {r['n']:,} | {fmt_time(t['median_s'])} | {fmt_time(t['iqr_s'])} | {t['runs']} | "
+        out.append(f"| {r['n']:,} | {r['planned_points']:,} | {fmt_time(t['median_s'])} | {fmt_time(t['iqr_s'])} | {t['runs']} | "
+                   f"{fmt_time(r['cpu_median_s'])} | "
                    f"{fmt_time(t['median_s'] / r['n'])} | {r['duration_s']:.3f} | {r['repair_rounds']} | "
                    f"{m['peak_mb']:.1f} | {m['increase_mb']:.1f} |")
     out += ["", "Fitted exponents (least squares on log-log; memory from n ≥ "
-            f"{scaling.MEMORY_FIT_FROM:,} only):", ""]
+            f"{scaling.MEMORY_FIT_FROM:,} only). Below 10⁴ points the spiral's segments are long (60 mm at "
+            "n = 100), so the planner adds linear points and meets sharp corners: the work follows the "
+            "planned points, not n, which flattens a fit that starts there.", ""]
     for f in sc["fits"]:
         lo, hi = f["range"]
         out.append(f"- n = {lo:,} .. {hi:,}: time ∝ n^{_f(f['time_exponent'])}, "
@@ -332,6 +401,7 @@ def markdown(res: dict, command: str) -> str:
            "work: ratios within one run are the comparable numbers. Load average (1, 5, 15 min) at the start "
            f"{_fmt_load(cfg['load_average_start'])}, at the end {_fmt_load(cfg['load_average_end'])}.", "",
            "Versions: " + ", ".join(f"{k} {v}" for k, v in cfg["versions"].items()), ""]
+    out += md_summary(res)
     if "peers" in res:
         out += md_peers(res)
     if "grid_search" in res:
@@ -366,7 +436,14 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=None, help="timed runs per peer entry (default 30, quick 2)")
     ap.add_argument("--budget", type=float, default=None, help="seconds of timing per entry (default 5, quick 1)")
     ap.add_argument("--sections", default=",".join(SECTIONS), help=f"comma-separated subset of {','.join(SECTIONS)}")
+    ap.add_argument("--render", metavar="JSON", help="only re-write harness.md and the plots of --out from "
+                    "this harness.json (no measuring)")
     args = ap.parse_args()
+    out = Path(args.out)
+    if args.render:
+        res = json.loads(Path(args.render).read_text())
+        write(res, out, res["config"]["command"])
+        return
     sections = tuple(s for s in args.sections.split(",") if s)
     bad = set(sections) - set(SECTIONS)
     if bad:
@@ -374,7 +451,15 @@ def main() -> None:
     repeat = args.repeat or (2 if args.quick else 30)
     budget = args.budget or (1.0 if args.quick else 5.0)
     res = run(args.quick, repeat, budget, sections)
-    out = Path(args.out)
+    command = "python benches/harness/run.py" + "".join(f" {shlex.quote(a)}" for a in sys.argv[1:])
+    res["config"]["command"] = command
+    write(res, out, command)
+    (out / "harness.json").write_text(json.dumps(res, indent=2, default=float))
+    print(f"wrote {out / 'harness.md'}, {out / 'harness.json'} and the plots", file=sys.stderr)
+
+
+def write(res: dict, out: Path, command: str) -> None:
+    """harness.md and the PNG plots of `res` into `out`."""
     out.mkdir(parents=True, exist_ok=True)
     try:
         import figures
@@ -382,12 +467,9 @@ def main() -> None:
         res["figures"] = figures.write(res, out)
     except ImportError as e:
         res["figures"], res["figures_skipped"] = [], f"matplotlib missing ({e}); pip install matplotlib"
-    command = "python benches/harness/run.py" + "".join(f" {shlex.quote(a)}" for a in sys.argv[1:])
     md = markdown(res, command)
     (out / "harness.md").write_text(md)
-    (out / "harness.json").write_text(json.dumps(res, indent=2, default=float))
     print(md)
-    print(f"wrote {out / 'harness.md'} and {out / 'harness.json'}", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -10,14 +10,19 @@ on Linux ``ru_maxrss`` carries the parent's peak across fork + exec (a child of 
 reported the harness's 1.7 GB), so it is only the fallback where /proc is missing.
 
 The fitted exponent is the least-squares slope of log(time) against log(n) over a stated range.
+The work follows the planned polyline, not n: the coarse small spirals (segments of 60 mm at
+n = 100) get linear points every few mm (thousands of planned points) and sharp corners, so
+below n = 10^4 time is not a function of n alone; the table gives the planned count.
 """
 
 from __future__ import annotations
 
 import json
 import resource
+import statistics
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -75,9 +80,19 @@ def run(robot, v_max: float, a_max: float, quick: bool, budget_s: float) -> dict
     for n in (QUICK_SIZES if quick else SIZES):
         path = ct.spiral_path(n)
         small = n <= 10_000
-        ts, tr = time_runs(lambda: ct.plan(path, robot, v_max, a_max), 10 if small else (5 if n <= 100_000 else 3),
-                           budget_s, warmup=small)
-        rows.append({"n": n, "time": stats(ts), "duration_s": tr.duration,
+        cpu: list[float] = []
+
+        def once():
+            c0 = time.process_time()
+            tr = ct.plan(path, robot, v_max, a_max)
+            cpu.append(time.process_time() - c0)
+            return tr
+
+        ts, tr = time_runs(once, 10 if small else (5 if n <= 100_000 else 3), budget_s, warmup=small)
+        # CPU time of the timed runs: plan() is single-threaded, so on an idle machine it equals
+        # the wall time; on a shared one it is what the work cost without the waiting.
+        rows.append({"n": n, "time": stats(ts), "cpu_median_s": statistics.median(cpu[-len(ts):]),
+                     "planned_points": len(tr.planned_points), "duration_s": tr.duration,
                      "repair_rounds": len(tr.repair_rounds) - 1, "time_scale": tr.time_scale,
                      "memory": memory(n, v_max, a_max)})
     ns = [r["n"] for r in rows]
