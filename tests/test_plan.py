@@ -50,7 +50,7 @@ def reference():
 def test_reference_path_holds_every_limit_at_10khz(reference):
     path, traj = reference
     r = independent_check(traj, ARM, 200.0, 100.0)
-    assert r["range_over"] <= 0.0
+    assert r["range_over"] <= 1e-12  # RANGE_SLACK_RAD: a point on a bound, fitted to rounding
     assert r["qd"] <= 1 + 1e-9 and r["qdd"] <= 1 + 1e-9
     assert r["v"] <= 1 + 1e-3 and r["a"] <= 1 + 1e-3, r
     # The target of DESIGN: within 10 % of TOPP-RA's 16.2 s.
@@ -156,7 +156,7 @@ def workspace_paths(draw):
 def test_random_paths_never_exceed_limits(pts, v_max, a_max):
     traj = ct.plan(pts, ARM, v_max=v_max, a_max=a_max)
     r = independent_check(traj, ARM, v_max, a_max)
-    assert r["range_over"] <= 0.0, r
+    assert r["range_over"] <= 1e-12, r
     assert r["qd"] <= 1 + 1e-9 and r["qdd"] <= 1 + 1e-9, r
     assert r["v"] <= 1 + 1e-3 and r["a"] <= 1 + 1e-3, r
     np.testing.assert_allclose(ARM.fk(traj.q(traj.times)), pts, atol=1e-6, rtol=0)

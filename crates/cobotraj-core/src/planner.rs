@@ -137,28 +137,42 @@ fn pieces(l: f64, h0: f64, h1: f64, hmax: f64, out: &mut Vec<f64>) {
     out.extend(right[1..].iter().rev());
 }
 
+/// Pieces per speed-change distance `v_max² / a_max` next to a point where the speed changes
+/// hard (the ends, reversals, sharp corners). With slow, brisk limits (1e-3 mm/s, 1e6 mm/s²)
+/// the tool reaches full speed within nanometres, and a quintic through points millimetres
+/// apart cannot follow that: from rest its peak speed is 15/8 of its mean, which the global
+/// time scale then pays for (measured: 1.87x the Cartesian time on a 1 mm line).
+pub const PIECES_PER_SPEED_CHANGE: f64 = 8.0;
+
 /// The polyline to plan: the input's distinct points with linear points on the segments, so
 /// that pieces are at most `l_step` (default [`MAX_PIECE_MM`]), grade smoothly between
-/// neighbours, and shrink to [`REVERSAL_PIECE_MM`] where the path turns back on itself; and for
-/// every input point the index of its planned point.
-fn planned_path(points: &[Point], l_step: Option<f64>, reversal_k: f64) -> Result<(Polyline, Vec<usize>)> {
+/// neighbours, shrink to [`REVERSAL_PIECE_MM`] where the path turns back on itself and to
+/// `v_max² / (PIECES_PER_SPEED_CHANGE a_max)` where the speed changes hard; and for every input
+/// point the index of its planned point.
+fn planned_path(points: &[Point], opts: &PlanOptions) -> Result<(Polyline, Vec<usize>)> {
     let poly = Polyline::new(points)?;
     let (n, m) = (poly.n_points(), poly.n_segments());
-    let hmax = l_step.unwrap_or(MAX_PIECE_MM);
+    let hmax = opts.l_step.unwrap_or(MAX_PIECE_MM);
+    let h_speed_change = opts.v_max * opts.v_max / (PIECES_PER_SPEED_CHANGE * opts.a_max);
     // Piece size wanted at every point: its neighbouring segments' length, small at reversals.
     let mut h_point = vec![0.0; n];
     for i in 0..n {
         let l_in = if i > 0 { poly.lengths[i - 1] } else { f64::INFINITY };
         let l_out = if i < m { poly.lengths[i] } else { f64::INFINITY };
         let mut h = l_in.min(l_out).min(hmax);
-        if i > 0 && i < m {
+        // Never below a few merge distances, so that no piece is merged away.
+        let floor = (4.0 * DUPLICATE_MM).min(h);
+        let k = if i > 0 && i < m {
             let (a, b) = (poly.units[i - 1], poly.units[i]);
-            let k = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
-            if k >= reversal_k {
-                // Never below a few merge distances, so that no piece is merged away.
-                let floor = (4.0 * DUPLICATE_MM).min(h);
-                h = h.min(REVERSAL_PIECE_MM).min(l_in.min(l_out) / 4.0).max(floor);
-            }
+            ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
+        } else {
+            f64::INFINITY // the ends: at rest
+        };
+        if k >= opts.timing.corner_k {
+            h = h.min(h_speed_change.max(floor));
+        }
+        if k >= opts.timing.reversal_k && k.is_finite() {
+            h = h.min(REVERSAL_PIECE_MM).min(l_in.min(l_out) / 4.0).max(floor);
         }
         h_point[i] = h;
     }
@@ -211,7 +225,7 @@ fn at_input(e: PlanError, planned_to_input: &[usize]) -> PlanError {
 pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Trajectory> {
     opts.validate(robot.dof())?;
     let cart = CartesianLimits::new(opts.v_max, opts.a_max)?;
-    let (path, input_to_planned) = planned_path(points, opts.l_step, opts.timing.reversal_k)?;
+    let (path, input_to_planned) = planned_path(points, opts)?;
     // planned point -> first input point mapped to it (or the nearest earlier one).
     let mut planned_to_input = vec![0usize; path.n_points()];
     for (inp, &pl) in input_to_planned.iter().enumerate().rev() {
@@ -273,11 +287,12 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
         if range > 1.0 {
             let peak = cert.worst[LimitKind::JointRange as usize].clone();
             let (span, j) = peak.map_or((0, 0), |pk| (pk.span, pk.joint.unwrap_or(0)));
+            // Span k runs from the last input point at or before planned point k to the next.
             let i = planned_to_input[span.min(planned_to_input.len() - 1)];
             return Err(PlanError::JointRange {
                 message: format!(
                     "between points {i} and {} the fitted trajectory leaves joint {j}'s range [{:.6}, {:.6}] rad (by {:.3e} of its half-width); the points are too close to the range bound",
-                    planned_to_input[(span + 1).min(planned_to_input.len() - 1)],
+                    input_to_planned.partition_point(|&pl| pl <= span).min(points.len() - 1),
                     joint.range_lo[j],
                     joint.range_hi[j],
                     range - 1.0

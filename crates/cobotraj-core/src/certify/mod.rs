@@ -44,7 +44,7 @@ mod tests;
 
 use crate::bspline::QuinticSpline;
 use crate::error::{check_non_negative, PlanError, Result};
-use crate::kinematics::{JointLimits, Robot, MAX_DOF};
+use crate::kinematics::{JointLimits, Robot, MAX_DOF, RANGE_SLACK_RAD};
 use rayon::prelude::*;
 
 /// Central-difference step of the tool jerk, relative to the span's length. The truncation
@@ -195,7 +195,7 @@ pub struct Peak {
     pub span: usize,
     /// Scaled time (s) of the extremum (tool limits: of the worst sample).
     pub time: f64,
-    /// `|value| / limit` (joint range: `|q - mid| / half-width`; tool limits times
+    /// `|value| / limit` (joint range: `|q - mid| / (half-width + RANGE_SLACK_RAD)`; tool limits times
     /// `1 + tool_margin`); ≤ 1 is within the limit.
     pub ratio: f64,
     /// Tool acceleration only: `|a · v̂|` (mm/s²) at the worst sample; else 0.
@@ -449,7 +449,8 @@ fn joint_pass(
     let mut scaled = [[0.0; MAX_DOF]; 4];
     for j in 0..p {
         mid[j] = 0.5 * (lim.range_lo[j] + lim.range_hi[j]);
-        scaled[0][j] = 0.5 * (lim.range_hi[j] - lim.range_lo[j]);
+        // A point on the bound is fitted to within rounding of it: RANGE_SLACK_RAD, as in the IK.
+        scaled[0][j] = 0.5 * (lim.range_hi[j] - lim.range_lo[j]) + RANGE_SLACK_RAD;
         scaled[1][j] = lim.v_max[j] * s;
         scaled[2][j] = lim.a_max[j] * s * s;
         scaled[3][j] = lim.j_max.as_ref().map_or(f64::INFINITY, |jm| jm[j] * s * s * s);

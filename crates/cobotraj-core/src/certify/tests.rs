@@ -86,7 +86,8 @@ fn reference_spline() -> (QuinticSpline, Vec<Point>) {
 }
 
 /// Every span's exact joint maxima, read off the violations: with limits of 1e-9 every
-/// (span, kind, joint) violates, and its peak's ratio times 1e-9 is the maximum itself.
+/// (span, kind, joint) violates, and its peak's ratio times 1e-9 (the range: plus
+/// RANGE_SLACK_RAD) is the maximum itself.
 fn exact_maxima(spline: &QuinticSpline) -> Vec<Peak> {
     let tiny = 1e-9;
     let p = spline.columns();
@@ -129,7 +130,8 @@ fn certify_exact_joint_bounds_match_dense_sampling() {
                         .iter()
                         .find(|pk| pk.span == span && pk.kind as usize == r && pk.joint == Some(j))
                         .unwrap();
-                    let exact = peak.ratio * 1e-9;
+                    // The range's half-width carries the rounding slack of the IK.
+                    let exact = peak.ratio * if r == 0 { 1e-9 + RANGE_SLACK_RAD } else { 1e-9 };
                     let scale = exact.max(1.0);
                     let what = format!("sweep {sweep} span {span} {} joint {j}", peak.kind.name());
                     assert!(exact >= sampled - 1e-14 * scale, "{what}: exact {exact} < sample {sampled}");
