@@ -129,7 +129,7 @@ def check(traj: ct.Trajectory, points: np.ndarray, kw: dict[str, Any]) -> tuple[
         ratios["j"] = float(jerk.max() / kw["j_max"])
     problems = [f"{k} ratio {v:.6g}" for k, v in ratios.items()
                 if k != "range_over" and v > (EXACT if k in ("qd", "qdd", "qddd") else SAMPLED)]  # fmt: skip
-    if ratios["range_over"] > 0.0:
+    if ratios["range_over"] > 1e-12:  # RANGE_SLACK_RAD: a point on a bound, fitted to rounding
         problems.append(f"joint range exceeded by {ratios['range_over']:.3g} rad")
     outputs = {"knots": traj.knots, "control_points": traj.control_points, "times": traj.times,
                "planned_times": traj.planned_times, "lookahead_speeds": traj.lookahead_speeds}  # fmt: skip
