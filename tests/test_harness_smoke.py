@@ -35,11 +35,13 @@ runpy.run_path(script, run_name="__main__")
 
 def _rebuilt_under_us(proc: subprocess.CompletedProcess) -> bool:
     """Did the run die because cobotraj's extension was being reinstalled at that moment (pip
-    install -e . replaces _core*.so)? Then the import fails or the mapped library is cut short
+    install -e . replaces _core*.so, and the Python side may be a step ahead of it)? Then the
+    import fails, the module lacks a name for a moment, or the mapped library is cut short
     (SIGBUS); any other failure is a real one."""
-    last = proc.stderr.strip().splitlines()[-1:] or [""]
-    broken_import = last[0].startswith(("ImportError", "ModuleNotFoundError")) and "cobotraj" in last[0]
-    return broken_import or "undefined symbol" in proc.stderr or proc.returncode == -7
+    last = (proc.stderr.strip().splitlines() or [""])[-1]
+    broken_import = last.startswith(("ImportError", "ModuleNotFoundError")) and "cobotraj" in last
+    half_updated = last.startswith("AttributeError") and "cobotraj._core" in last
+    return broken_import or half_updated or "undefined symbol" in last or proc.returncode == -7
 
 
 def _harness(out: Path, *args: str, blocked: tuple[str, ...] = ()) -> dict:

@@ -52,7 +52,9 @@ def child(n: int, v_max: float, a_max: float) -> dict:
     path = ct.spiral_path(n)
     ct.plan(path, robot, v_max, a_max)
     peak = _peak_rss_mb()
-    return {"baseline_mb": base, "peak_mb": peak, "increase_mb": peak - base}
+    # Kept for comparison: on Linux it includes the parent's peak (see the module docstring).
+    ru = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return {"baseline_mb": base, "peak_mb": peak, "increase_mb": peak - base, "ru_maxrss_mb": ru}
 
 
 def memory(n: int, v_max: float, a_max: float) -> dict:
