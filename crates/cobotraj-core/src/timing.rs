@@ -42,6 +42,7 @@ use crate::error::{PlanError, Result};
 use crate::kinematics::JointLimits;
 use crate::lookahead::{two_pass_v2, CartesianLimits};
 use crate::path::Polyline;
+use rayon::prelude::*;
 use crate::profile::segment_time;
 
 /// The constants of the rules above (dimensionless).
@@ -133,16 +134,18 @@ fn spline_curvature(path: &Polyline, samples: usize) -> Result<Vec<f64>> {
     // Per segment (= span) the polynomials of the first and second derivative in local arc
     // length, from the derivatives 1..5 at the span's start (Horner at the samples instead of
     // de Boor's evaluation per sample; the same values to rounding). In chunks of segments, so
-    // that memory stays small for long paths.
+    // that memory stays small for long paths; long paths in parallel, PARALLEL_CHUNKS chunks
+    // per task (one task below 65,536 segments).
     const CHUNK: usize = 1024;
+    const PARALLEL_CHUNKS: usize = 64;
     let per = samples + 1;
-    let mut kappa = Vec::with_capacity(n - 1);
-    let mut ends = Vec::new();
-    for start in (0..n - 1).step_by(CHUNK) {
+    // `ends`: the derivative buffer, one per task, reused from chunk to chunk.
+    let chunk = |ends: &mut Vec<f64>, start: usize| -> Result<Vec<f64>> {
         let end = (start + CHUNK).min(n - 1);
         let nb = end - start;
+        let mut kappa = Vec::with_capacity(nb);
         ends.resize(6 * nb * 3, 0.0);
-        spline.eval_many_derivs(&s[start..end], 5, &mut ends)?;
+        spline.eval_many_derivs(&s[start..end], 5, ends)?;
         for (seg, i) in (start..end).enumerate() {
             // d1[c][r], d2[c][r]: ascending coefficients of S'(tau), S''(tau) of column c.
             let d = |r: usize, c: usize| ends[(r * nb + seg) * 3 + c];
@@ -176,8 +179,11 @@ fn spline_curvature(path: &Polyline, samples: usize) -> Result<Vec<f64>> {
             }
             kappa.push(worst);
         }
-    }
-    Ok(kappa)
+        Ok(kappa)
+    };
+    let starts: Vec<usize> = (0..n - 1).step_by(CHUNK).collect();
+    let parts = starts.into_par_iter().with_min_len(PARALLEL_CHUNKS).map_init(Vec::new, chunk).collect::<Result<Vec<_>>>()?;
+    Ok(parts.concat())
 }
 
 impl Geometry {
