@@ -2,8 +2,9 @@
 checked by the independent 10 kHz checker of test_plan.py, every failure a PlanningError with
 a message.
 
-COBOTRAJ_SWEEP_N paths (default 200), seed COBOTRAJ_SWEEP_SEED (default 7). Case i is drawn
-from its own generator (seed, i), so any case can be rebuilt alone with `sweep_case(seed, i)`.
+COBOTRAJ_SWEEP_N paths (default 200) from case COBOTRAJ_SWEEP_START (default 0; a multiple of
+25), seed COBOTRAJ_SWEEP_SEED (default 7). Case i is drawn from its own generator (seed, i), so
+any case can be rebuilt alone with `sweep_case(seed, i)` and a long sweep can be run in pieces.
 With COBOTRAJ_SWEEP_FAILURES=<dir>, every violation and unexpected error is saved there as an
 .npz reproducer (points, limits, what went wrong). The large run:
 
@@ -144,15 +145,17 @@ def check(traj: ct.Trajectory, points: np.ndarray, kw: dict[str, Any]) -> tuple[
 
 def test_random_sweep_never_exceeds_a_limit():
     n = int(os.environ.get("COBOTRAJ_SWEEP_N", "200"))
+    first = int(os.environ.get("COBOTRAJ_SWEEP_START", "0"))
+    assert first % BATCH == 0, f"COBOTRAJ_SWEEP_START must be a multiple of {BATCH}"
     seed = int(os.environ.get("COBOTRAJ_SWEEP_SEED", "7"))
     out_dir = os.environ.get("COBOTRAJ_SWEEP_FAILURES")
     outcomes: collections.Counter[str] = collections.Counter()
     worst: dict[str, tuple[float, int]] = {}
     bad: list[str] = []
     start = time.monotonic()
-    for b in range(0, (n + BATCH - 1) // BATCH):
+    for b in range(first // BATCH, (first + n + BATCH - 1) // BATCH):
         kw = sweep_limits(seed, b)
-        cases = list(range(b * BATCH, min(n, (b + 1) * BATCH)))
+        cases = list(range(b * BATCH, min(first + n, (b + 1) * BATCH)))
         paths = [sweep_case(seed, i) for i in cases]
         results = ct.plan_batch(paths, ARM, threads=1, errors="return", **kw)
         for i, pts, res in zip(cases, paths, results):
@@ -173,10 +176,11 @@ def test_random_sweep_never_exceeds_a_limit():
                     Path(out_dir).mkdir(parents=True, exist_ok=True)
                     np.savez(Path(out_dir) / f"seed{seed}_case{i}.npz", points=pts, limits=json.dumps(kw),
                              problems=json.dumps(problems), seed=seed, case=i)  # fmt: skip
-        if (b + 1) % 400 == 0:
-            print(f"[{time.monotonic() - start:7.0f} s] {cases[-1] + 1}/{n}: {dict(outcomes)}, {len(bad)} bad", flush=True)
+        if (b + 1) % 80 == 0:
+            summary = {k: f"{v:.6g} (case {i})" for k, (v, i) in worst.items()}
+            print(f"[{time.monotonic() - start:6.0f} s] cases {first}-{cases[-1]}: {dict(outcomes)}; worst {summary}; {len(bad)} bad", flush=True)
     summary = {k: f"{v:.6g} (case {i})" for k, (v, i) in worst.items()}
-    print(f"\nsweep seed {seed}, {n} paths in {time.monotonic() - start:.0f} s: {dict(outcomes)}; worst {summary}; {len(bad)} bad")
+    print(f"\nsweep seed {seed}, cases {first}-{first + n - 1} in {time.monotonic() - start:.0f} s: {dict(outcomes)}; worst {summary}; {len(bad)} bad")
     assert not bad, "\n".join(bad[:20])
     # The sweep must mostly plan, or it checks little.
     assert outcomes["planned"] >= 0.8 * n, outcomes
