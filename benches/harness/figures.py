@@ -10,6 +10,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +38,10 @@ def write(res: dict, out: Path) -> list[str]:
 
 
 def _label(r: dict) -> str:
-    return f"{r['planner']}: {r['variant']}"
+    """Planner and variant without the per-shape numbers (Ruckig's target index, mstraj's tacc),
+    so that every shape's bar of one variant lands in the same group."""
+    variant = re.sub(r" q\[\d+\] -> q\[\d+\]|, tacc \d+ ms", "", r["variant"])
+    return f"{r['planner']}: {variant}"
 
 
 def _time_ratios(plt, res):
