@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import statistics
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -70,4 +71,14 @@ def run(robot, v_max, a_max, count: int, repeat: int) -> dict:
             "speedup": st["serial"]["median_s"] / st["batch"]["median_s"],
             "per_path_serial_s": st["serial"]["median_s"] / count,
             "cores_used_serial": cores["serial"], "cores_used_batch": cores["batch"],
+            "autogroup_scheduling": _autogroup(),
             "identical_results": bool(same)}
+
+
+def _autogroup() -> bool | None:
+    """Is Linux's autogroup scheduling on? Then a busy machine's CPU is shared per session, not
+    per thread, and a process gets no more of it with two threads than with one."""
+    try:
+        return Path("/proc/sys/kernel/sched_autogroup_enabled").read_text().strip() == "1"
+    except OSError:
+        return None

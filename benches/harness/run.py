@@ -322,7 +322,11 @@ def md_batch(res: dict) -> list[str]:
             f"| {b['paths']} | {fmt_time(b['serial']['median_s'])} | {fmt_time(b['serial']['iqr_s'])} | "
             f"{fmt_time(b['batch']['median_s'])} | {fmt_time(b['batch']['iqr_s'])} | **{b['speedup']:.2f}** | "
             f"{fmt_time(b['per_path_serial_s'])} | {b['cores_used_serial']:.2f} / {b['cores_used_batch']:.2f} | "
-            f"{'yes' if b['identical_results'] else '**no**'} |", ""]
+            f"{'yes' if b['identical_results'] else '**no**'} |", "",
+            *(["Linux autogroup scheduling is on here: when other sessions keep the cores busy, the CPU is "
+               "shared per session, not per thread, so plan_batch gets no more cores than the serial loop "
+               "(the 'cores used' column) and the speed-up cannot show; on an idle machine it gets both.", ""]
+              if b.get("autogroup_scheduling") and b["cores_used_batch"] < 0.75 * b["threads"] else [])]
 
 
 def md_scaling(res: dict) -> list[str]:
