@@ -385,16 +385,15 @@ def run_guarded(code: str, timeout: float = 60.0) -> subprocess.CompletedProcess
         pytest.fail(f"{code} still running after {timeout} s")
 
 
-@xfail("F3, F4, F5, F6")
 @pytest.mark.parametrize(
     "code",
     [
-        "ct.plan(P, ARM, 200.0, 100.0, l_step=1e-6)",  # F3: linear points without bound
-        "ct.plan(P * 1e9, ARM, 200.0, 100.0)",  # F1/F4: far points subdivided before the reach check
-        "ct.plan(np.vstack([P, [1e12, 0, 0]]), ARM, 200.0, 100.0)",  # F4
-        "ct.plan(P, ARM, 200.0, 100.0).report(1e9)",  # F5: report samples without bound
-        "ct.spiral_path(10**12)",  # F6: 24 TB requested
-        "ct.cartesian_plan(P, 200.0, 100.0, l_step=1e-6).linear_points()",  # F3
+        pytest.param("ct.plan(P, ARM, 200.0, 100.0, l_step=1e-6)", marks=xfail("F3")),  # linear points without bound
+        pytest.param("ct.plan(P * 1e9, ARM, 200.0, 100.0)", marks=xfail("F1, F4")),  # far points subdivided before the reach check
+        pytest.param("ct.plan(np.vstack([P, [1e12, 0, 0]]), ARM, 200.0, 100.0)", marks=xfail("F4")),
+        "ct.plan(P, ARM, 200.0, 100.0).report(1e9)",  # F5, fixed: the report's sampling is bounded
+        "ct.spiral_path(10**12)",  # F6, fixed: 24 TB refused
+        pytest.param("ct.cartesian_plan(P, 200.0, 100.0, l_step=1e-6).linear_points()", marks=xfail("F3")),
     ],
 )
 def test_unbounded_work_is_refused_not_a_crash(code):

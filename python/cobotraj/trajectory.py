@@ -151,6 +151,13 @@ class Trajectory:
 
     def sample(self, rate_hz: float = 1000.0) -> Samples:
         """The trajectory sampled at ``rate_hz`` from 0 to ``duration`` (both included)."""
+        n = self._sample_count(rate_hz)
+        t = np.linspace(0.0, self.duration, n + 1)
+        q, qd, qdd, qddd = self._core.joint_states(t, 3)
+        return Samples(t, q, qd, qdd, qddd)
+
+    def _sample_count(self, rate_hz: Any) -> int:
+        """Intervals of sampling ``duration`` at ``rate_hz``, refused beyond ``_MAX_SAMPLES``."""
         rate = as_float(rate_hz, "rate_hz")
         if not (np.isfinite(rate) and rate > 0):
             raise invalid(f"rate_hz must be a finite number > 0, got {rate_hz!r}")
@@ -158,9 +165,7 @@ class Trajectory:
         if n > _MAX_SAMPLES:
             gb = n * 8 * (1 + 4 * self.dof) / 1e9
             raise invalid(f"sampling {self.duration:.6g} s at {rate:.6g} Hz would take {n:.3g} samples ({gb:.3g} GB), more than {_MAX_SAMPLES:.0e}")
-        t = np.linspace(0.0, self.duration, int(n) + 1)
-        q, qd, qdd, qddd = self._core.joint_states(t, 3)
-        return Samples(t, q, qd, qdd, qddd)
+        return int(n)
 
     # --- checks and figures -----------------------------------------------------------------
     def report(self, rate_hz: float = 1000.0) -> dict[str, Any]:
@@ -168,6 +173,7 @@ class Trajectory:
         ``a_max``; sampled at ``rate_hz``), the largest ratio of every limit and where it is
         (``limit_ratios``, ``binding``: span, joint, time), the largest deviation of the tool from
         the input polyline, and how the trajectory was obtained (repair rounds, time scale)."""
+        self._sample_count(rate_hz)
         return dict(self._core.report(as_float(rate_hz, "rate_hz")))
 
     def verify(self) -> dict[str, Any]:
