@@ -111,6 +111,18 @@ def scalars(valid: st.SearchStrategy[Any]) -> st.SearchStrategy[Any]:
     return mostly(valid, hostile)
 
 
+def at_most(limit: float):
+    """A filter: keep values that are not numbers above limit (huge ints included)."""
+
+    def keep(x: Any) -> bool:
+        try:
+            return not float(np.asarray(x, dtype=np.float64)) > limit
+        except (TypeError, ValueError, OverflowError):
+            return True
+
+    return keep
+
+
 def counts(lo: int) -> st.SearchStrategy[Any]:
     return mostly(st.integers(lo, lo + 5), st.sampled_from([lo - 1, -1, 2**64, 10**30, 2.0, 2.5, "3", None, True, np.int8(lo)]))
 
@@ -247,8 +259,8 @@ def test_plan_batch(batch, v_max, threads):
 
 
 @FUZZ
-# v_max / a_max up to 1e8 s: past about 1e9 the ACC/DEC profile's duration is inf (F11).
-@given(paths(max_abs=1e300), scalars(positive(1e-3, 1e6)), scalars(positive(1e-2, 1e12)),
+# v_max / a_max up to 1e14 s (F11, fixed: past about 1e9 s the ACC/DEC profile's duration was inf).
+@given(paths(max_abs=1e300), scalars(positive(1e-3, 1e12)), scalars(positive(1e-2, 1e12)),
        st.one_of(st.none(), scalars(positive(0.5, 1e3))), mostly(st.sampled_from(["two_pass", "iterative"]), st.sampled_from(["fast", 1, None])),
        st.one_of(st.just(0.0), scalars(positive(1e-3, 1e3))), st.just(0.0))  # fmt: skip
 def test_lookahead_and_cartesian_plan(points, v_max, a_max, l_step, method, v_start, v_end):
@@ -277,7 +289,7 @@ def test_fit_quintic_and_spline_evaluation(n, p, data):
     ends = {k: data.draw(st.one_of(scalars(st.floats(-10, 10)), arrays((p,), 10.0, 1e200))) for k in ("v0", "a0", "v1", "a1")}
     spline = finite_or_planning_error(ct.fit_quintic, t, q, **ends)
     if isinstance(spline, ct.Spline):
-        # Real-valued times only: the native Spline's handling of other types is F9.
+        # Real-valued times here; other types are test_native_classes_reject_wrong_types_with_planning_error's.
         ts = relayout(np.array(data.draw(st.lists(floats(1e300), max_size=5))), data.draw(st.sampled_from(REAL_LAYOUTS)))
         for nu in range(6):
             finite_or_planning_error(spline, ts, nu)
@@ -334,7 +346,7 @@ def test_trajectory_evaluation(data):
     for f in (TRAJ.q, TRAJ.qd, TRAJ.qdd, TRAJ.qddd, TRAJ.tool_position, TRAJ.tool_velocity, TRAJ.tool_acceleration):
         finite_or_planning_error(f, t)
     # Rates past 1e6 Hz make the report sample without bound: F5.
-    finite_or_planning_error(TRAJ.report, data.draw(scalars(positive(1e-3, 1e6))))
+    finite_or_planning_error(TRAJ.report, data.draw(scalars(positive(1e-3, 1e6)).filter(at_most(1e6))))
     # sample() refuses more than 1e8 samples; between 1e5 Hz and that it would take gigabytes.
     finite_or_planning_error(TRAJ.sample, data.draw(scalars(st.one_of(positive(1e-3, 1e5), positive(1e9, 1e300)))))
 
@@ -421,7 +433,6 @@ def test_fit_whose_derivatives_overflow_is_refused():
         finite_or_planning_error(spline, np.array([8.0005]), 5)
 
 
-@xfail("F11")
 @pytest.mark.parametrize("v_max", [1e10, 1e12])
 def test_profile_with_a_huge_speed_limit_is_finite(v_max):
     profile = ct.Profile(1.0, 0.0, 0.0, v_max, 1.0)
@@ -449,7 +460,6 @@ NATIVE_WRONG_TYPES = {
 }
 
 
-@xfail("F9")
 @pytest.mark.parametrize("call", NATIVE_WRONG_TYPES.values(), ids=NATIVE_WRONG_TYPES.keys())
 def test_native_classes_reject_wrong_types_with_planning_error(call):
     with pytest.raises(ct.PlanningError):

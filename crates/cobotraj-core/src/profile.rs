@@ -119,7 +119,10 @@ impl Profile {
         }
         let l_b = (2.0 * v_max * v_max - vs * vs - ve * ve) / (2.0 * a); // Tab. 1
         let v_a = ((reach + vs * vs + ve * ve) / 2.0).sqrt(); // Tab. 1
-        let near = |x: f64, y: f64| (x - y).abs() <= REL_SLACK * v_max;
+        // Equal speeds up to rounding, relative to the speeds compared: relative to v_max, a
+        // v_max of 1e10 mm/s once made 0 "near" a peak of 1.15 mm/s (case 2 with no speed at
+        // all: an infinite duration).
+        let near = |x: f64, y: f64| (x - y).abs() <= REL_SLACK * x.max(y);
         let (case, v_peak) = if length > l_b {
             let case = if near(ve, v_max) {
                 4
@@ -305,6 +308,16 @@ mod tests {
         let p = Profile::new(l_b, vs, ve, VM, AM).unwrap();
         assert_eq!(p.case, 6);
         assert!((p.v_peak - VM).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_huge_speed_limit_does_not_blur_the_cases() {
+        // 1 mm from rest to rest never reaches v_max: case 1 with the same peak for any v_max.
+        let small = Profile::new(1.0, 0.0, 0.0, 1e9, 1.0).unwrap();
+        for v_max in [1e10, 1e12, 1e300] {
+            let p = Profile::new(1.0, 0.0, 0.0, v_max, 1.0).unwrap();
+            assert_eq!((p.case, p.v_peak, p.duration()), (1, small.v_peak, small.duration()), "v_max {v_max}");
+        }
     }
 
     #[test]

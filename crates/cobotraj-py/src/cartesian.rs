@@ -9,7 +9,7 @@ use cobotraj_core::path::{self, Polyline};
 use cobotraj_core::profile::Profile as CoreProfile;
 use cobotraj_core::PlanError;
 use numpy::ndarray::{ArrayD, IxDyn};
-use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::IntoPyObjectExt;
 
@@ -27,10 +27,11 @@ fn method(name: &str) -> cobotraj_core::Result<Method> {
 /// `t` (width 1), else an array of `t.shape` (+ `(width,)` when width > 1).
 fn eval_times<'py>(
     py: Python<'py>,
-    t: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    t: &Bound<'py, PyAny>,
     width: usize,
     f: impl Fn(f64, &mut [f64]) + Send + Sync,
 ) -> PyResult<Py<PyAny>> {
+    let t = convert::real_array(t, "t")?;
     let view = t.as_array();
     let mut shape = view.shape().to_vec();
     let ts = convert::times(&view).map_err(|e| to_py(py, e))?;
@@ -88,7 +89,17 @@ pub struct Profile {
 impl Profile {
     #[new]
     #[pyo3(signature = (length, v_start, v_end, v_max, a_max))]
-    fn new(py: Python<'_>, length: f64, v_start: f64, v_end: f64, v_max: f64, a_max: f64) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        length: &Bound<'_, PyAny>,
+        v_start: &Bound<'_, PyAny>,
+        v_end: &Bound<'_, PyAny>,
+        v_max: &Bound<'_, PyAny>,
+        a_max: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let (length, v_start, v_end) =
+            (convert::real(length, "length")?, convert::real(v_start, "v_start")?, convert::real(v_end, "v_end")?);
+        let (v_max, a_max) = (convert::real(v_max, "v_max")?, convert::real(a_max, "a_max")?);
         let inner = run(py, || CoreProfile::new(length, v_start, v_end, v_max, a_max))?;
         Ok(Profile { inner })
     }
@@ -144,19 +155,19 @@ impl Profile {
         (self.inner.t_acc, self.inner.t_uniform, self.inner.t_dec)
     }
 
-    fn position<'py>(&self, py: Python<'py>, t: PyArrayLikeDyn<'py, f64, AllowTypeChange>) -> PyResult<Py<PyAny>> {
+    fn position<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
         let p = self.inner;
         eval_times(py, t, 1, move |x, o| o[0] = p.state(x)[0])
     }
-    fn velocity<'py>(&self, py: Python<'py>, t: PyArrayLikeDyn<'py, f64, AllowTypeChange>) -> PyResult<Py<PyAny>> {
+    fn velocity<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
         let p = self.inner;
         eval_times(py, t, 1, move |x, o| o[0] = p.state(x)[1])
     }
-    fn acceleration<'py>(&self, py: Python<'py>, t: PyArrayLikeDyn<'py, f64, AllowTypeChange>) -> PyResult<Py<PyAny>> {
+    fn acceleration<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
         let p = self.inner;
         eval_times(py, t, 1, move |x, o| o[0] = p.state(x)[2])
     }
-    fn jerk<'py>(&self, py: Python<'py>, t: PyArrayLikeDyn<'py, f64, AllowTypeChange>) -> PyResult<Py<PyAny>> {
+    fn jerk<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
         let p = self.inner;
         eval_times(py, t, 1, move |x, o| o[0] = p.state(x)[3])
     }
@@ -209,13 +220,10 @@ impl CartesianPlan {
     }
 
     /// The profile of segment `i` (between the i-th and (i+1)-th distinct points).
-    fn profile(&self, i: usize) -> PyResult<Profile> {
-        self.inner.profiles.get(i).map(|&inner| Profile { inner }).ok_or_else(|| {
-            crate::errors::InvalidInput::new_err(format!(
-                "segment index {i} out of range (the path has {} segments)",
-                self.inner.profiles.len()
-            ))
-        })
+    fn profile(&self, i: &Bound<'_, PyAny>) -> PyResult<Profile> {
+        let n = self.inner.profiles.len();
+        let i = convert::index(i, "the segment index", &format!("an integer (the path has {n} segments)"), n - 1)?;
+        Ok(Profile { inner: self.inner.profiles[i] })
     }
 
     /// (points (M,3), times (M,), speeds (M,)): break points plus linear points every `l_step` mm.
@@ -227,23 +235,23 @@ impl CartesianPlan {
         (convert::rows3(py, lp.points), convert::vec1(py, lp.times), convert::vec1(py, lp.speeds))
     }
 
-    fn position<'py>(&self, py: Python<'py>, t: PyArrayLikeDyn<'py, f64, AllowTypeChange>) -> PyResult<Py<PyAny>> {
+    fn position<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
         let plan = &self.inner;
         eval_times(py, t, 3, |x, o| o.copy_from_slice(&plan.state(x).position))
     }
-    fn speed<'py>(&self, py: Python<'py>, t: PyArrayLikeDyn<'py, f64, AllowTypeChange>) -> PyResult<Py<PyAny>> {
+    fn speed<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
         let plan = &self.inner;
         eval_times(py, t, 1, |x, o| o[0] = plan.state(x).speed)
     }
-    fn acceleration<'py>(&self, py: Python<'py>, t: PyArrayLikeDyn<'py, f64, AllowTypeChange>) -> PyResult<Py<PyAny>> {
+    fn acceleration<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
         let plan = &self.inner;
         eval_times(py, t, 1, |x, o| o[0] = plan.state(x).acceleration)
     }
-    fn jerk<'py>(&self, py: Python<'py>, t: PyArrayLikeDyn<'py, f64, AllowTypeChange>) -> PyResult<Py<PyAny>> {
+    fn jerk<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
         let plan = &self.inner;
         eval_times(py, t, 1, |x, o| o[0] = plan.state(x).jerk)
     }
-    fn distance<'py>(&self, py: Python<'py>, t: PyArrayLikeDyn<'py, f64, AllowTypeChange>) -> PyResult<Py<PyAny>> {
+    fn distance<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
         let plan = &self.inner;
         eval_times(py, t, 1, |x, o| o[0] = plan.state(x).distance)
     }

@@ -4,8 +4,9 @@
 use cobotraj_core::path::Point;
 use cobotraj_core::PlanError;
 use numpy::ndarray::{Array2, ArrayViewD};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyString};
 
 /// Rows of an (N, 3) float64 array as points.
 pub fn points(a: &PyReadonlyArray2<'_, f64>) -> cobotraj_core::Result<Vec<Point>> {
@@ -41,4 +42,50 @@ pub fn rows3<'py>(py: Python<'py>, v: Vec<Point>) -> Bound<'py, PyArray2<f64>> {
     let n = v.len();
     let flat: Vec<f64> = v.into_iter().flatten().collect();
     Array2::from_shape_vec((n, 3), flat).expect("n x 3 buffer").into_pyarray(py)
+}
+
+/// The argument conversions of the native classes (`Spline`, `Profile`, `CartesianPlan`), which
+/// have no Python layer in front: every wrong type or value is an `InvalidInput` naming the
+/// argument, never pyo3's TypeError / ValueError / OverflowError.
+fn invalid(py: Python<'_>, message: String) -> PyErr {
+    crate::errors::to_py(py, PlanError::invalid(message))
+}
+
+/// A float64 array (any shape, C order) from numbers of dtype kind float, int or uint (what
+/// `numpy.asarray` makes of `obj`); bool, complex, strings, objects and `None` are refused.
+pub fn real_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
+    let py = obj.py();
+    let arr = py
+        .import("numpy")?
+        .call_method1("asarray", (obj,))
+        .map_err(|e| invalid(py, format!("{name} must be real numbers: {e}")))?;
+    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "f" | "i" | "u") {
+        let dtype = arr.getattr("dtype")?.str()?.to_string();
+        return Err(invalid(py, format!("{name} must hold real numbers (float or int), got dtype {dtype}")));
+    }
+    arr.call_method1("astype", ("float64",))?.extract::<PyReadonlyArrayDyn<'py, f64>>()
+}
+
+/// A real scalar (int, float or a numpy number; not bool).
+pub fn real(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    let py = obj.py();
+    match obj.extract::<f64>() {
+        Ok(x) if !obj.is_instance_of::<PyBool>() && !obj.is_instance_of::<PyString>() => Ok(x),
+        _ => Err(invalid(py, format!("{name} must be a real number, got {}", obj.repr()?))),
+    }
+}
+
+/// An integer in `0..=max` (an int or a numpy integer; not bool, not a float); `what` says
+/// what it is in the message ("`name` must be `what` in 0..=max").
+pub fn index(obj: &Bound<'_, PyAny>, name: &str, what: &str, max: usize) -> PyResult<usize> {
+    let py = obj.py();
+    let out_of = || -> PyResult<PyErr> { Ok(invalid(py, format!("{name} must be {what} in 0..={max}, got {}", obj.repr()?))) };
+    if obj.is_instance_of::<PyBool>() {
+        return Err(out_of()?);
+    }
+    match obj.extract::<i128>() {
+        Ok(i) if (0..=max as i128).contains(&i) => Ok(i as usize),
+        _ => Err(out_of()?),
+    }
 }

@@ -11,7 +11,7 @@ use cobotraj_core::bspline::{fit_quintic as core_fit, QuinticSpline, DEGREE};
 use cobotraj_core::PlanError;
 use numpy::ndarray::{Array2, ArrayD, IxDyn};
 use numpy::{
-    AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1, PyArrayLikeDyn, PyReadonlyArray1, PyReadonlyArrayDyn,
+    IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArrayDyn,
     PyUntypedArrayMethods,
 };
 use pyo3::exceptions::PyImportError;
@@ -85,13 +85,6 @@ impl Spline {
         shape
     }
 
-    fn order(py: Python<'_>, nu: i64, name: &str) -> PyResult<usize> {
-        if (0..=DEGREE as i64).contains(&nu) {
-            Ok(nu as usize)
-        } else {
-            Err(to_py(py, PlanError::invalid(format!("{name} must be a derivative order in 0..={DEGREE}, got {nu}"))))
-        }
-    }
 }
 
 fn shaped<'py>(py: Python<'py>, shape: Vec<usize>, v: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
@@ -104,14 +97,15 @@ impl Spline {
     /// Spline(knots, control_points): rebuild a spline from its parts (as pickling does).
     #[new]
     #[pyo3(signature = (knots, control_points))]
-    fn new<'py>(
-        py: Python<'py>,
-        knots: PyArrayLike1<'py, f64, AllowTypeChange>,
-        control_points: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
-    ) -> PyResult<Self> {
+    fn new<'py>(py: Python<'py>, knots: &Bound<'py, PyAny>, control_points: &Bound<'py, PyAny>) -> PyResult<Self> {
+        let knots = convert::real_array(knots, "knots")?;
+        let control_points = convert::real_array(control_points, "control_points")?;
+        if knots.ndim() != 1 {
+            return Err(to_py(py, PlanError::invalid(format!("knots must be 1-D, got shape {:?}", knots.shape()))));
+        }
         let (p, vector) = columns_of(control_points.shape(), "control_points").map_err(|e| to_py(py, e))?;
-        let k = knots.as_array().to_vec();
-        let c = c_order(&*control_points).into_owned();
+        let k = knots.as_array().iter().copied().collect();
+        let c = c_order(&control_points).into_owned();
         let inner = run(py, move || QuinticSpline::from_parts(k, c, p))?;
         Ok(Spline { inner, vector })
     }
@@ -177,11 +171,12 @@ impl Spline {
 
     /// The `nu`-th derivative (0..5) at `t`: shape `t.shape + (p,)` (`t.shape` for a 1-D
     /// spline, a float for a scalar `t`). Times outside `[t_0, t_(n-1)]` are clamped.
-    #[pyo3(signature = (t, nu = 0))]
-    fn __call__<'py>(&self, py: Python<'py>, t: PyArrayLikeDyn<'py, f64, AllowTypeChange>, nu: i64) -> PyResult<Py<PyAny>> {
-        let nu = Self::order(py, nu, "nu")?;
+    #[pyo3(signature = (t, nu = None))]
+    fn __call__<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>, nu: Option<&Bound<'py, PyAny>>) -> PyResult<Py<PyAny>> {
+        let nu = nu.map_or(Ok(0), |nu| convert::index(nu, "nu", "a derivative order", DEGREE))?;
+        let t = convert::real_array(t, "t")?;
         let tshape = t.shape().to_vec();
-        let ts = c_order(&*t);
+        let ts = c_order(&t);
         let ts = &*ts;
         let spline = &self.inner;
         let out = run(py, move || {
@@ -196,16 +191,17 @@ impl Spline {
     }
 
     /// The derivatives 0..=max_nu at `t`, as a tuple of `max_nu + 1` arrays shaped as `__call__`'s.
-    #[pyo3(signature = (t, max_nu = 3))]
+    #[pyo3(signature = (t, max_nu = None))]
     fn derivatives<'py>(
         &self,
         py: Python<'py>,
-        t: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
-        max_nu: i64,
+        t: &Bound<'py, PyAny>,
+        max_nu: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let max_nu = Self::order(py, max_nu, "max_nu")?;
+        let max_nu = max_nu.map_or(Ok(3), |m| convert::index(m, "max_nu", "a derivative order", DEGREE))?;
+        let t = convert::real_array(t, "t")?;
         let tshape = t.shape().to_vec();
-        let ts = c_order(&*t);
+        let ts = c_order(&t);
         let ts = &*ts;
         let spline = &self.inner;
         let out = run(py, move || {
