@@ -283,10 +283,9 @@ def test_fit_quintic_and_spline_evaluation(n, p, data):
     steps = np.array(data.draw(st.lists(positive(1e-9, 1e3), min_size=n, max_size=n)))
     # Increasing times mostly, or the fit is rarely reached.
     t = data.draw(mostly(st.just(np.cumsum(steps)).flatmap(lambda v: spoil(v, 1e300)), arrays((n,), 1e3, 1e300)))
-    # Values and end conditions up to 1e200: beyond, the fit is accepted but its derivatives
-    # overflow (F10).
-    q = data.draw(arrays((n, p), 1e3, 1e200))
-    ends = {k: data.draw(st.one_of(scalars(st.floats(-10, 10)), arrays((p,), 10.0, 1e200))) for k in ("v0", "a0", "v1", "a1")}
+    # Values and end conditions up to 1e300 (F10, fixed: a fit whose derivatives overflow is refused).
+    q = data.draw(arrays((n, p), 1e3, 1e300))
+    ends = {k: data.draw(st.one_of(scalars(st.floats(-10, 10)), arrays((p,), 10.0, 1e300))) for k in ("v0", "a0", "v1", "a1")}
     spline = finite_or_planning_error(ct.fit_quintic, t, q, **ends)
     if isinstance(spline, ct.Spline):
         # Real-valued times here; other types are test_native_classes_reject_wrong_types_with_planning_error's.
@@ -425,7 +424,6 @@ def test_cartesian_plan_tiny_limits_finite_or_refused(limits):
     finite_or_planning_error(ct.cartesian_plan, PATH, *limits)
 
 
-@xfail("F10")
 def test_fit_whose_derivatives_overflow_is_refused():
     t = np.array([1, 2, 3, 4, 5, 6, 7, 8, 8.001])
     spline = finite_or_planning_error(ct.fit_quintic, t, np.zeros((9, 3)), a1=np.array([1e300, 0.0, 0.0]))

@@ -62,8 +62,35 @@ pub fn fit_quintic<'py>(
     let ts = c_order(&t);
     let qs = c_order(&q);
     let (ts, qs) = (&*ts, &*qs);
-    let inner = run(py, move || core_fit(ts, qs, &v0, &a0, &v1, &a1))?;
+    let inner = run(py, move || {
+        let spline = core_fit(ts, qs, &v0, &a0, &v1, &a1)?;
+        derivatives_finite(&spline)?;
+        Ok(spline)
+    })?;
     Ok(Spline { inner, vector })
+}
+
+/// Refuse a fit whose derivatives overflow (data or end conditions near f64's range, or times
+/// a hair apart), so that no evaluation of the returned spline gives inf: derivatives 0..5 at
+/// every breakpoint and span middle (the 5th is constant per span, the 4th linear).
+fn derivatives_finite(spline: &QuinticSpline) -> cobotraj_core::Result<()> {
+    let b = spline.breakpoints();
+    let mut ts = Vec::with_capacity(2 * b.len());
+    for w in b.windows(2) {
+        ts.extend([w[0], 0.5 * (w[0] + w[1])]);
+    }
+    ts.push(b[b.len() - 1]);
+    let (m, p) = (ts.len(), spline.columns());
+    let mut out = vec![0.0; 6 * m * p];
+    spline.eval_many_derivs(&ts, 5, &mut out)?;
+    match out.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(k) => Err(PlanError::invalid(format!(
+            "the fitted spline's derivative {} is not finite at t = {} s: the values or end conditions are too large for float64, or the times too close together",
+            k / (m * p),
+            ts[(k % (m * p)) / p]
+        ))),
+    }
 }
 
 /// A quintic (degree-5) B-spline through the fitted points, one column per joint.
