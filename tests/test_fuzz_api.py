@@ -223,7 +223,9 @@ TOOL_LIMIT = scalars(positive(1.0, 1e12))
 def no_tiny_positive(x: Any) -> bool:
     """No entry in (0, 1e-3): such limits are F2."""
     try:
-        a = np.asarray(x, dtype=np.float64)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # complex -> float
+            a = np.asarray(x, dtype=np.float64)
     except (TypeError, ValueError):
         return True
     return not np.any((a > 0) & (a < 1e-3))
