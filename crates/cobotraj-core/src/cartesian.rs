@@ -6,6 +6,7 @@ use crate::error::Result;
 use crate::lookahead::{lookahead, CartesianLimits, Options};
 use crate::path::{Point, Polyline};
 use crate::profile::Profile;
+use crate::tolerances::LINEAR_POINT_REMAINDER;
 
 /// The tool's planned motion along a polyline. Units mm, mm/s, mm/s², s.
 #[derive(Debug, Clone)]
@@ -96,8 +97,8 @@ impl CartesianPlan {
             let mut k = 0usize;
             loop {
                 let s = k as f64 * l_step;
-                // Stop short of the segment's end: a remainder under 1e-9 l_step is its end point.
-                if k > 0 && s >= prof.length - 1e-9 * l_step {
+                // Stop short of the segment's end: a tiny remainder is its end point.
+                if k > 0 && s >= prof.length - LINEAR_POINT_REMAINDER * l_step {
                     break;
                 }
                 let t = if k == 0 { 0.0 } else { prof.time_at(s) };

@@ -23,7 +23,7 @@ use crate::kinematics::{IkOptions, Robot};
 use crate::lookahead::CartesianLimits;
 use crate::path::{Point, Polyline};
 use crate::timing::{Geometry, TimingOptions, TimingState};
-use crate::tolerances::{DUPLICATE_MM, RESCALE_WITHOUT_RESAMPLING};
+use crate::tolerances::{DUPLICATE_MM, MAX_PIECE_MM, PIECE_COUNT_SLACK, RESCALE_WITHOUT_RESAMPLING, REVERSAL_PIECE_MM, SCALE_HEADROOM};
 use crate::trajectory::{RepairRound, Trajectory};
 
 /// Everything `plan` takes besides the points and the robot. Units mm, rad, s.
@@ -92,14 +92,6 @@ impl PlanOptions {
     }
 }
 
-/// Largest piece of the planned polyline when no `l_step` is given (mm): the spline between two
-/// points is only as close to the straight segment as the points are dense, and a quintic
-/// through a few far-apart points rings (4 points on 50 mm of line swung the tool 128 mm off).
-pub const MAX_PIECE_MM: f64 = 2.0;
-/// Piece length next to a reversal (mm): the tool stops there, and the spline passes through
-/// the stop with the slope of its neighbours, so it overshoots by a fraction of the spacing.
-pub const REVERSAL_PIECE_MM: f64 = 0.05;
-
 /// Positions (from 0, excluding `l`) of the pieces of a segment of length `l` whose pieces start
 /// at size `h0`, end at size `h1`, never exceed `hmax`, and grow by at most 1.5x from piece to
 /// piece: graded from both ends towards the middle, the middle gap shared out evenly.
@@ -108,7 +100,7 @@ fn pieces(l: f64, h0: f64, h1: f64, hmax: f64, out: &mut Vec<f64>) {
     let (h0, h1) = (h0.min(hmax), h1.min(hmax));
     if h0 >= 0.5 * l.min(2.0 * hmax) && h1 >= 0.5 * l.min(2.0 * hmax) {
         // Neighbours at least half as long: equal pieces of at most hmax.
-        let c = (l / hmax - 1e-9).ceil().max(1.0) as usize;
+        let c = (l / hmax - PIECE_COUNT_SLACK).ceil().max(1.0) as usize;
         out.extend((0..c).map(|k| l * k as f64 / c as f64));
         return;
     }
@@ -130,7 +122,7 @@ fn pieces(l: f64, h0: f64, h1: f64, hmax: f64, out: &mut Vec<f64>) {
         left.pop();
         gap = right[right.len() - 1] - left[left.len() - 1];
     }
-    let c = (gap / pl.min(pr).min(hmax) - 1e-9).ceil().max(1.0) as usize;
+    let c = (gap / pl.min(pr).min(hmax) - PIECE_COUNT_SLACK).ceil().max(1.0) as usize;
     let s0 = left[left.len() - 1];
     out.extend_from_slice(&left);
     out.extend((1..c).map(|k| s0 + gap * k as f64 / c as f64));
@@ -326,7 +318,7 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
         if cert.ok && needed <= 1.0 {
             break;
         }
-        let step = needed * (1.0 + 1e-6);
+        let step = needed * (1.0 + SCALE_HEADROOM);
         scale *= step;
         let knots: Vec<f64> = fitted.0.iter().map(|t| t * scale).collect();
         spline = QuinticSpline::from_parts(knots, spline.control_points().to_vec(), p)?;

@@ -44,6 +44,7 @@ use crate::lookahead::{two_pass_v2, CartesianLimits};
 use crate::path::Polyline;
 use rayon::prelude::*;
 use crate::profile::segment_time;
+use crate::tolerances::{ARC_SPEED_FLOOR, DQ_DS_FLOOR_RAD_MM, MIN_SEGMENT_ACCEL_MM_S2, ROUNDING_REL, STRAIGHT_KAPPA_PER_MM};
 
 /// The constants of the rules above (dimensionless).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -170,7 +171,7 @@ fn spline_curvature(path: &Polyline, samples: usize) -> Result<Vec<f64>> {
                     d1[2] * d2[0] - d1[0] * d2[2],
                     d1[0] * d2[1] - d1[1] * d2[0],
                 ];
-                let speed = (d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]).sqrt().max(1e-12);
+                let speed = (d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]).sqrt().max(ARC_SPEED_FLOOR);
                 let c = (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]).sqrt();
                 worst = worst.max(c / (speed * speed * speed));
             }
@@ -250,7 +251,7 @@ impl Geometry {
                 _ => kappa[i - 1].max(kappa[i]),
             };
             let c = &mut cap2[i];
-            if kp > 1e-12 {
+            if kp > STRAIGHT_KAPPA_PER_MM {
                 *c = c.min(opts.curvature_share * cart.a_max / kp);
             }
             if corner[i] {
@@ -275,7 +276,7 @@ impl Geometry {
         let mut joint_m = vec![0.0; (n - 1) * p];
         for i in 0..n - 1 {
             for j in 0..p {
-                let a1 = d1[i * p + j].max(d1[(i + 1) * p + j]).max(1e-12);
+                let a1 = d1[i * p + j].max(d1[(i + 1) * p + j]).max(DQ_DS_FLOOR_RAD_MM);
                 let a2 = d2[i * p + j].max(d2[(i + 1) * p + j]);
                 joint_b[i * p + j] = 2.0 / 3.0 * joint.a_max[j] / a1;
                 joint_m[i * p + j] = a2 / a1;
@@ -342,7 +343,7 @@ impl Geometry {
                 a = a.min(self.joint_b[i * p + j] * f - self.joint_m[i * p + j] * hi);
             }
             // Never below what the passes already used, nor zero.
-            a = a.max((v2[i + 1] - v2[i]).abs() / (2.0 * l) * (1.0 + 1e-12)).max(1e-9);
+            a = a.max((v2[i + 1] - v2[i]).abs() / (2.0 * l) * (1.0 + ROUNDING_REL)).max(MIN_SEGMENT_ACCEL_MM_S2);
             let seg_cap = |i: usize| if self.corner[i] { f64::INFINITY } else { st.cap2[i] };
             let vm = seg_cap(i).min(seg_cap(i + 1)).min(cart.v_max * cart.v_max).sqrt().max(v[i]).max(v[i + 1]);
             dt.push(segment_time(l, v[i], v[i + 1], vm, a));
@@ -366,7 +367,7 @@ impl Geometry {
             two_pass_v2(&mut w2, &len, a_j); // Step 3: only lowers
             for i in 0..n - 1 {
                 let tj = segment_time(len[i], w2[i].sqrt(), w2[i + 1].sqrt(), omega, a_j);
-                if tj > dt[i] * (1.0 + 1e-12) {
+                if tj > dt[i] * (1.0 + ROUNDING_REL) {
                     dt[i] = tj; // Eq. 15
                     bound[i] = true;
                 }

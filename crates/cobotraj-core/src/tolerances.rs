@@ -2,15 +2,43 @@
 //!
 //! Units: mm, rad, s. Relative tolerances are fractions of the quantity they compare.
 
+// ── The input path ──────────────────────────────────────────────────────────────────────────
+
 /// Two consecutive path points closer than this (mm) are one point: they are merged before
 /// anything divides by a segment length. 1 nm is far below any robot's repeatability and far
 /// above f64 rounding of coordinates up to 1e5 mm (about 1e-11 mm).
 pub const DUPLICATE_MM: f64 = 1e-6;
 
+/// Largest piece of the planned polyline when no `l_step` is given (mm): the spline between two
+/// points is only as close to the straight segment as the points are dense, and a quintic
+/// through a few far-apart points rings (4 points on 50 mm of line swung the tool 128 mm off).
+pub const MAX_PIECE_MM: f64 = 2.0;
+
+/// Piece length next to a reversal (mm): the tool stops there, and the spline passes through
+/// the stop with the slope of its neighbours, so it overshoots by a fraction of the spacing.
+pub const REVERSAL_PIECE_MM: f64 = 0.05;
+
+/// Relative slack when counting the pieces of a segment (`ceil(l / h - PIECE_COUNT_SLACK)`):
+/// a segment a rounding error longer than `k h` gets `k` pieces, not `k + 1` tiny-ended ones.
+pub const PIECE_COUNT_SLACK: f64 = 1e-9;
+
+/// A remainder of a segment shorter than this fraction of `l_step` is its end point, not one more
+/// linear point (dimensionless).
+pub const LINEAR_POINT_REMAINDER: f64 = 1e-9;
+
+// ── Relations that hold by construction ─────────────────────────────────────────────────────
+
 /// Relative slack when checking a kinematic relation that was constructed to hold exactly
 /// (Eq. 8 between neighbour speeds, a profile's end speed against its peak): it absorbs
 /// f64 rounding only, never a real violation.
 pub const REL_SLACK: f64 = 1e-9;
+
+/// Relative rounding allowance of the timing (dimensionless): a joint's time counts as longer
+/// than the Cartesian one only beyond it, and a segment's acceleration is raised to what its
+/// end speeds already need times `1 + ROUNDING_REL`.
+pub const ROUNDING_REL: f64 = 1e-12;
+
+// ── Geometry of the path ────────────────────────────────────────────────────────────────────
 
 /// A unit-direction change `K` (Eq. 6) below this counts as a straight run: the corner cap is
 /// then `v_max`. At 1e-12 the Eq. 4 cap `sqrt(a_m dl / K)` exceeds any `v_max` in the envelope.
@@ -21,3 +49,90 @@ pub const STRAIGHT_K: f64 = 1e-12;
 /// this much denser than `CertifyOptions::max_sample_dt`, 1 % more samples, so that the scaled
 /// samples stay within the requested spacing. The scale is usually below 1.001.
 pub const RESCALE_WITHOUT_RESAMPLING: f64 = 1.01;
+/// A path-spline curvature below this (1/mm, a radius of 1e12 mm) is straight: no centripetal cap.
+pub const STRAIGHT_KAPPA_PER_MM: f64 = 1e-12;
+
+/// Floor of `|dp/ds|` of the path spline in arc length (dimensionless, about 1 everywhere) when
+/// dividing by it for the curvature: only a degenerate spline comes near it.
+pub const ARC_SPEED_FLOOR: f64 = 1e-12;
+
+/// Floor of a joint's `max |dq/ds|` over a segment (rad/mm) when dividing by it: a joint that
+/// does not move on the segment then gets an acceleration budget far above any limit.
+pub const DQ_DS_FLOOR_RAD_MM: f64 = 1e-12;
+
+/// Smallest average acceleration of a segment (mm/s²): the budget of rule 4 can reach 0 on a
+/// tight curve at full speed, and a profile needs a positive one.
+pub const MIN_SEGMENT_ACCEL_MM_S2: f64 = 1e-9;
+
+// ── Kinematics ──────────────────────────────────────────────────────────────────────────────
+
+/// Default IK convergence tolerance on the tool position (mm).
+pub const IK_TOL_MM: f64 = 1e-9;
+
+/// Default IK convergence tolerance on the tool orientation (rad), full-pose tasks only.
+pub const IK_TOL_RAD: f64 = 1e-9;
+
+/// A configuration whose position Jacobian has a condition number (largest over smallest
+/// singular value, dimensionless) above this is "near a singularity". At 1e3 a tool speed of
+/// 200 mm/s would need joint speeds of order `200 / (sigma_max / 1e3)` ≈ 400 rad/s on a 0.5 m
+/// arm: far beyond any joint limit, so the point is reported rather than planned.
+pub const SINGULAR_COND: f64 = 1e3;
+
+/// A closed-form joint angle at most this far outside its range (rad) is rounding, and is
+/// clamped onto the bound.
+pub const RANGE_SLACK_RAD: f64 = 1e-12;
+
+/// The paper arm's elbow cosine `|D|` may exceed 1 by this (dimensionless) from rounding at full
+/// stretch or fold; it is then clamped. 1e-12 is a wrist ~1e-10 mm beyond reach.
+pub const REACH_SLACK: f64 = 1e-12;
+
+/// A tool point closer than this to the paper arm's base axis (mm) leaves `q1` undefined: the
+/// previous point's `q1` is kept instead of `atan2(0, 0)` noise.
+pub const ON_AXIS_MM: f64 = 1e-9;
+
+/// In `J^+` singular values below `PINV_RCOND * sigma_max` count as zero (they are computed from
+/// `J J^T`, whose eigenvalues carry an absolute error of about 1e-16 `sigma_max^2`).
+pub const PINV_RCOND: f64 = 1e-7;
+
+/// Tolerance on `R^T R = I` (and `det R = 1`) when a 4×4 matrix is read as a rigid transform
+/// (dimensionless).
+pub const ROTATION_TOL: f64 = 1e-9;
+
+// ── Certification and the global time scale ─────────────────────────────────────────────────
+
+/// Default relative safety margin on the sampled tool maxima (dimensionless): with it an
+/// independent 10 kHz check finds nothing above a certified 1.
+pub const TOOL_MARGIN: f64 = 1e-3;
+
+/// Default largest time between tool samples inside a span (s, scaled time).
+pub const MAX_SAMPLE_DT_S: f64 = 1e-3;
+
+/// Default closest spacing of tool samples (s, scaled time) that the fewest-samples-per-span
+/// rule may ask for: 16 kHz, finer than the independent 10 kHz check. It binds only on spans
+/// under a millisecond, as on paths of 10⁶ points, where the per-span minimum alone would take
+/// millions of samples.
+pub const MIN_SAMPLE_DT_S: f64 = 62.5e-6;
+
+/// Central-difference step of the tool jerk, relative to the span's length. The truncation
+/// error is about `(step / h)^2` times the jerk's variation over the span (1e-10), the rounding
+/// error about `eps h / step` (1e-11), both far below any margin.
+pub const JERK_FD_REL: f64 = 1e-5;
+
+/// Below this tool speed (mm/s, scaled time) the direction of motion is undefined: the
+/// tangential part of the acceleration is reported as 0 and the normal part as all of it.
+pub const STOPPED_MM_S: f64 = 1e-9;
+
+/// Most tool samples one certification will take (about 100 s of kinematics); more means a
+/// `max_sample_dt` far too small for the duration (or an absurd time scale), reported as
+/// `PlanError::InvalidInput` rather than run.
+pub const MAX_TOOL_SAMPLES: f64 = 1e9;
+
+/// Bracket width (in the normalised variable `x` of `[0, 1]`) at which the root polish of the
+/// exact joint extrema stops: a few ulps of 1. The value of the antiderivative at the root is
+/// what matters, and it is stationary there, so the root's error enters it squared.
+pub const ROOT_TOL_X: f64 = 4.0 * f64::EPSILON;
+
+/// Relative headroom of each global time-scale step (dimensionless): the scale that would put
+/// the worst ratio exactly at 1 is stretched by `1 + SCALE_HEADROOM` so that rounding cannot
+/// leave it a hair above.
+pub const SCALE_HEADROOM: f64 = 1e-6;

@@ -44,22 +44,9 @@ mod tests;
 
 use crate::bspline::QuinticSpline;
 use crate::error::{check_non_negative, PlanError, Result};
-use crate::kinematics::{JointLimits, Robot, MAX_DOF, RANGE_SLACK_RAD};
+use crate::kinematics::{JointLimits, Robot, MAX_DOF};
+use crate::tolerances::{JERK_FD_REL, MAX_SAMPLE_DT_S, MAX_TOOL_SAMPLES, MIN_SAMPLE_DT_S, RANGE_SLACK_RAD, STOPPED_MM_S, TOOL_MARGIN};
 use rayon::prelude::*;
-
-/// Central-difference step of the tool jerk, relative to the span's length. The truncation
-/// error is about `(step / h)^2` times the jerk's variation over the span (1e-10), the rounding
-/// error about `eps h / step` (1e-11), both far below any margin.
-pub const JERK_FD_REL: f64 = 1e-5;
-
-/// Below this tool speed (mm/s, scaled time) the direction of motion is undefined: the
-/// tangential part of the acceleration is reported as 0 and the normal part as all of it.
-pub const STOPPED_MM_S: f64 = 1e-9;
-
-/// Most tool samples one call will take (about 100 s of kinematics); more means a
-/// `max_sample_dt` far too small for the duration (or an absurd time scale), reported as
-/// [`PlanError::InvalidInput`] rather than run.
-pub const MAX_TOOL_SAMPLES: f64 = 1e9;
 
 /// `1 / r!`, `r = 0..5`: Taylor and monomial coefficients from derivatives.
 const INV_FACT: [f64; 6] = [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0];
@@ -161,7 +148,7 @@ impl Default for CertifyOptions {
     /// reads 1.0021 (with the margin), i.e. caught. On the reference path 2 ms matched a 10 kHz
     /// check to 2.4e-5, so 1 ms leaves room.
     fn default() -> Self {
-        CertifyOptions { tool_margin: 1e-3, max_sample_dt: 1e-3, min_samples_per_span: 8, min_sample_dt: 62.5e-6 }
+        CertifyOptions { tool_margin: TOOL_MARGIN, max_sample_dt: MAX_SAMPLE_DT_S, min_samples_per_span: 8, min_sample_dt: MIN_SAMPLE_DT_S }
     }
 }
 

@@ -12,13 +12,10 @@
 //! A root where `p` touches zero without changing sign (a double root) is not reported: there
 //! the antiderivative is monotone, so it is not an extremum and the certificate does not need it.
 
+use crate::tolerances::ROOT_TOL_X;
+
 /// At most this many roots: the degree of the highest polynomial of the chain (`S'`, quartic).
 pub(super) const MAX_ROOTS: usize = 4;
-
-/// Bracket width (in the normalised variable `x` of `[0, 1]`) at which Newton stops: a few ulps
-/// of 1. The value of the antiderivative at the root is what matters, and it is stationary there,
-/// so the root's error enters it squared.
-const ROOT_TOL_X: f64 = 4.0 * f64::EPSILON;
 
 /// Iteration cap of the safeguarded Newton: bisection alone reaches `ROOT_TOL_X` in 52 steps,
 /// so the cap is never what stops it; it only bounds the loop.

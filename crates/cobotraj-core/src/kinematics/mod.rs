@@ -40,6 +40,7 @@ use nalgebra::{
 
 use crate::error::{check_non_negative, check_positive, PlanError, Result};
 use crate::path::Point;
+use crate::tolerances::{IK_TOL_MM, IK_TOL_RAD, PINV_RCOND, ROTATION_TOL, SINGULAR_COND};
 use chain::{Chain, ChainState, Frame, LinkConst};
 use ik::{Dls, Target};
 use paper_arm::Solution;
@@ -48,32 +49,9 @@ use paper_arm::Solution;
 /// matrices.
 pub const MAX_DOF: usize = 8;
 
-/// Default IK convergence tolerance on the tool position (mm).
-pub const IK_TOL_MM: f64 = 1e-9;
-/// Default IK convergence tolerance on the tool orientation (rad), full-pose tasks only.
-pub const IK_TOL_RAD: f64 = 1e-9;
 /// Default iteration cap of the numerical IK. From a neighbouring point's solution it
 /// converges in 3-6 iterations; the cap only ends hopeless solves.
 pub const IK_MAX_ITERATIONS: usize = 100;
-/// A configuration whose position Jacobian has a condition number (largest over smallest
-/// singular value, dimensionless) above this is "near a singularity". At 1e3 a tool speed of
-/// 200 mm/s would need joint speeds of order `200 / (sigma_max / 1e3)` ≈ 400 rad/s on a 0.5 m
-/// arm: far beyond any joint limit, so the point is reported rather than planned.
-pub const SINGULAR_COND: f64 = 1e3;
-/// A closed-form joint angle at most this far outside its range (rad) is rounding, and is
-/// clamped onto the bound.
-pub const RANGE_SLACK_RAD: f64 = 1e-12;
-/// The paper arm's elbow cosine `|D|` may exceed 1 by this (dimensionless) from rounding at full
-/// stretch or fold; it is then clamped. 1e-12 is a wrist ~1e-10 mm beyond reach.
-pub const REACH_SLACK: f64 = 1e-12;
-/// A tool point closer than this to the paper arm's base axis (mm) leaves `q1` undefined: the
-/// previous point's `q1` is kept instead of `atan2(0, 0)` noise.
-pub const ON_AXIS_MM: f64 = 1e-9;
-/// In `J^+` singular values below `PINV_RCOND * sigma_max` count as zero (they are computed from
-/// `J J^T`, whose eigenvalues carry an absolute error of about 1e-16 `sigma_max^2`).
-pub const PINV_RCOND: f64 = 1e-7;
-/// Tolerance on `R^T R = I` (and `det R = 1`) when a 4×4 matrix is read as a rigid transform.
-pub const ROTATION_TOL: f64 = 1e-9;
 
 /// Which D-H convention a table is written in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

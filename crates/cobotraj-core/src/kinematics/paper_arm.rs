@@ -25,7 +25,7 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
 
-use super::{ON_AXIS_MM, RANGE_SLACK_RAD, REACH_SLACK};
+use crate::tolerances::{ON_AXIS_MM, RANGE_SLACK_RAD, REACH_SLACK};
 use crate::path::Point;
 
 /// Tab. 3: shoulder height `d1` (mm).

@@ -8,6 +8,7 @@ use nalgebra::{Isometry3, Matrix4, Vector3};
 
 use super::*;
 use crate::path::reference_path;
+use crate::tolerances::SINGULAR_COND;
 
 /// xorshift64*: a tiny reproducible PRNG (no `rand` dependency).
 struct Rng(u64);
