@@ -57,21 +57,3 @@ impl PlanError {
         }
     }
 }
-
-/// Reject a limit that is not a finite positive number; `name` is the argument's name.
-pub fn check_positive(name: &str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(PlanError::invalid(format!("{name} must be a finite number > 0, got {value}")))
-    }
-}
-
-/// Reject a value that is not finite or is negative; `name` is the argument's name.
-pub fn check_non_negative(name: &str, value: f64) -> Result<()> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(PlanError::invalid(format!("{name} must be a finite number >= 0, got {value}")))
-    }
-}

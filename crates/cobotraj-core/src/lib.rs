@@ -19,5 +19,6 @@ pub mod profile;
 pub mod timing;
 pub mod tolerances;
 pub mod trajectory;
+pub mod validate;
 
 pub use error::{PlanError, Result};

@@ -23,7 +23,8 @@
 //!
 //! Everything runs on squared speeds (`_v2`, mm²/s²): Eq. 8 is linear in them.
 
-use crate::error::{check_non_negative, check_positive, PlanError, Result};
+use crate::error::{PlanError, Result};
+use crate::validate::{check_non_negative, check_positive, check_tool_limit};
 use crate::path::Polyline;
 use crate::tolerances::{REL_SLACK, STRAIGHT_K};
 
@@ -46,8 +47,8 @@ pub struct CartesianLimits {
 
 impl CartesianLimits {
     pub fn new(v_max: f64, a_max: f64) -> Result<Self> {
-        check_positive("v_max", v_max)?;
-        check_positive("a_max", a_max)?;
+        check_tool_limit("v_max", v_max, "mm/s")?;
+        check_tool_limit("a_max", a_max, "mm/s²")?;
         Ok(CartesianLimits { v_max, a_max })
     }
 

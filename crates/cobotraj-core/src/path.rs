@@ -5,7 +5,8 @@
 //! segment length; `input_to_merged` keeps the map back to the caller's indices so that every
 //! result can be reported per input point.
 
-use crate::error::{PlanError, Result};
+use crate::error::Result;
+use crate::validate::check_path;
 use crate::tolerances::DUPLICATE_MM;
 
 pub type Point = [f64; 3];
@@ -28,25 +29,12 @@ pub fn distance(a: &Point, b: &Point) -> f64 {
 }
 
 impl Polyline {
-    /// Validate `points` (every coordinate finite) and merge consecutive duplicates.
+    /// Validate `points` ([`check_path`]) and merge consecutive duplicates.
     ///
-    /// Errors: a non-finite coordinate (names the point index and axis), fewer than two
-    /// distinct points.
+    /// Errors: a non-finite coordinate or one outside the envelope (names the point index and
+    /// axis), fewer than two distinct points.
     pub fn new(points: &[Point]) -> Result<Self> {
-        if points.is_empty() {
-            return Err(PlanError::invalid("the path is empty: give at least two distinct points"));
-        }
-        for (i, p) in points.iter().enumerate() {
-            for (axis, &c) in p.iter().enumerate() {
-                if !c.is_finite() {
-                    let name = ["x", "y", "z"][axis];
-                    return Err(PlanError::invalid_at(
-                        i,
-                        format!("point {i} has a non-finite coordinate {name} = {c}"),
-                    ));
-                }
-            }
-        }
+        check_path(points)?;
         let mut merged: Vec<Point> = Vec::with_capacity(points.len());
         let mut lengths = Vec::with_capacity(points.len());
         let mut units = Vec::with_capacity(points.len());
@@ -62,12 +50,6 @@ impl Polyline {
                 merged.push(*p);
             }
             input_to_merged.push(merged.len() - 1);
-        }
-        if merged.len() < 2 {
-            return Err(PlanError::invalid(format!(
-                "the path has {} point(s) but fewer than two distinct ones (points closer than {DUPLICATE_MM} mm are one point)",
-                points.len()
-            )));
         }
         Ok(Polyline { points: merged, lengths, units, input_to_merged })
     }

@@ -18,13 +18,14 @@
 
 use crate::bspline::{fit_quintic_at_rest, QuinticSpline};
 use crate::certify::{certify, CertifyOptions, LimitKind, Limits};
-use crate::error::{check_positive, PlanError, Result};
+use crate::error::{PlanError, Result};
 use crate::kinematics::{IkOptions, Robot};
 use crate::lookahead::CartesianLimits;
 use crate::path::{Point, Polyline};
 use crate::timing::{Geometry, TimingOptions, TimingState};
 use crate::tolerances::{DUPLICATE_MM, MAX_PIECE_MM, PIECE_COUNT_SLACK, RESCALE_WITHOUT_RESAMPLING, REVERSAL_PIECE_MM, SCALE_HEADROOM};
 use crate::trajectory::{RepairRound, Trajectory};
+use crate::validate::validate;
 
 /// Everything `plan` takes besides the points and the robot. Units mm, rad, s.
 #[derive(Debug, Clone, PartialEq)]
@@ -65,30 +66,6 @@ impl PlanOptions {
             repair_share: 0.995,
             repair_threshold: 1.002,
         }
-    }
-
-    fn validate(&self, dof: usize) -> Result<()> {
-        check_positive("v_max", self.v_max)?;
-        check_positive("a_max", self.a_max)?;
-        if let Some(j) = self.j_max {
-            check_positive("j_max", j)?;
-        }
-        if let Some(jj) = &self.joint_j_max {
-            if jj.len() != dof {
-                return Err(PlanError::invalid(format!(
-                    "joint_j_max has {} values, the robot has {dof} joints",
-                    jj.len()
-                )));
-            }
-            for (j, &x) in jj.iter().enumerate() {
-                check_positive(&format!("joint_j_max[{j}]"), x)?;
-            }
-        }
-        if let Some(l) = self.l_step {
-            check_positive("l_step", l)?;
-        }
-        check_positive("repair_share", self.repair_share)?;
-        self.ik.validate()
     }
 }
 
@@ -215,7 +192,7 @@ fn at_input(e: PlanError, planned_to_input: &[usize]) -> PlanError {
 /// out of the joint ranges — also when the fitted spline leaves a range between two points —
 /// (`JointRange`), near a singularity (`Singularity`); every index is an input point's.
 pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Trajectory> {
-    opts.validate(robot.dof())?;
+    validate(points, robot, opts)?;
     let cart = CartesianLimits::new(opts.v_max, opts.a_max)?;
     let (path, input_to_planned) = planned_path(points, opts)?;
     // planned point -> first input point mapped to it (or the nearest earlier one).

@@ -136,3 +136,31 @@ pub const ROOT_TOL_X: f64 = 4.0 * f64::EPSILON;
 /// the worst ratio exactly at 1 is stretched by `1 + SCALE_HEADROOM` so that rounding cannot
 /// leave it a hair above.
 pub const SCALE_HEADROOM: f64 = 1e-6;
+
+// ── The numeric envelope: inputs outside it are an error, never an answer ───────────────────
+
+/// Largest coordinate magnitude (mm) of a path point, a D-H length or a transform's
+/// translation: 100 m. Coordinates up to it keep an f64 rounding of about 1e-11 mm, far below
+/// [`DUPLICATE_MM`].
+pub const MAX_COORD_MM: f64 = 1e5;
+
+/// Largest magnitude of a joint-range bound or a D-H angle (rad): about 160 turns, where `sin`
+/// and `cos` still carry 1e-13 rad.
+pub const MAX_ANGLE_RAD: f64 = 1e3;
+
+/// Every limit, tool and joint: speeds (mm/s, rad/s), accelerations (mm/s², rad/s²) and jerks
+/// (mm/s³, rad/s³) lie in this range. Far beyond any robot at both ends, and it keeps squared
+/// speeds, `a dl / K` and jerk ratios well inside f64.
+pub const LIMIT_RANGE: std::ops::RangeInclusive<f64> = 1e-3..=1e6;
+
+/// Smallest `l_step` (mm): linear points closer than 1 µm add nothing but points.
+pub const MIN_L_STEP_MM: f64 = 1e-3;
+
+/// Longest trajectory (s): about 11.6 days. Equal to [`MAX_TOOL_SAMPLES`] times the default
+/// [`MAX_SAMPLE_DT_S`], so the certification can always sample it. A path whose rest-to-rest
+/// time at `v_max` and `a_max` alone exceeds it is rejected before planning.
+pub const MAX_DURATION_S: f64 = 1e6;
+
+/// Most points a path is planned through (the input's plus the linear points every
+/// `l_step` or [`MAX_PIECE_MM`]): about 10 GB of working memory.
+pub const MAX_PLANNED_POINTS: f64 = 1e7;

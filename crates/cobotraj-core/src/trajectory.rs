@@ -4,7 +4,8 @@
 
 use crate::bspline::QuinticSpline;
 use crate::certify::{Certificate, Limits, Peak};
-use crate::error::{check_positive, PlanError, Result};
+use crate::error::{PlanError, Result};
+use crate::validate::check_positive;
 use crate::kinematics::Robot;
 use crate::path::{Point, Polyline};
 

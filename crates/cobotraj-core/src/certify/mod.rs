@@ -43,9 +43,10 @@ mod roots;
 mod tests;
 
 use crate::bspline::QuinticSpline;
-use crate::error::{check_non_negative, PlanError, Result};
+use crate::error::{PlanError, Result};
 use crate::kinematics::{JointLimits, Robot, MAX_DOF};
 use crate::tolerances::{JERK_FD_REL, MAX_SAMPLE_DT_S, MAX_TOOL_SAMPLES, MIN_SAMPLE_DT_S, RANGE_SLACK_RAD, STOPPED_MM_S, TOOL_MARGIN};
+use crate::validate::check_non_negative;
 use rayon::prelude::*;
 
 /// `1 / r!`, `r = 0..5`: Taylor and monomial coefficients from derivatives.

@@ -38,9 +38,10 @@ use nalgebra::{
     Vector3,
 };
 
-use crate::error::{check_non_negative, check_positive, PlanError, Result};
+use crate::error::{PlanError, Result};
 use crate::path::Point;
-use crate::tolerances::{IK_TOL_MM, IK_TOL_RAD, PINV_RCOND, ROTATION_TOL, SINGULAR_COND};
+use crate::tolerances::{IK_TOL_MM, IK_TOL_RAD, PINV_RCOND, REACH_SLACK, ROTATION_TOL, SINGULAR_COND};
+use crate::validate::{check_dh_table, check_joint_envelope, check_joint_limits, check_non_negative, check_positive, check_transform};
 use chain::{Chain, ChainState, Frame, LinkConst};
 use ik::{Dls, Target};
 use paper_arm::Solution;
@@ -96,40 +97,9 @@ pub struct JointLimits {
 }
 
 impl JointLimits {
-    /// Check the limits of a `dof`-joint chain: one value per joint everywhere, finite ranges with
-    /// `lo < hi`, finite positive velocity, acceleration and jerk limits.
+    /// Check the limits of a `dof`-joint chain ([`check_joint_limits`]).
     pub fn validate(&self, dof: usize) -> Result<()> {
-        let mut fields = vec![
-            ("range_lo", &self.range_lo),
-            ("range_hi", &self.range_hi),
-            ("v_max", &self.v_max),
-            ("a_max", &self.a_max),
-        ];
-        if let Some(j) = &self.j_max {
-            fields.push(("j_max", j));
-        }
-        for (name, v) in &fields {
-            if v.len() != dof {
-                return Err(PlanError::invalid(format!(
-                    "{name} has {} values, the chain has {dof} joints",
-                    v.len()
-                )));
-            }
-        }
-        for j in 0..dof {
-            let (lo, hi) = (self.range_lo[j], self.range_hi[j]);
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(PlanError::invalid_at(
-                    j,
-                    format!("joint {j}: the range must be finite with range_lo < range_hi, got [{lo}, {hi}] rad"),
-                ));
-            }
-            for (name, v) in &fields[2..] {
-                check_positive(&format!("{name}[{j}] (joint {j})"), v[j])
-                    .map_err(|e| PlanError::invalid_at(j, e.message()))?;
-            }
-        }
-        Ok(())
+        check_joint_limits(self, dof)
     }
 }
 
@@ -219,41 +189,11 @@ impl Robot {
         base: Isometry3<f64>,
         tool: Isometry3<f64>,
     ) -> Result<Robot> {
-        if links.is_empty() || links.len() > MAX_DOF {
-            return Err(PlanError::invalid(format!(
-                "a chain has 1 to {MAX_DOF} joints, the D-H table has {} rows",
-                links.len()
-            )));
-        }
-        for (i, l) in links.iter().enumerate() {
-            for (name, v) in [
-                ("d", l.d_mm),
-                ("a", l.a_mm),
-                ("alpha", l.alpha_rad),
-                ("offset", l.offset_rad),
-            ] {
-                if !v.is_finite() {
-                    return Err(PlanError::invalid_at(
-                        i,
-                        format!("D-H row {i}: {name} = {v} is not finite"),
-                    ));
-                }
-            }
-        }
-        for (name, iso) in [("base", &base), ("tool", &tool)] {
-            let finite = iso
-                .translation
-                .vector
-                .iter()
-                .chain(iso.rotation.coords.iter())
-                .all(|v| v.is_finite());
-            if !finite {
-                return Err(PlanError::invalid(format!(
-                    "the {name} transform has a non-finite entry"
-                )));
-            }
-        }
+        check_dh_table(links, MAX_DOF)?;
+        check_transform("base", &base)?;
+        check_transform("tool", &tool)?;
         limits.validate(links.len())?;
+        check_joint_envelope(&limits)?;
         let l_char = links
             .iter()
             .map(|l| l.a_mm.abs() + l.d_mm.abs())
@@ -417,82 +357,74 @@ impl Robot {
         opts.validate()?;
         check_points(points)?;
         let n = self.dof();
+        let solver = PointSolver::new(self, opts);
+        let mut prev = self.first_seed(seed)?;
+        let mut out = Vec::with_capacity(points.len() * n);
+        for (i, p) in points.iter().enumerate() {
+            prev = solver.solve(i, p, &prev)?;
+            out.extend_from_slice(&prev[..n]);
+        }
+        Ok(out)
+    }
+
+    /// [`Robot::ik_path`] that goes on after a failure: the error of every point that fails,
+    /// each point seeded with the last solved one. Points for which `skip(i)` holds are left
+    /// out (their index is kept in the errors of the others).
+    pub fn ik_failures(
+        &self,
+        points: &[Point],
+        opts: &IkOptions,
+        skip: impl Fn(usize) -> bool,
+    ) -> Result<Vec<PlanError>> {
+        opts.validate()?;
+        let solver = PointSolver::new(self, opts);
+        let mut prev = self.first_seed(None)?;
+        let mut failures = Vec::new();
+        for (i, p) in points.iter().enumerate() {
+            if skip(i) {
+                continue;
+            }
+            check_points(std::slice::from_ref(p)).map_err(|e| PlanError::invalid_at(i, e.message()))?;
+            match solver.solve(i, p, &prev) {
+                Ok(q) => prev = q,
+                Err(e) => failures.push(e),
+            }
+        }
+        Ok(failures)
+    }
+
+    /// The cheap test of reach, no IK: `Some(error)` if `p` (point `i`, mm) is certainly out of
+    /// reach. For the paper's arm solved in closed form (`IkMethod::Auto`) it is exact (the
+    /// wrist outside the 2R annulus for both arm postures); for any other chain a bound: farther
+    /// from the base than the sum of the link translations `sqrt(a² + d²)` and the tool offset.
+    pub fn reach_error(&self, i: usize, p: &Point, opts: &IkOptions) -> Option<PlanError> {
+        if let (Some(arm), IkMethod::Auto) = (&self.closed_form, opts.method) {
+            return arm.out_of_reach(p).map(|wrist_mm| out_of_reach_error(i, p, wrist_mm));
+        }
+        let reach = self.links.iter().map(|l| l.a_mm.hypot(l.d_mm)).sum::<f64>() + self.tool.translation.vector.norm();
+        let dist = (Vector3::from(*p) - self.base.translation.vector).norm();
+        (dist > reach * (1.0 + REACH_SLACK)).then(|| PlanError::UnreachablePoint {
+            message: format!(
+                "point {i} {} is out of reach: it is {dist:.3} mm from the base, the chain reaches \
+                 at most {reach:.3} mm",
+                fmt_point(p)
+            ),
+            index: i,
+        })
+    }
+
+    /// The seed of a path's first point: `seed` (default zeros) clamped into the ranges.
+    fn first_seed(&self, seed: Option<&[f64]>) -> Result<[f64; MAX_DOF]> {
         let mut prev = [0.0; MAX_DOF];
         if let Some(s) = seed {
             self.check_config("seed", s)?;
-            prev[..n].copy_from_slice(s);
+            prev[..self.dof()].copy_from_slice(s);
         }
         let (lo, hi) = (&self.limits.range_lo, &self.limits.range_hi);
         for ((v, &l), &h) in prev.iter_mut().zip(lo).zip(hi) {
             *v = v.clamp(l, h);
         }
-        let mut out = Vec::with_capacity(points.len() * n);
-        match (self.closed_form, opts.method) {
-            (Some(arm), IkMethod::Auto) => {
-                let prev4 = [prev[0], prev[1], prev[2], prev[3]];
-                self.ik_path_closed_form(&arm, points, prev4, opts, &mut out)?;
-            }
-            _ => {
-                let dls = Dls::new(self, opts, true);
-                for (i, p) in points.iter().enumerate() {
-                    let target = Target::Position(Vector3::from(*p));
-                    let mut sol = dls.solve(&target, &prev[..n]);
-                    if !sol.converged {
-                        sol = self.retry_without_ranges(i, p, &target, &prev[..n], opts)?;
-                    }
-                    let condition = position_condition(&self.chain.forward(&sol.q[..n]));
-                    if condition > SINGULAR_COND && !opts.allow_singular {
-                        return Err(singularity_error(i, p, condition));
-                    }
-                    out.extend_from_slice(&sol.q[..n]);
-                    prev = sol.q;
-                }
-            }
-        }
-        Ok(out)
-    }
-
-    /// [`Robot::ik_path`] through the paper arm's closed form, appending to `out`.
-    fn ik_path_closed_form(
-        &self,
-        arm: &PaperArm,
-        points: &[Point],
-        mut prev: [f64; 4],
-        opts: &IkOptions,
-        out: &mut Vec<f64>,
-    ) -> Result<()> {
-        let (lo, hi) = (&self.limits.range_lo[..], &self.limits.range_hi[..]);
-        let max_condition = if opts.allow_singular {
-            f64::INFINITY
-        } else {
-            SINGULAR_COND
-        };
-        for (i, p) in points.iter().enumerate() {
-            match arm.select(&arm.geometry(p), &prev, lo, hi, max_condition) {
-                Solution::Found { q } => {
-                    out.extend_from_slice(&q);
-                    prev = q;
-                }
-                Solution::Singular { condition, .. } => {
-                    return Err(singularity_error(i, p, condition))
-                }
-                Solution::OutOfRange { joint, angle } => {
-                    return Err(self.range_error(i, p, joint, angle))
-                }
-                Solution::OutOfReach { wrist_mm } => {
-                    let (rmin, rmax) = PaperArm::reach_mm();
-                    return Err(PlanError::UnreachablePoint {
-                        message: format!(
-                            "point {i} {} is out of reach: with the pitch held the wrist would be \
-                             {wrist_mm:.3} mm from the shoulder, outside [{rmin}, {rmax}] mm",
-                            fmt_point(p)
-                        ),
-                        index: i,
-                    });
-                }
-            }
-        }
-        Ok(())
+        Ok(prev)
     }
 
     /// Numerical IK (damped least squares, ranges respected) of one tool position from `seed`.
@@ -786,6 +718,73 @@ impl Robot {
             )));
         }
         Ok(())
+    }
+}
+
+/// The IK of one path point from the previous point's solution: the paper arm's closed form
+/// when it applies, else damped least squares (retried without the ranges to tell an
+/// unreachable point from one outside them).
+enum PointSolver<'a> {
+    ClosedForm { robot: &'a Robot, arm: PaperArm, max_condition: f64 },
+    Numerical { robot: &'a Robot, dls: Dls<'a>, opts: &'a IkOptions },
+}
+
+impl<'a> PointSolver<'a> {
+    fn new(robot: &'a Robot, opts: &'a IkOptions) -> Self {
+        match (robot.closed_form, opts.method) {
+            (Some(arm), IkMethod::Auto) => {
+                let max_condition = if opts.allow_singular { f64::INFINITY } else { SINGULAR_COND };
+                PointSolver::ClosedForm { robot, arm, max_condition }
+            }
+            _ => PointSolver::Numerical { robot, dls: Dls::new(robot, opts, true), opts },
+        }
+    }
+
+    /// Joint angles (the first `dof` entries) reaching point `i` at `p`; errors name `i`.
+    fn solve(&self, i: usize, p: &Point, prev: &[f64; MAX_DOF]) -> Result<[f64; MAX_DOF]> {
+        match self {
+            PointSolver::ClosedForm { robot, arm, max_condition } => {
+                let (lo, hi) = (&robot.limits.range_lo[..], &robot.limits.range_hi[..]);
+                let prev4 = [prev[0], prev[1], prev[2], prev[3]];
+                match arm.select(&arm.geometry(p), &prev4, lo, hi, *max_condition) {
+                    Solution::Found { q } => {
+                        let mut out = [0.0; MAX_DOF];
+                        out[..4].copy_from_slice(&q);
+                        Ok(out)
+                    }
+                    Solution::Singular { condition, .. } => Err(singularity_error(i, p, condition)),
+                    Solution::OutOfRange { joint, angle } => Err(robot.range_error(i, p, joint, angle)),
+                    Solution::OutOfReach { wrist_mm } => Err(out_of_reach_error(i, p, wrist_mm)),
+                }
+            }
+            PointSolver::Numerical { robot, dls, opts } => {
+                let n = robot.dof();
+                let target = Target::Position(Vector3::from(*p));
+                let mut sol = dls.solve(&target, &prev[..n]);
+                if !sol.converged {
+                    sol = robot.retry_without_ranges(i, p, &target, &prev[..n], opts)?;
+                }
+                let condition = position_condition(&robot.chain.forward(&sol.q[..n]));
+                if condition > SINGULAR_COND && !opts.allow_singular {
+                    return Err(singularity_error(i, p, condition));
+                }
+                Ok(sol.q)
+            }
+        }
+    }
+}
+
+/// Point `i` out of the paper arm's reach with the pitch held: its wrist is `wrist_mm` from the
+/// shoulder.
+fn out_of_reach_error(i: usize, p: &Point, wrist_mm: f64) -> PlanError {
+    let (rmin, rmax) = PaperArm::reach_mm();
+    PlanError::UnreachablePoint {
+        message: format!(
+            "point {i} {} is out of reach: with the pitch held the wrist would be \
+             {wrist_mm:.3} mm from the shoulder, outside [{rmin}, {rmax}] mm",
+            fmt_point(p)
+        ),
+        index: i,
     }
 }
 

@@ -109,6 +109,16 @@ impl PaperArm {
         }
     }
 
+    /// `Some(wrist distance from the shoulder, mm)` if no arm posture reaches `p` with the pitch
+    /// held (the same test as [`PaperArm::select`]'s, without choosing a solution).
+    pub(crate) fn out_of_reach(&self, p: &Point) -> Option<f64> {
+        let g = self.geometry(p);
+        let Planar::OutOfReach { wrist_mm } = g.planar else { return None };
+        // Turned over the top (r < 0) is the other posture, except on the base axis.
+        let other = g.rh > ON_AXIS_MM && matches!(self.planar(-g.rh, g.wz), Planar::Reached { .. });
+        (!other).then_some(wrist_mm)
+    }
+
     /// The planar 2R solution for the tool at signed horizontal distance `r` (mm) and wrist
     /// height `wz` above the shoulder (mm), or how far out of reach the wrist is.
     #[inline]
