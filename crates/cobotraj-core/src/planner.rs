@@ -25,7 +25,7 @@ use crate::path::{Point, Polyline};
 use crate::timing::{Geometry, TimingOptions, TimingState};
 use crate::tolerances::{DUPLICATE_MM, MAX_PIECE_MM, PIECE_COUNT_SLACK, RESCALE_WITHOUT_RESAMPLING, REVERSAL_PIECE_MM, SCALE_HEADROOM};
 use crate::trajectory::{RepairRound, Trajectory};
-use crate::validate::validate;
+use crate::validate::{check_duration, validate};
 
 /// Everything `plan` takes besides the points and the robot. Units mm, rad, s.
 #[derive(Debug, Clone, PartialEq)]
@@ -244,6 +244,7 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
     };
     let (spline, cert, timing) = loop {
         let timing = geom.timing(&cart, &joint, &opts.timing, &state)?;
+        check_duration(timing.times[timing.times.len() - 1])?;
         let spline = fit_quintic_at_rest(&timing.times, &q, p)?;
         let cert = certify(&spline, 1.0, robot, &limits, &dense)?;
         let worst = cert.max_ratio.iter().copied().fold(0.0, f64::max);

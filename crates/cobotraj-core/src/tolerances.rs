@@ -113,6 +113,13 @@ pub const MAX_SAMPLE_DT_S: f64 = 1e-3;
 /// millions of samples.
 pub const MIN_SAMPLE_DT_S: f64 = 62.5e-6;
 
+/// Default fewest tool samples per span, both ends included. The parabolic peak estimate errs
+/// by about `(dt / h)^3` of the quantity's variation over a span of length `h`. (cargo fuzz once
+/// found a 6 ms span of 4 µm segments at 1 mm/s, a_max = 4769 mm/s², whose speed peak 0.05 %
+/// over the limit hid between 8 samples; the pieces of `v²/(8 a)` next to stops since made
+/// those spans shorter, and the case is a regression test of `tests/fuzz_plan.rs`.)
+pub const MIN_SAMPLES_PER_SPAN: usize = 8;
+
 /// Central-difference step of the tool jerk, relative to the span's length. The truncation
 /// error is about `(step / h)^2` times the jerk's variation over the span (1e-10), the rounding
 /// error about `eps h / step` (1e-11), both far below any margin.
@@ -156,10 +163,11 @@ pub const LIMIT_RANGE: std::ops::RangeInclusive<f64> = 1e-3..=1e6;
 /// Smallest `l_step` (mm): linear points closer than 1 µm add nothing but points.
 pub const MIN_L_STEP_MM: f64 = 1e-3;
 
-/// Longest trajectory (s): about 11.6 days. Equal to [`MAX_TOOL_SAMPLES`] times the default
-/// [`MAX_SAMPLE_DT_S`], so the certification can always sample it. A path whose rest-to-rest
-/// time at `v_max` and `a_max` alone exceeds it is rejected before planning.
-pub const MAX_DURATION_S: f64 = 1e6;
+/// Longest trajectory (s): about 28 hours. The certification samples the tool every
+/// [`MAX_SAMPLE_DT_S`], about 1 µs per sample, so this is about 100 s of certification. A path
+/// whose rest-to-rest time at `v_max` and `a_max` alone exceeds it is rejected before planning,
+/// one whose joint-space timing exceeds it right after the timing.
+pub const MAX_DURATION_S: f64 = 1e5;
 
 /// Most points a path is planned through (the input's plus the linear points every
 /// `l_step` or [`MAX_PIECE_MM`]): about 10 GB of working memory.

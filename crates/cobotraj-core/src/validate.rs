@@ -117,6 +117,17 @@ pub fn ik_problems(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Vec<P
     }
 }
 
+/// A planned duration (s) against [`MAX_DURATION_S`]: `planner::plan` runs it on the first
+/// timing, before any fit or certification.
+pub fn check_duration(duration_s: f64) -> Result<()> {
+    if duration_s <= MAX_DURATION_S {
+        return Ok(());
+    }
+    Err(PlanError::invalid(format!(
+        "the trajectory would take {duration_s:.3e} s, more than the numeric envelope's {MAX_DURATION_S:e} s: raise the limits or split the path"
+    )))
+}
+
 /// The checks of a path alone (what [`crate::path::Polyline::new`] needs): not empty, every
 /// coordinate finite and inside [`MAX_COORD_MM`], at least two distinct points.
 pub fn check_path(points: &[Point]) -> Result<()> {

@@ -45,7 +45,7 @@ mod tests;
 use crate::bspline::QuinticSpline;
 use crate::error::{PlanError, Result};
 use crate::kinematics::{JointLimits, Robot, MAX_DOF};
-use crate::tolerances::{JERK_FD_REL, MAX_SAMPLE_DT_S, MAX_TOOL_SAMPLES, MIN_SAMPLE_DT_S, RANGE_SLACK_RAD, STOPPED_MM_S, TOOL_MARGIN};
+use crate::tolerances::{JERK_FD_REL, MAX_SAMPLE_DT_S, MAX_TOOL_SAMPLES, MIN_SAMPLES_PER_SPAN, MIN_SAMPLE_DT_S, RANGE_SLACK_RAD, STOPPED_MM_S, TOOL_MARGIN};
 use crate::validate::check_non_negative;
 use rayon::prelude::*;
 
@@ -149,7 +149,7 @@ impl Default for CertifyOptions {
     /// reads 1.0021 (with the margin), i.e. caught. On the reference path 2 ms matched a 10 kHz
     /// check to 2.4e-5, so 1 ms leaves room.
     fn default() -> Self {
-        CertifyOptions { tool_margin: TOOL_MARGIN, max_sample_dt: MAX_SAMPLE_DT_S, min_samples_per_span: 8, min_sample_dt: MIN_SAMPLE_DT_S }
+        CertifyOptions { tool_margin: TOOL_MARGIN, max_sample_dt: MAX_SAMPLE_DT_S, min_samples_per_span: MIN_SAMPLES_PER_SPAN, min_sample_dt: MIN_SAMPLE_DT_S }
     }
 }
 

@@ -1,0 +1,90 @@
+//! The planner under random bytes (proptest): no panic, no NaN or inf in any output, every
+//! trajectory certified again independently, every error a message with an input index. The
+//! cases are those of the cargo-fuzz target (`fuzz/`, same decoder in `support/plan_case.rs`).
+//!
+//! Bounded by `COBOTRAJ_FUZZ_SECONDS` (default 10; CI: 60) and `COBOTRAJ_FUZZ_CASES` (default
+//! 100 000): whichever ends first. `COBOTRAJ_FUZZ_SEED` (u64) changes the sequence.
+//!
+//! Below it, the fuzzers' findings, each replayed through the same checks.
+
+#[path = "support/plan_case.rs"]
+mod plan_case;
+
+use std::cell::{Cell, RefCell};
+use std::collections::BTreeMap;
+use std::time::{Duration, Instant};
+
+use cobotraj_core::kinematics::Robot;
+use cobotraj_core::planner::PlanOptions;
+use plan_case::Case;
+use proptest::collection::vec;
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+
+fn env<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+}
+
+#[test]
+fn planner_survives_random_bytes() {
+    let budget = Duration::from_secs_f64(env("COBOTRAJ_FUZZ_SECONDS", 10.0));
+    let cases: u32 = env("COBOTRAJ_FUZZ_CASES", 100_000);
+    let seed: u64 = env("COBOTRAJ_FUZZ_SEED", 0x5EED_C0B0);
+    let mut seed_bytes = [0u8; 32];
+    seed_bytes[..8].copy_from_slice(&seed.to_le_bytes());
+    let config = Config { cases, failure_persistence: None, ..Config::default() };
+    let mut runner = TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &seed_bytes));
+    let start = Instant::now();
+    let run = Cell::new(0u64);
+    let outcomes = RefCell::new(BTreeMap::<&str, u64>::new());
+    let result = runner.run(&vec(any::<u8>(), 0..256), |data| {
+        // Past the budget the remaining cases pass at once, and so do the shrinking steps of a
+        // late failure (it is then reported as found).
+        if start.elapsed() < budget {
+            run.set(run.get() + 1);
+            let t0 = Instant::now();
+            let case = plan_case::decode(&data);
+            *outcomes.borrow_mut().entry(plan_case::check(&case)).or_default() += 1;
+            if t0.elapsed() > Duration::from_secs(5) {
+                eprintln!("fuzz_plan: a slow case ({:.1} s): {case:?}", t0.elapsed().as_secs_f64());
+            }
+        }
+        Ok(())
+    });
+    eprintln!("fuzz_plan: {} cases in {:.1} s: {:?}", run.get(), start.elapsed().as_secs_f64(), outcomes.borrow());
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+}
+
+#[test]
+fn tool_speed_between_samples_of_short_fast_spans() {
+    // cargo fuzz: four 4 µm segments at v_max = 1 mm/s, a_max = 4769 mm/s²; spans of 4-6 ms
+    // sampled 8 times peaked 0.43 ms before a breakpoint at 1.00047 v_max, certified 0.999
+    // (before the planner cut pieces of v²/(8 a) next to stops).
+    let case = Case {
+        points: vec![
+            [349.9999999989704, -8.438613457062035e-10, 8.131629101410719e-10],
+            [350.00159057179434, 0.001204284043437949, -0.0030360664804372187],
+            [350.0031811446183, 0.0024085689479279655, -0.006072133774037348],
+            [350.0047717174422, 0.003612853869608704, -0.009108201067637477],
+            [350.00636229026617, 0.004817138808480164, -0.012144268361237606],
+        ],
+        robot: Robot::paper_arm(60.0).unwrap(),
+        opts: PlanOptions::new(1.0, 4769.044474636515),
+    };
+    assert_eq!(plan_case::check(&case), "planned");
+}
+
+/// Replay one input file of cargo fuzz (a crash or timeout artifact, a corpus entry):
+/// `COBOTRAJ_FUZZ_REPLAY=path cargo test --release --test fuzz_plan replay -- --ignored --nocapture`.
+#[test]
+#[ignore = "needs COBOTRAJ_FUZZ_REPLAY"]
+fn replay() {
+    let path = std::env::var("COBOTRAJ_FUZZ_REPLAY").expect("COBOTRAJ_FUZZ_REPLAY=<file>");
+    let case = plan_case::decode(&std::fs::read(&path).expect("read the input file"));
+    eprintln!("{case:?}");
+    let start = Instant::now();
+    let outcome = plan_case::check(&case);
+    eprintln!("{outcome} in {:.2} s", start.elapsed().as_secs_f64());
+}
