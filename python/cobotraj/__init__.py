@@ -19,6 +19,7 @@ from .robot import Robot
 from .spline import Spline, fit_quintic
 from .trajectory import Samples, Trajectory, plan
 from .batch import plan_batch
+from .validate import Problem, problems, validate
 from .errors import (
     InternalError,
     InvalidInput,
@@ -37,6 +38,9 @@ __all__ = [
     "Samples",
     "plan",
     "plan_batch",
+    "validate",
+    "problems",
+    "Problem",
     "Spline",
     "fit_quintic",
     "Profile",

@@ -1,6 +1,10 @@
 """Conversion of user input to what the Rust core takes: float64 arrays of the right shape and
-plain floats. Values (NaN, inf, non-positive limits) are checked in the core; here only types
-and shapes, so that the message can name the argument as the user wrote it."""
+plain floats. Values (NaN, inf, non-positive limits, the numeric envelope) are checked in the
+core; here only types and shapes, so that the message can name the argument as the user wrote it.
+
+Real numbers are converted to float64: ints, unsigned ints, float16/32/64 (any memory layout,
+read-only arrays included; the core gets a C-contiguous copy when needed). Everything else is
+rejected with a message naming the dtype: bool, complex, object, str, datetime."""
 
 from __future__ import annotations
 
@@ -12,21 +16,26 @@ import numpy as np
 from .errors import invalid
 
 
-def as_points(points: Any, name: str = "points") -> np.ndarray:
-    """An (N, 3) float64 array of points in mm from any array-like of real numbers."""
+def as_array(x: Any, name: str) -> np.ndarray:
+    """A C-contiguous float64 array from any array-like of real numbers (float or int)."""
     try:
-        arr = np.asarray(points)
+        arr = np.asarray(x)
     except (ValueError, TypeError) as exc:  # ragged lists and the like
-        raise invalid(f"{name} must be an (N, 3) array of numbers: {exc}") from None
+        raise invalid(f"{name} must be an array of numbers: {exc}") from None
     if arr.dtype.kind not in "fiu":
-        raise invalid(
-            f"{name} must hold real numbers (float or int), got dtype {arr.dtype}"
-        )
+        raise invalid(f"{name} must hold real numbers (float or int), got dtype {arr.dtype}")
+    return np.asarray(arr, dtype=np.float64, order="C")
+
+
+def as_points(points: Any, name: str = "points", allow_empty: bool = False) -> np.ndarray:
+    """An (N, 3) float64 array of points in mm from any array-like of real numbers.
+    ``allow_empty``: let an empty path through, for the core to report."""
+    arr = as_array(points, name)
     if arr.ndim != 2 or arr.shape[1] != 3:
         raise invalid(f"{name} must have shape (N, 3) (x, y, z in mm), got shape {arr.shape}")
-    if arr.shape[0] == 0:
+    if arr.shape[0] == 0 and not allow_empty:
         raise invalid(f"{name} is empty: give at least two distinct points")
-    return np.ascontiguousarray(arr, dtype=np.float64)
+    return arr
 
 
 def as_float(value: Any, name: str) -> float:

@@ -283,3 +283,25 @@ def plan_batch(
     allow_singular: bool = False,
     threads: int | None = None,
 ) -> list[TrajectoryCore | PlanningError]: ...
+def validate(
+    points: npt.NDArray[np.float64],
+    robot: RobotCore,
+    v_max: float,
+    a_max: float,
+    j_max: float | None = None,
+    joint_j_max: list[float] | None = None,
+    l_step: float | None = None,
+    allow_singular: bool = False,
+    ik: bool = True,
+) -> None: ...
+def problems(
+    points: npt.NDArray[np.float64],
+    robot: RobotCore,
+    v_max: float,
+    a_max: float,
+    j_max: float | None = None,
+    joint_j_max: list[float] | None = None,
+    l_step: float | None = None,
+    allow_singular: bool = False,
+    ik: bool = True,
+) -> list[tuple[str, str, int | None]]: ...

@@ -12,35 +12,16 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._convert import as_count, as_float, as_points
+from ._convert import as_array, as_count, as_float, as_limit_vector, as_points
 from .errors import invalid
 
 __all__ = ["Robot"]
 
 
-def _as_array(x: Any, name: str) -> np.ndarray:
-    try:
-        arr = np.asarray(x)
-    except (ValueError, TypeError) as exc:
-        raise invalid(f"{name} must be an array of numbers: {exc}") from None
-    if arr.dtype.kind not in "fiu":
-        raise invalid(f"{name} must hold real numbers, got dtype {arr.dtype}")
-    return np.asarray(arr, dtype=np.float64, order="C")
-
-
-def _limit_vector(x: Any, name: str, p: int) -> list[float]:
-    arr = _as_array(x, name)
-    if arr.ndim == 0:
-        arr = np.full(p, float(arr))
-    if arr.shape != (p,):
-        raise invalid(f"{name} must be a scalar or have shape ({p},), got shape {arr.shape}")
-    return arr.tolist()
-
-
 def _transform(x: Any, name: str) -> np.ndarray:
     if x is None:
         return np.eye(4)
-    arr = _as_array(x, name)
+    arr = as_array(x, name)
     if arr.shape != (4, 4):
         raise invalid(f"{name} must be a 4x4 homogeneous transform, got shape {arr.shape}")
     return arr
@@ -115,7 +96,7 @@ class Robot:
         tool, base : array_like, shape (4, 4), optional
             The tool's pose in the last link's frame and the base's pose in the world (mm).
         """
-        table = _as_array(dh, "dh")
+        table = as_array(dh, "dh")
         if table.ndim != 2 or table.shape[1] != 4:
             raise invalid(f"dh must have shape (p, 4): d, a, alpha, offset per joint; got shape {table.shape}")
         p = table.shape[0]
@@ -124,11 +105,11 @@ class Robot:
         for name, value in (("joint_ranges", joint_ranges), ("v_max", v_max), ("a_max", a_max)):
             if value is None:
                 raise invalid(f"{name} is required")
-        ranges = _as_array(joint_ranges, "joint_ranges")
+        ranges = as_array(joint_ranges, "joint_ranges")
         if ranges.shape != (p, 2):
             raise invalid(f"joint_ranges must have shape ({p}, 2), got shape {ranges.shape}")
-        vm, am = _limit_vector(v_max, "v_max", p), _limit_vector(a_max, "a_max", p)
-        jm = None if j_max is None else _limit_vector(j_max, "j_max", p)
+        vm, am = as_limit_vector(v_max, "v_max", p), as_limit_vector(a_max, "a_max", p)
+        jm = None if j_max is None else as_limit_vector(j_max, "j_max", p)
         tool_m, base_m = _transform(tool, "tool"), _transform(base, "base")
         core = _core.RobotCore.from_dh(
             table, convention == "modified", ranges[:, 0].tolist(), ranges[:, 1].tolist(), vm, am, jm, tool_m, base_m
@@ -198,7 +179,7 @@ class Robot:
 
     # --- kinematics -------------------------------------------------------------------------
     def _states(self, q: Any, name: str = "q") -> tuple[np.ndarray, bool]:
-        arr = _as_array(q, name)
+        arr = as_array(q, name)
         single = arr.ndim == 1
         if single:
             arr = arr[None, :]
@@ -260,14 +241,14 @@ class Robot:
         UnreachablePoint, JointRangeError, SingularityError
             With ``index`` the point's index.
         """
-        pts_in = _as_array(points, "points")
+        pts_in = as_array(points, "points")
         single = pts_in.ndim == 1
         pts = as_points(pts_in[None, :] if single else pts_in)
         if method not in ("auto", "numerical"):
             raise invalid(f'method must be "auto" or "numerical", got {method!r}')
         seed_list = None
         if seed is not None:
-            s = _as_array(seed, "seed")
+            s = as_array(seed, "seed")
             if s.shape != (self.dof,):
                 raise invalid(f"seed must have shape ({self.dof},), got shape {s.shape}")
             seed_list = s.tolist()
@@ -278,7 +259,7 @@ class Robot:
         """Joint velocities ``J⁺ v`` (rad/s) for tool velocities ``v`` (mm/s) at ``q``: the
         minimal-norm solution on the position rows (paper arm: with the pitch held)."""
         arr, single = self._states(q)
-        vel = _as_array(v, "v")
+        vel = as_array(v, "v")
         vel = as_points(vel[None, :] if vel.ndim == 1 else vel, "v")
         out = self._core.joint_velocities(arr, vel, bool(allow_singular))
         return out[0] if single else out

@@ -8,6 +8,7 @@ mod errors;
 mod plan;
 mod robot;
 mod spline;
+mod validate;
 
 use pyo3::prelude::*;
 
@@ -27,5 +28,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan::trajectory_from_parts, m)?)?;
     m.add_class::<plan::TrajectoryCore>()?;
     m.add_function(wrap_pyfunction!(batch::plan_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(validate::validate, m)?)?;
+    m.add_function(wrap_pyfunction!(validate::problems, m)?)?;
     Ok(())
 }

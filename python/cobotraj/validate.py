@@ -1,0 +1,122 @@
+"""Check a planning request without planning it: the same checks :func:`cobotraj.plan` runs
+first, and optionally the inverse kinematics of every point. Units: mm, rad, s.
+
+Two forms over the same checks:
+
+- :func:`validate` raises the first problem as its :class:`PlanningError` subclass
+  (``InvalidInput``, ``UnreachablePoint``, ``JointRangeError``, ``SingularityError``), with
+  ``index`` the offending point (or element) or ``None``;
+- :func:`problems` never raises for bad input: it returns every :class:`Problem` found, in the
+  order of the checks (arguments, limits, points by index, the path as a whole, reach, then IK).
+
+The numeric envelope (coordinates, limits, durations, point counts) is documented in the README
+("Numeric envelope"); inside it, what passes these checks is planned or fails with a clear error.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable, NamedTuple
+
+from . import _core
+from ._convert import as_float, as_limit_vector, as_optional_float, as_points
+from .errors import InvalidInput, invalid
+from .robot import Robot
+
+__all__ = ["Problem", "problems", "validate"]
+
+
+class Problem(NamedTuple):
+    """One thing wrong with a planning request.
+
+    ``kind`` is one of ``"argument"`` (wrong type, shape or size, an option out of its domain),
+    ``"non_finite"`` (NaN or inf), ``"limit"`` (zero or negative), ``"envelope"`` (finite but
+    outside the numeric envelope), ``"too_few_points"`` (empty, one point, all points within
+    1e-6 mm of each other), ``"unreachable"``, ``"joint_range"``, ``"singular"``.
+    ``index`` is the offending point's index (or the element's, e.g. a joint's), else ``None``.
+    """
+
+    kind: str
+    message: str
+    index: int | None
+
+
+def _arguments(
+    points: Any, robot: Any, v_max: Any, a_max: Any, j_max: Any, joint_j_max: Any, l_step: Any
+) -> tuple[tuple[Any, ...] | None, list[Problem]]:
+    """The arguments as the core takes them, or the problems that prevent it."""
+    found: list[Problem] = []
+
+    def read(fn: Callable[..., Any], *args: Any) -> Any:
+        try:
+            return fn(*args)
+        except InvalidInput as exc:
+            found.append(Problem("argument", str(exc), None))
+            return None
+
+    if not isinstance(robot, Robot):
+        found.append(Problem("argument", f"robot must be a cobotraj.Robot, got {type(robot).__name__}", None))
+    pts = read(as_points, points, "points", True)
+    vm, am = read(as_float, v_max, "v_max"), read(as_float, a_max, "a_max")
+    jm, ls = read(as_optional_float, j_max, "j_max"), read(as_optional_float, l_step, "l_step")
+    jj = None
+    if joint_j_max is not None and isinstance(robot, Robot):
+        jj = read(as_limit_vector, joint_j_max, "joint_j_max", robot.dof)
+    if found:
+        return None, found
+    return (pts, robot._core, vm, am, jm, jj, ls), found
+
+
+def problems(
+    points: Any,
+    robot: Robot,
+    v_max: float,
+    a_max: float,
+    j_max: float | None = None,
+    joint_j_max: Any = None,
+    l_step: float | None = None,
+    allow_singular: bool = False,
+    ik: bool = True,
+) -> list[Problem]:
+    """Every problem of planning ``points`` on ``robot`` with these limits; empty if none.
+
+    Parameters
+    ----------
+    points, robot, v_max, a_max, j_max, joint_j_max, l_step, allow_singular
+        As for :func:`cobotraj.plan` (mm, mm/s, mm/s², mm/s³, rad/s³).
+    ik : bool
+        Also solve the inverse kinematics of every point (seeded from the previous solved one),
+        listing every point that is unreachable, reachable only outside the joint ranges, or
+        singular. Without it the reach test is a cheap bound (exact for the paper's arm).
+
+    An empty list means :func:`cobotraj.plan` will not reject the input up front; it can still
+    fail later (e.g. the fitted spline leaving a joint range between two points).
+    """
+    args, found = _arguments(points, robot, v_max, a_max, j_max, joint_j_max, l_step)
+    if args is None:
+        return found
+    return [Problem(k, m, i) for k, m, i in _core.problems(*args, bool(allow_singular), bool(ik))]
+
+
+def validate(
+    points: Any,
+    robot: Robot,
+    v_max: float,
+    a_max: float,
+    j_max: float | None = None,
+    joint_j_max: Any = None,
+    l_step: float | None = None,
+    allow_singular: bool = False,
+    ik: bool = True,
+) -> None:
+    """Raise the first of :func:`problems` as its :class:`PlanningError` subclass; return
+    ``None`` if there is none. Same arguments as :func:`problems`.
+
+    Raises
+    ------
+    InvalidInput, UnreachablePoint, JointRangeError, SingularityError
+        With ``index`` the offending point (or element), or ``None``.
+    """
+    args, found = _arguments(points, robot, v_max, a_max, j_max, joint_j_max, l_step)
+    if args is None:
+        raise invalid(found[0].message)
+    _core.validate(*args, bool(allow_singular), bool(ik))
