@@ -355,7 +355,6 @@ def xfail(finding: str):
     return pytest.mark.xfail(strict=True, reason=f"{finding} in {NOTE}: needs the core's validation layer")
 
 
-@xfail("F1")
 @pytest.mark.parametrize("scale", [1e20, 1e300])
 def test_huge_coordinates_are_invalid_input_not_a_panic(scale):
     with pytest.raises(ct.PlanningError) as info:
@@ -363,7 +362,6 @@ def test_huge_coordinates_are_invalid_input_not_a_panic(scale):
     assert not isinstance(info.value, ct.InternalError), info.value
 
 
-@xfail("F2")
 @pytest.mark.parametrize(
     "kw",
     [
@@ -399,12 +397,12 @@ def run_guarded(code: str, timeout: float = 60.0) -> subprocess.CompletedProcess
 @pytest.mark.parametrize(
     "code",
     [
-        pytest.param("ct.plan(P, ARM, 200.0, 100.0, l_step=1e-6)", marks=xfail("F3")),  # linear points without bound
-        pytest.param("ct.plan(P * 1e9, ARM, 200.0, 100.0)", marks=xfail("F1, F4")),  # far points subdivided before the reach check
-        pytest.param("ct.plan(np.vstack([P, [1e12, 0, 0]]), ARM, 200.0, 100.0)", marks=xfail("F4")),
+        "ct.plan(P, ARM, 200.0, 100.0, l_step=1e-6)",  # F3, fixed: l_step >= 1e-3 mm
+        "ct.plan(P * 1e9, ARM, 200.0, 100.0)",  # F1/F4, fixed: the envelope is checked before any maths
+        "ct.plan(np.vstack([P, [1e12, 0, 0]]), ARM, 200.0, 100.0)",  # F4, fixed
         "ct.plan(P, ARM, 200.0, 100.0).report(1e9)",  # F5, fixed: the report's sampling is bounded
         "ct.spiral_path(10**12)",  # F6, fixed: 24 TB refused
-        pytest.param("ct.cartesian_plan(P, 200.0, 100.0, l_step=1e-6).linear_points()", marks=xfail("F3")),
+        "ct.cartesian_plan(P, 200.0, 100.0, l_step=1e-6).linear_points()",  # F3, fixed
     ],
 )
 def test_unbounded_work_is_refused_not_a_crash(code):
@@ -418,7 +416,6 @@ def test_huge_joint_rates_do_not_give_inf():
     assert isinstance(out, ct.PlanningError) or np.all(np.isfinite(out))
 
 
-@xfail("F8")
 @pytest.mark.parametrize("limits", [(5e-324, 5e-324)])
 def test_cartesian_plan_tiny_limits_finite_or_refused(limits):
     finite_or_planning_error(ct.cartesian_plan, PATH, *limits)

@@ -7,6 +7,7 @@ use crate::lookahead::{lookahead, CartesianLimits, Options};
 use crate::path::{Point, Polyline};
 use crate::profile::Profile;
 use crate::tolerances::LINEAR_POINT_REMAINDER;
+use crate::validate::check_l_step;
 
 /// The tool's planned motion along a polyline. Units mm, mm/s, mm/s², s.
 #[derive(Debug, Clone)]
@@ -47,6 +48,9 @@ pub struct LinearPoints {
 impl CartesianPlan {
     /// Plan stages 1 and 2 for `path`.
     pub fn new(path: Polyline, limits: CartesianLimits, opts: &Options) -> Result<Self> {
+        if let Some(l) = opts.l_step {
+            check_l_step(l, &path.lengths)?;
+        }
         let speeds = lookahead(&path, &limits, opts)?;
         let mut profiles = Vec::with_capacity(path.n_segments());
         let mut times = Vec::with_capacity(path.n_points());

@@ -108,10 +108,11 @@ pub const TOOL_MARGIN: f64 = 1e-3;
 pub const MAX_SAMPLE_DT_S: f64 = 1e-3;
 
 /// Default closest spacing of tool samples (s, scaled time) that the fewest-samples-per-span
-/// rule may ask for: 16 kHz, finer than the independent 10 kHz check. It binds only on spans
-/// under a millisecond, as on paths of 10⁶ points, where the per-span minimum alone would take
-/// millions of samples.
-pub const MIN_SAMPLE_DT_S: f64 = 62.5e-6;
+/// rule may ask for: none. The parabolic peak estimate is accurate to a fraction of the span,
+/// not of a fixed time: with a 62.5 µs floor, spans of 0.2-0.3 ms next to a 2.6 µm segment got 4
+/// samples, and a tool-acceleration peak 0.16 % over the limit passed as 0.999 (cargo fuzz;
+/// regression test in `tests/fuzz_plan.rs`). A caller may set a floor for very dense paths.
+pub const MIN_SAMPLE_DT_S: f64 = 0.0;
 
 /// Default fewest tool samples per span, both ends included. The parabolic peak estimate errs
 /// by about `(dt / h)^3` of the quantity's variation over a span of length `h`. (cargo fuzz once
@@ -168,6 +169,10 @@ pub const MIN_L_STEP_MM: f64 = 1e-3;
 /// whose rest-to-rest time at `v_max` and `a_max` alone exceeds it is rejected before planning,
 /// one whose joint-space timing exceeds it right after the timing.
 pub const MAX_DURATION_S: f64 = 1e5;
+
+/// Most samples one `Trajectory::report` takes (duration times rate), like Python's
+/// `Trajectory.sample`: beyond it the sampled states pass 10 GB.
+pub const MAX_REPORT_SAMPLES: f64 = 1e8;
 
 /// Most points a path is planned through (the input's plus the linear points every
 /// `l_step` or [`MAX_PIECE_MM`]): about 10 GB of working memory.

@@ -5,7 +5,7 @@
 use crate::bspline::QuinticSpline;
 use crate::certify::{Certificate, Limits, Peak};
 use crate::error::{PlanError, Result};
-use crate::validate::check_positive;
+use crate::validate::{check_positive, check_sample_count};
 use crate::kinematics::Robot;
 use crate::path::{Point, Polyline};
 
@@ -172,6 +172,7 @@ impl Trajectory {
     pub fn report(&self, rate_hz: f64) -> Result<Report> {
         check_positive("rate_hz", rate_hz)?;
         let t_end = self.duration();
+        check_sample_count(t_end, rate_hz)?;
         let n = ((t_end * rate_hz).ceil() as usize).max(1);
         let times: Vec<f64> = (0..=n).map(|k| t_end * k as f64 / n as f64).collect();
         let dt = t_end / n as f64;

@@ -31,7 +31,7 @@ use crate::path::{distance, Point};
 use crate::planner::PlanOptions;
 use crate::tolerances::{
     DUPLICATE_MM, LIMIT_RANGE, MAX_ANGLE_RAD, MAX_COORD_MM, MAX_DURATION_S, MAX_PIECE_MM,
-    MAX_PLANNED_POINTS, MIN_L_STEP_MM,
+    MAX_PLANNED_POINTS, MAX_REPORT_SAMPLES, MIN_L_STEP_MM,
 };
 
 /// What kind of problem: the Python `Problem.kind` is [`ProblemKind::name`].
@@ -134,6 +134,29 @@ pub fn check_path(points: &[Point]) -> Result<()> {
     let mut found = Found::first();
     scan_points(points, &mut found);
     found.into_result()
+}
+
+/// `l_step` (mm): finite, at least [`MIN_L_STEP_MM`]; and the points it makes on segments of
+/// `lengths` (one per `l_step` and the ends) at most [`MAX_PLANNED_POINTS`]. The look-ahead's
+/// linear points run it too.
+pub fn check_l_step(l_step: f64, lengths: &[f64]) -> Result<()> {
+    let mut found = Found::first();
+    limit(&mut found, None, "l_step", l_step, "mm", &(MIN_L_STEP_MM..=f64::MAX));
+    if found.problems.is_empty() {
+        point_count(&mut found, lengths, l_step);
+    }
+    found.into_result()
+}
+
+/// Samples of `duration_s` at `rate_hz` (both already positive): at most [`MAX_REPORT_SAMPLES`].
+pub fn check_sample_count(duration_s: f64, rate_hz: f64) -> Result<()> {
+    let n = duration_s * rate_hz;
+    if n <= MAX_REPORT_SAMPLES {
+        return Ok(());
+    }
+    Err(PlanError::invalid(format!(
+        "rate_hz = {rate_hz:e} over {duration_s:.3e} s is {n:.3e} samples, more than the numeric envelope's {MAX_REPORT_SAMPLES:e}"
+    )))
 }
 
 /// A tool limit (`name`, in `unit`): finite, > 0, inside [`LIMIT_RANGE`].
@@ -325,7 +348,7 @@ fn scan_request(points: &[Point], robot: &Robot, opts: &PlanOptions, found: &mut
     }
     let Some(length) = scan_points(points, found) else { return };
     if limits_ok {
-        scan_length(points.len(), &length, opts, found);
+        scan_length(&length, opts, found);
     }
     for (i, p) in points.iter().enumerate() {
         if found.done() {
@@ -445,7 +468,7 @@ fn scan_points(points: &[Point], found: &mut Found) -> Option<Vec<f64>> {
 
 /// The path as a whole against the envelope: its shortest possible duration (rest to rest at
 /// `v_max` and `a_max`, whatever the joints allow) and the number of points it is planned through.
-fn scan_length(n_points: usize, lengths: &[f64], opts: &PlanOptions, found: &mut Found) {
+fn scan_length(lengths: &[f64], opts: &PlanOptions, found: &mut Found) {
     let total: f64 = lengths.iter().sum();
     let t_min = (total / opts.v_max).max(2.0 * (total / opts.a_max).sqrt());
     if t_min > MAX_DURATION_S {
@@ -458,9 +481,15 @@ fn scan_length(n_points: usize, lengths: &[f64], opts: &PlanOptions, found: &mut
             ),
         );
     }
-    let hmax = opts.l_step.unwrap_or(MAX_PIECE_MM);
-    let planned = n_points as f64 + lengths.iter().map(|l| (l / hmax).ceil()).sum::<f64>();
+    point_count(found, lengths, opts.l_step.unwrap_or(MAX_PIECE_MM));
+}
+
+/// The points a path of segments `lengths` is cut into with pieces of at most `hmax` mm (the
+/// distinct points plus the linear ones) against [`MAX_PLANNED_POINTS`].
+fn point_count(found: &mut Found, lengths: &[f64], hmax: f64) {
+    let planned = 1.0 + lengths.iter().map(|l| (l / hmax).ceil()).sum::<f64>();
     if planned > MAX_PLANNED_POINTS {
+        let total: f64 = lengths.iter().sum();
         found.invalid(
             ProblemKind::Envelope,
             None,

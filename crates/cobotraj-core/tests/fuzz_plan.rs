@@ -76,6 +76,25 @@ fn tool_speed_between_samples_of_short_fast_spans() {
     assert_eq!(plan_case::check(&case), "planned");
 }
 
+#[test]
+fn tool_acceleration_between_samples_of_sub_millisecond_spans() {
+    // cargo fuzz: a 2.6 µm segment at a corner of a 3-DOF arm; with no tool samples closer
+    // than 62.5 µs its spans of 0.2-0.3 ms got 4 samples, and an acceleration peak 1.0016 a_max
+    // passed as 0.999.
+    let case = Case {
+        points: vec![
+            [-100.0, -400.0, -82.3529411764706],
+            [20.69123369192036, -133.30891889829866, 0.0],
+            [20.69123167246864, -133.3089172396124, 1.9438730940960564e-7],
+            [308.6861982146944, -399.98779278248264, -116.69489585717555],
+            [308.6861982146944, -399.98779278248264, -116.69489585717555],
+        ],
+        robot: plan_case::three_dof(),
+        opts: PlanOptions::new(561073.30720638, 99.13939872692579),
+    };
+    assert_eq!(plan_case::check(&case), "planned");
+}
+
 /// Replay one input file of cargo fuzz (a crash or timeout artifact, a corpus entry):
 /// `COBOTRAJ_FUZZ_REPLAY=path cargo test --release --test fuzz_plan replay -- --ignored --nocapture`.
 #[test]

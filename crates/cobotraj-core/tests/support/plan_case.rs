@@ -102,7 +102,7 @@ pub struct Case {
 }
 
 /// A 3-DOF arm of D-H rows (numerical IK): shoulder, upper arm, forearm, a 50 mm tool.
-fn three_dof() -> Robot {
+pub fn three_dof() -> Robot {
     let links = [
         DhLink::new(200.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0),
         DhLink::new(0.0, 300.0, 0.0, 0.0),
