@@ -114,12 +114,13 @@ pub const MAX_SAMPLE_DT_S: f64 = 1e-3;
 /// regression test in `tests/fuzz_plan.rs`). A caller may set a floor for very dense paths.
 pub const MIN_SAMPLE_DT_S: f64 = 0.0;
 
-/// Default fewest tool samples per span, both ends included. The parabolic peak estimate errs
-/// by about `(dt / h)^3` of the quantity's variation over a span of length `h`. (cargo fuzz once
-/// found a 6 ms span of 4 µm segments at 1 mm/s, a_max = 4769 mm/s², whose speed peak 0.05 %
-/// over the limit hid between 8 samples; the pieces of `v²/(8 a)` next to stops since made
-/// those spans shorter, and the case is a regression test of `tests/fuzz_plan.rs`.)
-pub const MIN_SAMPLES_PER_SPAN: usize = 8;
+/// Default fewest tool samples per span, both ends included. The parabola through the largest
+/// sample and its neighbours misses a quartic peak by about `0.39 % (7 / m)^2` with `m`
+/// intervals (a one-span rest-to-rest move, its speed bump `30 τ² (1 - τ)²` between two equal
+/// samples): at 8 samples (`m = 7`) that is 4 times the 0.1 % margin, and cargo fuzz found such
+/// moves 0.27 % and 0.05 % over the speed limit, certified 0.999. At 24 (`m = 23`) it is 0.04 %.
+/// It binds on spans shorter than 23 ms (the 1 ms spacing covers longer ones).
+pub const MIN_SAMPLES_PER_SPAN: usize = 24;
 
 /// Central-difference step of the tool jerk, relative to the span's length. The truncation
 /// error is about `(step / h)^2` times the jerk's variation over the span (1e-10), the rounding

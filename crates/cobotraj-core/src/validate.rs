@@ -467,17 +467,20 @@ fn scan_points(points: &[Point], found: &mut Found) -> Option<Vec<f64>> {
 }
 
 /// The path as a whole against the envelope: its shortest possible duration (rest to rest at
-/// `v_max` and `a_max`, whatever the joints allow) and the number of points it is planned through.
+/// `v_max`, `a_max` and `j_max`, whatever the joints allow) and the number of points it is
+/// planned through.
 fn scan_length(lengths: &[f64], opts: &PlanOptions, found: &mut Found) {
     let total: f64 = lengths.iter().sum();
-    let t_min = (total / opts.v_max).max(2.0 * (total / opts.a_max).sqrt());
+    // Rest to rest at the speed, the acceleration and (bang-bang, `L = j T³ / 32`) the jerk limit.
+    let t_jerk = opts.j_max.map_or(0.0, |j| (32.0 * total / j).cbrt());
+    let t_min = (total / opts.v_max).max(2.0 * (total / opts.a_max).sqrt()).max(t_jerk);
     if t_min > MAX_DURATION_S {
         found.invalid(
             ProblemKind::Envelope,
             None,
             format!(
-                "the path is {total:.6e} mm long: at v_max = {} mm/s and a_max = {} mm/s² it takes at least {t_min:.3e} s, more than the numeric envelope's {MAX_DURATION_S:e} s",
-                opts.v_max, opts.a_max
+                "the path is {total:.6e} mm long: at v_max = {} mm/s, a_max = {} mm/s² and j_max = {:?} mm/s³ it takes at least {t_min:.3e} s, more than the numeric envelope's {MAX_DURATION_S:e} s",
+                opts.v_max, opts.a_max, opts.j_max
             ),
         );
     }

@@ -2,8 +2,11 @@
 //! trajectory certified again independently, every error a message with an input index. The
 //! cases are those of the cargo-fuzz target (`fuzz/`, same decoder in `support/plan_case.rs`).
 //!
-//! Bounded by `COBOTRAJ_FUZZ_SECONDS` (default 10; CI: 60) and `COBOTRAJ_FUZZ_CASES` (default
-//! 100 000): whichever ends first. `COBOTRAJ_FUZZ_SEED` (u64) changes the sequence.
+//! The random run is ignored by default (a debug build plans one case in seconds); CI runs it in
+//! release for a minute: `COBOTRAJ_FUZZ_SECONDS=60 cargo test --release -p cobotraj-core --test
+//! fuzz_plan -- --ignored planner_survives`. Bounded by `COBOTRAJ_FUZZ_SECONDS` (default 10) and
+//! `COBOTRAJ_FUZZ_CASES` (default 100 000), whichever ends first; `COBOTRAJ_FUZZ_SEED` (u64)
+//! changes the sequence.
 //!
 //! Below it, the fuzzers' findings, each replayed through the same checks.
 
@@ -14,7 +17,7 @@ use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
-use cobotraj_core::kinematics::Robot;
+use cobotraj_core::kinematics::{IkOptions, Robot};
 use cobotraj_core::planner::PlanOptions;
 use plan_case::Case;
 use proptest::collection::vec;
@@ -26,6 +29,7 @@ fn env<T: std::str::FromStr>(name: &str, default: T) -> T {
 }
 
 #[test]
+#[ignore = "fuzzing, in release: see the module docs"]
 fn planner_survives_random_bytes() {
     let budget = Duration::from_secs_f64(env("COBOTRAJ_FUZZ_SECONDS", 10.0));
     let cases: u32 = env("COBOTRAJ_FUZZ_CASES", 100_000);
@@ -60,8 +64,7 @@ fn planner_survives_random_bytes() {
 #[test]
 fn tool_speed_between_samples_of_short_fast_spans() {
     // cargo fuzz: four 4 µm segments at v_max = 1 mm/s, a_max = 4769 mm/s²; spans of 4-6 ms
-    // sampled 8 times peaked 0.43 ms before a breakpoint at 1.00047 v_max, certified 0.999
-    // (before the planner cut pieces of v²/(8 a) next to stops).
+    // sampled 8 times peaked 0.43 ms before a breakpoint at 1.00047 v_max, certified 0.999.
     let case = Case {
         points: vec![
             [349.9999999989704, -8.438613457062035e-10, 8.131629101410719e-10],
@@ -91,6 +94,18 @@ fn tool_acceleration_between_samples_of_sub_millisecond_spans() {
         ],
         robot: plan_case::three_dof(),
         opts: PlanOptions::new(561073.30720638, 99.13939872692579),
+    };
+    assert_eq!(plan_case::check(&case), "planned");
+}
+
+#[test]
+fn tool_speed_of_a_one_span_move() {
+    // proptest (seed 7): a 3 µm move of a 3-DOF arm is one 5.3 ms span; its speed bump peaks
+    // between two equal samples of 8, where the parabola read 0.4 % low: 1.0028 v_max passed.
+    let case = Case {
+        points: vec![[349.999999999, -1e-9, -1e-9], [349.99999825099707, -1.7490029170607045e-6, -1.7490029170607045e-6]],
+        robot: plan_case::three_dof(),
+        opts: PlanOptions { ik: IkOptions { allow_singular: true, ..Default::default() }, ..PlanOptions::new(0.0010746467654761797, 0.6672323644794793) },
     };
     assert_eq!(plan_case::check(&case), "planned");
 }

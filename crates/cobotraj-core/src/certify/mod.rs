@@ -140,9 +140,10 @@ pub struct CertifyOptions {
 }
 
 impl Default for CertifyOptions {
-    /// 1 ms between samples (at least 8 per span, however short: [`MIN_SAMPLE_DT_S`]), with the
-    /// parabolic peak estimate at every local maximum and the 0.1 % margin. Measured: on a
-    /// hypothesis path (fine 0.05 mm arcs at 31 mm/s) a 5 ms-wide acceleration bump inside an 11 ms span was under-read by 0.3 % at 2 ms spacing
+    /// 1 ms between samples, at least [`MIN_SAMPLES_PER_SPAN`] (24) per span however short
+    /// ([`MIN_SAMPLE_DT_S`]), with the parabolic peak estimate at every local maximum and the
+    /// 0.1 % margin. Measured: on a hypothesis path (fine 0.05 mm arcs at 31 mm/s) a 5 ms-wide
+    /// acceleration bump inside an 11 ms span was under-read by 0.3 % at 2 ms spacing
     /// (certified 0.9991, a 100 kHz check found 1.0011); at 1 ms and at 0.5 ms the same spline
     /// reads 1.0021 (with the margin), i.e. caught. On the reference path 2 ms matched a 10 kHz
     /// check to 2.4e-5, so 1 ms leaves room.

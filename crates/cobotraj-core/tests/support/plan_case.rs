@@ -186,7 +186,8 @@ pub fn check(case: &Case) -> &'static str {
     let length: f64 = pts.windows(2).map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2) + (w[1][2] - w[0][2]).powi(2)).sqrt()).sum();
     let (v, a) = (case.opts.v_max, case.opts.a_max);
     let pieces = length / case.opts.l_step.unwrap_or(cobotraj_core::tolerances::MAX_PIECE_MM);
-    if (length / v).max(2.0 * (length / a).sqrt()) > LONGEST_PLANNED_S || pieces > MOST_PLANNED_POINTS {
+    let t_jerk = case.opts.j_max.map_or(0.0, |j| (32.0 * length / j).cbrt());
+    if (length / v).max(2.0 * (length / a).sqrt()).max(t_jerk) > LONGEST_PLANNED_S || pieces > MOST_PLANNED_POINTS {
         let _ = cobotraj_core::validate::problems(pts, &case.robot, &case.opts);
         return "too big";
     }
