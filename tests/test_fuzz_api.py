@@ -432,8 +432,8 @@ def test_fit_whose_derivatives_overflow_is_refused():
 def test_profile_with_a_huge_speed_limit_is_finite(v_max):
     profile = ct.Profile(1.0, 0.0, 0.0, v_max, 1.0)
     assert math.isfinite(profile.duration) and min(profile.phases) >= 0.0, profile.phases
-    plan = ct.cartesian_plan(PATH, v_max, 1.0)
-    assert np.all(np.isfinite(plan.times))
+    # Beyond the planner's numeric envelope (v_max <= 1e6 mm/s): refused, or finite times.
+    finite_or_planning_error(ct.cartesian_plan, PATH, v_max, 1.0)
 
 
 NATIVE_WRONG_TYPES = {
