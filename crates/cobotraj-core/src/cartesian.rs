@@ -6,6 +6,8 @@ use crate::error::Result;
 use crate::lookahead::{lookahead, CartesianLimits, Options};
 use crate::path::{Point, Polyline};
 use crate::profile::Profile;
+use crate::tolerances::LINEAR_POINT_REMAINDER;
+use crate::validate::check_l_step;
 
 /// The tool's planned motion along a polyline. Units mm, mm/s, mm/s², s.
 #[derive(Debug, Clone)]
@@ -46,6 +48,9 @@ pub struct LinearPoints {
 impl CartesianPlan {
     /// Plan stages 1 and 2 for `path`.
     pub fn new(path: Polyline, limits: CartesianLimits, opts: &Options) -> Result<Self> {
+        if let Some(l) = opts.l_step {
+            check_l_step(l, &path.lengths)?;
+        }
         let speeds = lookahead(&path, &limits, opts)?;
         let mut profiles = Vec::with_capacity(path.n_segments());
         let mut times = Vec::with_capacity(path.n_points());
@@ -96,8 +101,8 @@ impl CartesianPlan {
             let mut k = 0usize;
             loop {
                 let s = k as f64 * l_step;
-                // Stop short of the segment's end: a remainder under 1e-9 l_step is its end point.
-                if k > 0 && s >= prof.length - 1e-9 * l_step {
+                // Stop short of the segment's end: a tiny remainder is its end point.
+                if k > 0 && s >= prof.length - LINEAR_POINT_REMAINDER * l_step {
                     break;
                 }
                 let t = if k == 0 { 0.0 } else { prof.time_at(s) };

@@ -18,13 +18,14 @@
 
 use crate::bspline::{fit_quintic_at_rest, QuinticSpline};
 use crate::certify::{certify, CertifyOptions, LimitKind, Limits};
-use crate::error::{check_positive, PlanError, Result};
+use crate::error::{PlanError, Result};
 use crate::kinematics::{IkOptions, Robot};
 use crate::lookahead::CartesianLimits;
 use crate::path::{Point, Polyline};
 use crate::timing::{Geometry, TimingOptions, TimingState};
-use crate::tolerances::{DUPLICATE_MM, RESCALE_WITHOUT_RESAMPLING};
+use crate::tolerances::{DUPLICATE_MM, MAX_PIECE_MM, PIECE_COUNT_SLACK, RESCALE_WITHOUT_RESAMPLING, REVERSAL_PIECE_MM, SCALE_HEADROOM};
 use crate::trajectory::{RepairRound, Trajectory};
+use crate::validate::{check_duration, validate};
 
 /// Everything `plan` takes besides the points and the robot. Units mm, rad, s.
 #[derive(Debug, Clone, PartialEq)]
@@ -66,39 +67,7 @@ impl PlanOptions {
             repair_threshold: 1.002,
         }
     }
-
-    fn validate(&self, dof: usize) -> Result<()> {
-        check_positive("v_max", self.v_max)?;
-        check_positive("a_max", self.a_max)?;
-        if let Some(j) = self.j_max {
-            check_positive("j_max", j)?;
-        }
-        if let Some(jj) = &self.joint_j_max {
-            if jj.len() != dof {
-                return Err(PlanError::invalid(format!(
-                    "joint_j_max has {} values, the robot has {dof} joints",
-                    jj.len()
-                )));
-            }
-            for (j, &x) in jj.iter().enumerate() {
-                check_positive(&format!("joint_j_max[{j}]"), x)?;
-            }
-        }
-        if let Some(l) = self.l_step {
-            check_positive("l_step", l)?;
-        }
-        check_positive("repair_share", self.repair_share)?;
-        self.ik.validate()
-    }
 }
-
-/// Largest piece of the planned polyline when no `l_step` is given (mm): the spline between two
-/// points is only as close to the straight segment as the points are dense, and a quintic
-/// through a few far-apart points rings (4 points on 50 mm of line swung the tool 128 mm off).
-pub const MAX_PIECE_MM: f64 = 2.0;
-/// Piece length next to a reversal (mm): the tool stops there, and the spline passes through
-/// the stop with the slope of its neighbours, so it overshoots by a fraction of the spacing.
-pub const REVERSAL_PIECE_MM: f64 = 0.05;
 
 /// Positions (from 0, excluding `l`) of the pieces of a segment of length `l` whose pieces start
 /// at size `h0`, end at size `h1`, never exceed `hmax`, and grow by at most 1.5x from piece to
@@ -108,7 +77,7 @@ fn pieces(l: f64, h0: f64, h1: f64, hmax: f64, out: &mut Vec<f64>) {
     let (h0, h1) = (h0.min(hmax), h1.min(hmax));
     if h0 >= 0.5 * l.min(2.0 * hmax) && h1 >= 0.5 * l.min(2.0 * hmax) {
         // Neighbours at least half as long: equal pieces of at most hmax.
-        let c = (l / hmax - 1e-9).ceil().max(1.0) as usize;
+        let c = (l / hmax - PIECE_COUNT_SLACK).ceil().max(1.0) as usize;
         out.extend((0..c).map(|k| l * k as f64 / c as f64));
         return;
     }
@@ -130,7 +99,7 @@ fn pieces(l: f64, h0: f64, h1: f64, hmax: f64, out: &mut Vec<f64>) {
         left.pop();
         gap = right[right.len() - 1] - left[left.len() - 1];
     }
-    let c = (gap / pl.min(pr).min(hmax) - 1e-9).ceil().max(1.0) as usize;
+    let c = (gap / pl.min(pr).min(hmax) - PIECE_COUNT_SLACK).ceil().max(1.0) as usize;
     let s0 = left[left.len() - 1];
     out.extend_from_slice(&left);
     out.extend((1..c).map(|k| s0 + gap * k as f64 / c as f64));
@@ -223,7 +192,7 @@ fn at_input(e: PlanError, planned_to_input: &[usize]) -> PlanError {
 /// out of the joint ranges — also when the fitted spline leaves a range between two points —
 /// (`JointRange`), near a singularity (`Singularity`); every index is an input point's.
 pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Trajectory> {
-    opts.validate(robot.dof())?;
+    validate(points, robot, opts)?;
     let cart = CartesianLimits::new(opts.v_max, opts.a_max)?;
     let (path, input_to_planned) = planned_path(points, opts)?;
     // planned point -> first input point mapped to it (or the nearest earlier one).
@@ -275,6 +244,7 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
     };
     let (spline, cert, timing) = loop {
         let timing = geom.timing(&cart, &joint, &opts.timing, &state)?;
+        check_duration(timing.times[timing.times.len() - 1])?;
         let spline = fit_quintic_at_rest(&timing.times, &q, p)?;
         let cert = certify(&spline, 1.0, robot, &limits, &dense)?;
         let worst = cert.max_ratio.iter().copied().fold(0.0, f64::max);
@@ -326,7 +296,7 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
         if cert.ok && needed <= 1.0 {
             break;
         }
-        let step = needed * (1.0 + 1e-6);
+        let step = needed * (1.0 + SCALE_HEADROOM);
         scale *= step;
         let knots: Vec<f64> = fitted.0.iter().map(|t| t * scale).collect();
         spline = QuinticSpline::from_parts(knots, spline.control_points().to_vec(), p)?;
