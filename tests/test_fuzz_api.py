@@ -4,10 +4,10 @@ non-contiguous, Fortran-ordered and read-only arrays, huge ints, non-numbers.
 
 The contract: a call either returns only finite numbers or raises a PlanningError (never an
 InternalError, which is a caught panic) whose message is not empty; no TypeError,
-OverflowError, ValueError of numpy's, no crash. The strategies keep out a few inputs that the
-core does not handle yet; each has its own xfail test below, and its entry in
-/work/notes/fuzz_findings.md (F1-F9). When the core is fixed the xfail turns into a failure:
-then widen the strategy and drop the xfail.
+OverflowError, ValueError of numpy's, no crash. The findings F1-F11 of the first runs (huge
+coordinates, subnormal limits, unbounded l_step / report / spiral sizes, overflowing kinematics
+and fits, the native classes' conversions, a huge v_max) are fixed; each keeps its regression
+test below, and the strategies were widened to the inputs that found them.
 """
 
 from __future__ import annotations
@@ -32,7 +32,6 @@ PATH = np.array([[300.0, 0.0, 0.0], [320.0, 0.0, 0.0], [320.0, 20.0, 0.0]])
 TRAJ = ct.plan(PATH, ARM, 200.0, 100.0)
 SPLINE = ct.fit_quintic(np.arange(6.0), np.arange(6.0) ** 2)
 CART = ct.cartesian_plan(PATH, 200.0, 100.0)
-NOTE = "/work/notes/fuzz_findings.md"
 
 # A third of the profile's examples per test (ci: 66; thorough: 1666): there are eight of them.
 FUZZ = settings(deadline=None, max_examples=max(20, settings().max_examples // 3),
@@ -306,8 +305,8 @@ def test_robot_kinematics(data):
     finite_or_planning_error(ARM.fk_pose, q)
     finite_or_planning_error(ARM.jacobian, q)
     finite_or_planning_error(ARM.condition_number, q)
-    # Joint rates beyond 1e100 rad/s overflow the products: F7.
-    qd, qdd = data.draw(arrays((3, 4), 10.0, 1e100)), data.draw(arrays((3, 4), 10.0, 1e100))
+    # Joint rates up to 1e300 rad/s (F7, fixed: an overflowing product is InvalidInput).
+    qd, qdd = data.draw(arrays((3, 4), 10.0, 1e300)), data.draw(arrays((3, 4), 10.0, 1e300))
     finite_or_planning_error(ARM.jdot_qdot, q, qd)
     finite_or_planning_error(ARM.tool_velocity, q, qd)
     finite_or_planning_error(ARM.tool_acceleration, q, qd, qdd)
@@ -353,10 +352,6 @@ def test_trajectory_evaluation(data):
 
 
 # --- known failures of the core (see the note); each pinned by its reproducer ------------------
-def xfail(finding: str):
-    return pytest.mark.xfail(strict=True, reason=f"{finding} in {NOTE}: needs the core's validation layer")
-
-
 @pytest.mark.parametrize("scale", [1e20, 1e300])
 def test_huge_coordinates_are_invalid_input_not_a_panic(scale):
     with pytest.raises(ct.PlanningError) as info:
@@ -412,10 +407,12 @@ def test_unbounded_work_is_refused_not_a_crash(code):
     assert out.returncode == 0, f"exit {out.returncode}: {out.stderr[-500:]}"
 
 
-@xfail("F7")
 def test_huge_joint_rates_do_not_give_inf():
-    out = finite_or_planning_error(ARM.tool_acceleration, np.zeros(4), np.full(4, 1e300), np.zeros(4))
-    assert isinstance(out, ct.PlanningError) or np.all(np.isfinite(out))
+    # F7, fixed: an overflowing result is InvalidInput naming the state.
+    for f, args in ((ARM.tool_acceleration, (np.full(4, 1e300), np.zeros(4))), (ARM.jdot_qdot, (np.full(4, 1e300),)), (ARM.tool_velocity, (np.full(4, 1e308),))):
+        with pytest.raises(ct.InvalidInput, match="overflows") as info:
+            f(np.zeros((2, 4)), *(np.vstack([np.zeros(4), a]) for a in args))
+        assert info.value.index == 1
 
 
 @pytest.mark.parametrize("limits", [(5e-324, 5e-324)])

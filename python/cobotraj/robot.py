@@ -210,7 +210,7 @@ class Robot:
         """``Jdot · qd`` (N, 6), mm/s² and rad/s²: the tool acceleration is ``J qdd + Jdot qd``."""
         arr, single = self._states(q)
         vel, _ = self._states(qd, "qd")
-        out = self._core.jdot_qdot(arr, vel)
+        out = _finite(self._core.jdot_qdot(arr, vel), "jdot_qdot")
         return out[0] if single else out
 
     def condition_number(self, q: Any) -> np.ndarray | float:
@@ -267,14 +267,24 @@ class Robot:
     def tool_velocity(self, q: Any, qd: Any) -> np.ndarray:
         """Tool twists ``J qd``: (N, 6), linear mm/s then angular rad/s."""
         arr, single = self._states(q)
-        out = self._core.tool_velocity(arr, self._states(qd, "qd")[0])
+        out = _finite(self._core.tool_velocity(arr, self._states(qd, "qd")[0]), "tool_velocity")
         return out[0] if single else out
 
     def tool_acceleration(self, q: Any, qd: Any, qdd: Any) -> np.ndarray:
         """Tool accelerations ``J qdd + Jdot qd``: (N, 6), mm/s² then rad/s²."""
         arr, single = self._states(q)
-        out = self._core.tool_acceleration(arr, self._states(qd, "qd")[0], self._states(qdd, "qdd")[0])
+        out = _finite(self._core.tool_acceleration(arr, self._states(qd, "qd")[0], self._states(qdd, "qdd")[0]), "tool_acceleration")
         return out[0] if single else out
+
+
+def _finite(out: np.ndarray, what: str) -> np.ndarray:
+    """``out``, or InvalidInput naming the first state whose result overflowed float64 (joint
+    rates of ~1e150 rad/s and beyond square past its range)."""
+    bad = ~np.isfinite(out).all(axis=-1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise invalid(f"{what} of state {i} overflows float64: the joint rates are too large", i)
+    return out
 
 
 def _restore(kind: str, spec: dict[str, Any]) -> Robot:
