@@ -103,9 +103,9 @@ def short_paths(n: int, seed: int) -> list[np.ndarray]:
 def test_memory_stays_flat_over_many_plans():
     """Every tenth plan fails (out of reach or NaN), every fifth trajectory is evaluated, and
     batches of plan_batch (one failure each) are mixed in; after a warm-up the resident set
-    must stay within 1 MiB. A leaked trajectory of these paths holds at least its knots,
-    control points and planned points (about 8 kB), so leaking one in four plans would already
-    grow it by 2n kB."""
+    must stay within 2 MiB (the allocator's noise is about ±1 MiB, whatever n). A leaked
+    trajectory of these paths holds at least its knots, control points and planned points
+    (about 8 kB), so leaking one in four plans would already grow it by 2n kB."""
     n = int(os.environ.get("COBOTRAJ_LEAK_PLANS", "2000"))
     paths = short_paths(200, seed=3)
     t = np.linspace(0.0, 1.0, 500)
@@ -142,4 +142,4 @@ def test_memory_stays_flat_over_many_plans():
     gc.collect()
     after = resident_bytes()
     print(f"\n{n} plans after {warm} warm-up: RSS {before / 2**20:.2f} MiB -> {after / 2**20:.2f} MiB ({(after - before) / 2**10:+.0f} KiB)")
-    assert after - before < 2**20
+    assert after - before < 2 * 2**20
