@@ -239,7 +239,6 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
     // this one by `Certificate::time_scaled`, without a second certification.
     let dense = CertifyOptions {
         max_sample_dt: opts.certify.max_sample_dt / RESCALE_WITHOUT_RESAMPLING,
-        min_sample_dt: opts.certify.min_sample_dt / RESCALE_WITHOUT_RESAMPLING,
         ..opts.certify
     };
     let (spline, cert, timing) = loop {

@@ -107,19 +107,15 @@ pub const TOOL_MARGIN: f64 = 1e-3;
 /// Default largest time between tool samples inside a span (s, scaled time).
 pub const MAX_SAMPLE_DT_S: f64 = 1e-3;
 
-/// Default closest spacing of tool samples (s, scaled time) that the fewest-samples-per-span
-/// rule may ask for: none. The parabolic peak estimate is accurate to a fraction of the span,
-/// not of a fixed time: with a 62.5 µs floor, spans of 0.2-0.3 ms next to a 2.6 µm segment got 4
-/// samples, and a tool-acceleration peak 0.16 % over the limit passed as 0.999 (cargo fuzz;
-/// regression test in `tests/fuzz_plan.rs`). A caller may set a floor for very dense paths.
-pub const MIN_SAMPLE_DT_S: f64 = 0.0;
-
 /// Default fewest tool samples per span, both ends included. The parabola through the largest
 /// sample and its neighbours misses a quartic peak by about `0.39 % (7 / m)^2` with `m`
 /// intervals (a one-span rest-to-rest move, its speed bump `30 τ² (1 - τ)²` between two equal
 /// samples): at 8 samples (`m = 7`) that is 4 times the 0.1 % margin, and cargo fuzz found such
 /// moves 0.27 % and 0.05 % over the speed limit, certified 0.999. At 24 (`m = 23`) it is 0.04 %.
-/// It binds on spans shorter than 23 ms (the 1 ms spacing covers longer ones).
+/// It binds on spans shorter than 23 ms (the 1 ms spacing covers longer ones). There is no
+/// floor on the spacing it asks for: with a 62.5 µs floor, spans of 0.2-0.3 ms next to a 2.6 µm
+/// segment got 4 samples and a peak 0.16 % over the limit passed as 0.999 (cargo fuzz;
+/// regression test in `tests/fuzz_plan.rs`).
 pub const MIN_SAMPLES_PER_SPAN: usize = 24;
 
 /// Central-difference step of the tool jerk, relative to the span's length. The truncation

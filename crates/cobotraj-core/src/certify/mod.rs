@@ -45,7 +45,7 @@ mod tests;
 use crate::bspline::QuinticSpline;
 use crate::error::{PlanError, Result};
 use crate::kinematics::{JointLimits, Robot, MAX_DOF};
-use crate::tolerances::{JERK_FD_REL, MAX_SAMPLE_DT_S, MAX_TOOL_SAMPLES, MIN_SAMPLES_PER_SPAN, MIN_SAMPLE_DT_S, RANGE_SLACK_RAD, STOPPED_MM_S, TOOL_MARGIN};
+use crate::tolerances::{JERK_FD_REL, MAX_SAMPLE_DT_S, MAX_TOOL_SAMPLES, MIN_SAMPLES_PER_SPAN, RANGE_SLACK_RAD, STOPPED_MM_S, TOOL_MARGIN};
 use crate::validate::check_non_negative;
 use rayon::prelude::*;
 
@@ -131,31 +131,27 @@ pub struct CertifyOptions {
     /// Largest time between tool samples inside a span (s, scaled time; `inf`: only
     /// `min_samples_per_span`).
     pub max_sample_dt: f64,
-    /// Fewest tool samples per span, both ends included (≥ 2), but never closer together than
-    /// `min_sample_dt`: a span shorter than `(min_samples_per_span - 1) min_sample_dt` gets the
-    /// intervals of that spacing (at least one).
+    /// Fewest tool samples per span, both ends included (≥ 2), however short the span: the
+    /// parabolic peak estimate is accurate to a fraction of the span, not of a fixed time
+    /// (see [`MIN_SAMPLES_PER_SPAN`]).
     pub min_samples_per_span: usize,
-    /// Closest spacing (s, scaled time) that `min_samples_per_span` may ask for; `0`: none.
-    pub min_sample_dt: f64,
 }
 
 impl Default for CertifyOptions {
-    /// 1 ms between samples, at least [`MIN_SAMPLES_PER_SPAN`] (24) per span however short
-    /// ([`MIN_SAMPLE_DT_S`]), with the parabolic peak estimate at every local maximum and the
+    /// 1 ms between samples, at least [`MIN_SAMPLES_PER_SPAN`] (24) per span however short, with the parabolic peak estimate at every local maximum and the
     /// 0.1 % margin. Measured: on a hypothesis path (fine 0.05 mm arcs at 31 mm/s) a 5 ms-wide
     /// acceleration bump inside an 11 ms span was under-read by 0.3 % at 2 ms spacing
     /// (certified 0.9991, a 100 kHz check found 1.0011); at 1 ms and at 0.5 ms the same spline
     /// reads 1.0021 (with the margin), i.e. caught. On the reference path 2 ms matched a 10 kHz
     /// check to 2.4e-5, so 1 ms leaves room.
     fn default() -> Self {
-        CertifyOptions { tool_margin: TOOL_MARGIN, max_sample_dt: MAX_SAMPLE_DT_S, min_samples_per_span: MIN_SAMPLES_PER_SPAN, min_sample_dt: MIN_SAMPLE_DT_S }
+        CertifyOptions { tool_margin: TOOL_MARGIN, max_sample_dt: MAX_SAMPLE_DT_S, min_samples_per_span: MIN_SAMPLES_PER_SPAN }
     }
 }
 
 impl CertifyOptions {
     pub fn validate(&self) -> Result<()> {
         check_non_negative("tool_margin", self.tool_margin)?;
-        check_non_negative("min_sample_dt", self.min_sample_dt)?;
         if self.max_sample_dt.is_nan() || self.max_sample_dt <= 0.0 {
             return Err(PlanError::invalid(format!(
                 "max_sample_dt must be > 0 (s; inf allowed), got {}",
@@ -276,11 +272,10 @@ pub fn certify(
 pub const PARALLEL_MIN_SPANS: usize = 32_768;
 
 /// Intervals of span `k` (breakpoints `b`, time scale `s`): spacing ≤ `max_sample_dt` in scaled
-/// time, and at least `min_samples - 1` unless that would put them closer than `min_sample_dt`.
+/// time, and at least `min_samples_per_span - 1`.
 fn intervals(b: &[f64], s: f64, opts: &CertifyOptions, k: usize) -> f64 {
     let h = s * (b[k + 1] - b[k]);
-    let fewest = ((opts.min_samples_per_span - 1) as f64).min((h / opts.min_sample_dt).ceil()).max(1.0);
-    (h / opts.max_sample_dt).ceil().max(fewest)
+    (h / opts.max_sample_dt).ceil().max((opts.min_samples_per_span - 1) as f64)
 }
 
 fn validate(

@@ -201,7 +201,7 @@ fn certify_time_scaling() {
     let spline = random_spline(&mut rng, 8);
     let limits = unit_limits(4);
     let opts =
-        CertifyOptions { max_sample_dt: f64::INFINITY, min_samples_per_span: 64, min_sample_dt: 0.0, ..Default::default() };
+        CertifyOptions { max_sample_dt: f64::INFINITY, min_samples_per_span: 64, ..Default::default() };
     let c1 = certify(&spline, 1.0, &arm(), &limits, &opts).unwrap();
     let c2 = certify(&spline, 2.0, &arm(), &limits, &opts).unwrap();
     // The same samples on the curve: the derived certificate is the sampled one.
@@ -370,7 +370,6 @@ fn certify_rejects_bad_inputs() {
     for o in [
         CertifyOptions { tool_margin: -1e-3, ..opts },
         CertifyOptions { tool_margin: f64::NAN, ..opts },
-        CertifyOptions { min_sample_dt: -1e-6, ..opts },
         CertifyOptions { min_samples_per_span: 1, ..opts },
         // 1e-13 s between samples over a few seconds: far more than MAX_TOOL_SAMPLES.
         CertifyOptions { max_sample_dt: 1e-13, ..opts },

@@ -221,7 +221,7 @@ pub fn check(case: &Case) -> &'static str {
             assert!(cert.ok && cert.max_ratio.iter().all(|r| r.is_finite() && *r <= 1.0), "certificate {cert:?}\n{case:?}");
             // Independently again: four times denser tool samples (or 1e5 over the whole
             // duration), no margin. The joint limits are exact in both.
-            let opts = CertifyOptions { tool_margin: 0.0, max_sample_dt: (2.5e-4f64).max(d / 1e5), min_samples_per_span: 32, min_sample_dt: 0.0 };
+            let opts = CertifyOptions { tool_margin: 0.0, max_sample_dt: (2.5e-4f64).max(d / 1e5), min_samples_per_span: 32 };
             let again = certify(spline, 1.0, traj.robot(), traj.limits(), &opts).expect("certify a planned trajectory");
             for k in LimitKind::ALL {
                 let r = again.max_ratio[k as usize];
