@@ -162,6 +162,30 @@ def test_elbow_fully_stretched():
     planned([[300.0, 0, 0], [stretched, 0, 0]], allow_singular=True)
 
 
+# A 3-joint arm whose zero pose, the default IK seed, is fully stretched along x (d1 = 100 mm,
+# links of 300 and 250 mm).
+STRETCHED = ct.Robot.from_dh(
+    [[100, 0, np.pi / 2, 0], [0, 300, 0, 0], [0, 250, 0, 0]],
+    joint_ranges=[[-3, 3]] * 3,
+    v_max=2.0,
+    a_max=5.0,
+)
+
+
+def test_numerical_ik_leaves_a_stretched_seed():
+    """From the stretched zero seed, a point straight inwards gives damped least squares a zero
+    step (the error is orthogonal to every column of J). It used to be reported out of reach
+    after one iteration; the solver now restarts from a kicked pose and reaches it."""
+    for x in (200.0, 400.0, 549.0):
+        q = STRETCHED.ik(np.array([[x, 0.0, 100.0]]), method="numerical")
+        np.testing.assert_allclose(STRETCHED.fk(q), [[x, 0.0, 100.0]], atol=1e-9, rtol=0)
+    planned([[400.0, 0, 100], [380, 50, 150], [300, 100, 200]], robot=STRETCHED, v_max=100.0, a_max=500.0)
+    # Beyond full stretch it is still out of reach, at the point's index.
+    with pytest.raises(ct.UnreachablePoint) as exc:
+        ct.plan([[500.0, 0, 100], [600.0, 0, 100]], STRETCHED, v_max=100.0, a_max=500.0)
+    assert exc.value.index == 1 and "out of reach" in str(exc.value)
+
+
 def test_points_exactly_on_a_joint_range_bound():
     hi = ARM.joint_ranges[0, 1]
     q_a, q_b = ARM.ik(np.array([[300.0, 0, 0], [350.0, 0, 0]]))

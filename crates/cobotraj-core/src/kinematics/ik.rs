@@ -14,7 +14,8 @@
 //!    and even below it the undamped step is taken when it is small (at most [`MAX_STEP_RAD`] per
 //!    joint), so that convergence near a singularity still ends quadratically.
 //! 4. The step is capped at [`MAX_STEP_RAD`] per joint, clamped into the ranges, and halved
-//!    until the error decreases (at most [`BACKTRACK_HALVINGS`] times; else the solver stops).
+//!    until the error decreases (at most [`BACKTRACK_HALVINGS`] times; else the descent has
+//!    stalled, and is restarted from a kicked pose at most [`STALL_RESTARTS`] times).
 
 use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector6};
 
@@ -30,6 +31,11 @@ const DAMP_LAMBDA_REL: f64 = 0.02;
 pub(crate) const MAX_STEP_RAD: f64 = 0.5;
 /// Step halvings tried before an iteration is declared stalled.
 const BACKTRACK_HALVINGS: usize = 12;
+/// Restarts after a stall short of the target (each from the stalled pose, kicked).
+const STALL_RESTARTS: usize = 2;
+/// The kick of a restart, per joint (rad): small beside the joint ranges, large enough that the
+/// second-order gain of bending out of a singular pose shows in one Gauss-Newton step.
+const KICK_RAD: f64 = 0.1;
 
 /// What the solver is asked to reach, in the world frame.
 #[derive(Debug, Clone, Copy)]
@@ -99,17 +105,54 @@ impl<'a> Dls<'a> {
         mm <= self.opts.tol_mm && rad <= self.opts.tol_rad
     }
 
-    /// Run from `seed` (clamped into the ranges).
+    /// Run from `seed` (clamped into the ranges). A descent that stalls short of the target is
+    /// restarted from its end point kicked by [`KICK_RAD`] (at most [`STALL_RESTARTS`] times,
+    /// all within `max_iterations`): at a singular pose whose error lies outside the range of
+    /// `J` (e.g. a fully stretched elbow and a target nearer the shoulder) the step is zero,
+    /// although bending any joint would bring the tool closer. If no descent converges, the one
+    /// that ended nearest the target is returned.
     pub(crate) fn solve(&self, target: &Target, seed: &[f64]) -> Outcome {
+        let n = self.robot.dof();
+        let mut q = [0.0; MAX_DOF];
+        for j in 0..n {
+            q[j] = seed[j].clamp(self.lo[j], self.hi[j]);
+        }
+        let mut used = 0;
+        let mut best: Option<Outcome> = None;
+        for restart in 0..=STALL_RESTARTS {
+            let (mut o, stalled) = self.descend(target, q, self.opts.max_iterations - used);
+            used += o.iterations;
+            o.iterations = used;
+            if o.converged {
+                return o;
+            }
+            let miss = |o: &Outcome| o.residual_mm + o.residual_rad * self.l_char;
+            if best.as_ref().map_or(true, |b| miss(&o) < miss(b)) {
+                best = Some(o);
+            }
+            if !stalled || used >= self.opts.max_iterations || restart == STALL_RESTARTS {
+                break;
+            }
+            // Alternate signs between joints, and swap them on the next restart, so that the
+            // kicks bend neighbouring joints against each other (a stretched chain folds).
+            for j in 0..n {
+                let sign = if (j + restart) % 2 == 0 { 1.0 } else { -1.0 };
+                q[j] = (o.q[j] + sign * KICK_RAD).clamp(self.lo[j], self.hi[j]);
+            }
+        }
+        let mut b = best.expect("at least one descent ran");
+        b.iterations = used;
+        b
+    }
+
+    /// At most `budget` damped Gauss-Newton iterations from `q` (inside the ranges); `true` with
+    /// the outcome when it stopped because no step decreased the error.
+    fn descend(&self, target: &Target, mut q: [f64; MAX_DOF], budget: usize) -> (Outcome, bool) {
         let n = self.robot.dof();
         let rows = match target {
             Target::Position(_) => 3,
             Target::Pose(_) => 6,
         };
-        let mut q = [0.0; MAX_DOF];
-        for j in 0..n {
-            q[j] = seed[j].clamp(self.lo[j], self.hi[j]);
-        }
         let mut st = self.robot.chain.forward(&q[..n]);
         let (mut e, mut mm, mut rad) = self.residual(target, &st);
         let out = |q: [f64; MAX_DOF], it, mm, rad, ok| Outcome {
@@ -119,9 +162,9 @@ impl<'a> Dls<'a> {
             residual_rad: rad,
             converged: ok,
         };
-        for it in 0..self.opts.max_iterations {
+        for it in 0..budget {
             if self.converged(mm, rad) {
-                return out(q, it, mm, rad, true);
+                return (out(q, it, mm, rad, true), false);
             }
             let mut jac = st.jacobian();
             if rows == 3 {
@@ -130,7 +173,7 @@ impl<'a> Dls<'a> {
                 jac.fixed_rows_mut::<3>(3).scale_mut(self.l_char);
             }
             let Some(dq) = self.projected_step(&jac, &q, &e, rows) else {
-                return out(q, it, mm, rad, false);
+                return (out(q, it, mm, rad, false), true);
             };
             let big = dq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let mut alpha = if big > MAX_STEP_RAD {
@@ -155,11 +198,11 @@ impl<'a> Dls<'a> {
                 alpha *= 0.5;
             }
             if !accepted {
-                return out(q, it + 1, mm, rad, false);
+                return (out(q, it + 1, mm, rad, false), true);
             }
         }
         let ok = self.converged(mm, rad);
-        out(q, self.opts.max_iterations, mm, rad, ok)
+        (out(q, budget, mm, rad, ok), false)
     }
 
     /// The DLS step with joints at their bounds frozen when the step pushes them outwards.

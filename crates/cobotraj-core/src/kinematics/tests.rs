@@ -392,6 +392,30 @@ fn numerical_ik_converges_from_nearby_seeds() {
     }
 }
 
+/// A stretched 3R arm (base yaw, shoulder, elbow; all zeros = elbow straight along x) and a
+/// target nearer the shoulder, straight inwards: at the zero seed the error is orthogonal to
+/// every column of `J`, so the first descent stalls at once; the kicked restart must reach it.
+/// (Found by the validation work: a reachable first point was reported out of reach.)
+#[test]
+fn numerical_ik_leaves_a_stretched_singular_seed() {
+    let links = [DhLink::new(100.0, 0.0, FRAC_PI_2, 0.0), DhLink::new(0.0, 300.0, 0.0, 0.0), DhLink::new(0.0, 250.0, 0.0, 0.0)];
+    let robot = Robot::from_dh(&links, Convention::Standard, limits(&[(-3.0, 3.0); 3]), Isometry3::identity(), Isometry3::identity()).unwrap();
+    let opts = IkOptions::default();
+    assert!(dist(&robot.fk_position(&[0.0; 3]).unwrap(), &[550.0, 0.0, 100.0]) < 1e-12);
+    for target in [[400.0, 0.0, 100.0], [200.0, 0.0, 100.0], [549.0, 0.0, 100.0]] {
+        let sol = robot.ik_position(&target, &[0.0; 3], &opts).unwrap();
+        assert!(sol.converged, "{target:?}: {sol:?}");
+        assert!(dist(&robot.fk_position(&sol.q).unwrap(), &target) < 1e-9);
+        assert!(sol.iterations <= opts.max_iterations);
+        let q = robot.ik_path(&[target, [target[0] - 10.0, 20.0, 110.0]], None, &opts).unwrap();
+        assert!(dist(&robot.fk_positions(&q).unwrap()[0], &target) < 1e-9);
+    }
+    // Out of reach it still fails, nearest the target along the stretched arm, within budget.
+    let sol = robot.ik_position(&[600.0, 0.0, 100.0], &[0.0; 3], &opts).unwrap();
+    assert!(!sol.converged && (sol.residual_mm - 50.0).abs() < 1e-6, "{sol:?}");
+    assert!(sol.iterations <= opts.max_iterations);
+}
+
 #[test]
 fn numerical_ik_follows_a_path_on_one_branch() {
     // The reference path lifted into each arm's workspace.
