@@ -127,7 +127,7 @@ impl<'a> Dls<'a> {
                 return o;
             }
             let miss = |o: &Outcome| o.residual_mm + o.residual_rad * self.l_char;
-            if best.as_ref().map_or(true, |b| miss(&o) < miss(b)) {
+            if best.as_ref().is_none_or(|b| miss(&o) < miss(b)) {
                 best = Some(o);
             }
             if !stalled || used >= self.opts.max_iterations || restart == STALL_RESTARTS {
