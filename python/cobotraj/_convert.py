@@ -77,6 +77,16 @@ def as_limit_vector(value: Any, name: str, p: int) -> list[float]:
     return arr.tolist()
 
 
+def as_flag(value: Any, name: str) -> bool:
+    """A Python bool from True/False (numpy's bool too, and the ints 0 and 1). Anything else is
+    rejected rather than read by truthiness: ``allow_singular="no"`` would otherwise mean True."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, numbers.Integral) and value in (0, 1):
+        return bool(value)
+    raise invalid(f"{name} must be True or False, got {value!r}")
+
+
 def as_optional_float(value: Any, name: str) -> float | None:
     return None if value is None else as_float(value, name)
 

@@ -13,7 +13,7 @@ from typing import Any, Literal
 import numpy as np
 
 from . import _core
-from ._convert import as_count, as_float, as_limit_vector, as_optional_float, as_points
+from ._convert import as_count, as_flag, as_float, as_limit_vector, as_optional_float, as_points
 from .errors import PlanningError, invalid
 from .robot import Robot
 from .trajectory import Trajectory
@@ -43,7 +43,7 @@ def plan_batch(
     robot, v_max, a_max, j_max, joint_j_max, l_step, max_repair_rounds, allow_singular
         As for :func:`cobotraj.plan`, the same for every path.
     threads : int, optional
-        Worker threads (default: one per available core; 1 plans serially).
+        Worker threads, 1 to 1024 (default: one per available core; 1 plans serially).
     errors : {"raise", "return"}
         ``"raise"``: raise the error of the first path that failed (lowest index), after the
         whole batch ran. ``"return"``: a failed path's slot holds its exception object (a
@@ -77,7 +77,7 @@ def plan_batch(
         except PlanningError as exc:
             exc.path_index = k  # type: ignore[attr-defined]
             out.append(exc)
-    results = _core.plan_batch(good, robot._core, vm, am, jm, jj, ls, rounds, bool(allow_singular), n_threads)
+    results = _core.plan_batch(good, robot._core, vm, am, jm, jj, ls, rounds, as_flag(allow_singular, "allow_singular"), n_threads)
     for k, r in zip(slots, results):
         if isinstance(r, BaseException):
             r.path_index = k  # type: ignore[attr-defined]

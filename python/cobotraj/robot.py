@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._convert import as_array, as_count, as_float, as_limit_vector, as_points
+from ._convert import as_array, as_count, as_flag, as_float, as_limit_vector, as_points
 from .errors import invalid
 
 __all__ = ["Robot"]
@@ -252,7 +252,7 @@ class Robot:
             if s.shape != (self.dof,):
                 raise invalid(f"seed must have shape ({self.dof},), got shape {s.shape}")
             seed_list = s.tolist()
-        out = self._core.ik(pts, seed_list, method == "numerical", bool(allow_singular), as_float(tol, "tol"), as_count(max_iterations, "max_iterations", 1))
+        out = self._core.ik(pts, seed_list, method == "numerical", as_flag(allow_singular, "allow_singular"), as_float(tol, "tol"), as_count(max_iterations, "max_iterations", 1))
         return out[0] if single else out
 
     def joint_velocities(self, q: Any, v: Any, allow_singular: bool = False) -> np.ndarray:
@@ -261,7 +261,7 @@ class Robot:
         arr, single = self._states(q)
         vel = as_array(v, "v")
         vel = as_points(vel[None, :] if vel.ndim == 1 else vel, "v")
-        out = self._core.joint_velocities(arr, vel, bool(allow_singular))
+        out = self._core.joint_velocities(arr, vel, as_flag(allow_singular, "allow_singular"))
         return out[0] if single else out
 
     def tool_velocity(self, q: Any, qd: Any) -> np.ndarray:

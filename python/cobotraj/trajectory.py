@@ -12,7 +12,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import _core
-from ._convert import as_count, as_float, as_limit_vector, as_optional_float, as_points
+from ._convert import as_count, as_flag, as_float, as_limit_vector, as_optional_float, as_points
 from .errors import invalid
 from .robot import Robot
 
@@ -44,7 +44,8 @@ class Trajectory:
     """A certified, jerk-continuous joint trajectory: a quintic B-spline per joint.
 
     Build with :func:`plan`. Times are in s from the start; evaluation outside
-    ``[0, duration]`` holds the end states. Joint states are ``(len(t), p)`` arrays (rad,
+    ``[0, duration]`` (``±inf`` included) holds the end states; a NaN time is ``InvalidInput``
+    naming its index. Joint states are ``(len(t), p)`` arrays (rad,
     rad/s, rad/s², rad/s³), tool states ``(len(t), 3)`` (mm, mm/s, mm/s²); a scalar ``t`` gives
     one row without the leading axis.
     """
@@ -266,6 +267,6 @@ def plan(
         jj,
         as_optional_float(l_step, "l_step"),
         rounds,
-        bool(allow_singular),
+        as_flag(allow_singular, "allow_singular"),
     )
     return Trajectory._wrap(core, robot)

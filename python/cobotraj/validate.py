@@ -18,7 +18,7 @@ from __future__ import annotations
 from typing import Any, Callable, NamedTuple
 
 from . import _core
-from ._convert import as_float, as_limit_vector, as_optional_float, as_points
+from ._convert import as_flag, as_float, as_limit_vector, as_optional_float, as_points
 from .errors import InvalidInput, invalid
 from .robot import Robot
 
@@ -94,7 +94,7 @@ def problems(
     args, found = _arguments(points, robot, v_max, a_max, j_max, joint_j_max, l_step)
     if args is None:
         return found
-    return [Problem(k, m, i) for k, m, i in _core.problems(*args, bool(allow_singular), bool(ik))]
+    return [Problem(k, m, i) for k, m, i in _core.problems(*args, as_flag(allow_singular, "allow_singular"), as_flag(ik, "ik"))]
 
 
 def validate(
@@ -119,4 +119,4 @@ def validate(
     args, found = _arguments(points, robot, v_max, a_max, j_max, joint_j_max, l_step)
     if args is None:
         raise invalid(found[0].message)
-    _core.validate(*args, bool(allow_singular), bool(ik))
+    _core.validate(*args, as_flag(allow_singular, "allow_singular"), as_flag(ik, "ik"))

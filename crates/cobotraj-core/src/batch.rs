@@ -15,6 +15,7 @@ use crate::error::{PlanError, Result};
 use crate::kinematics::Robot;
 use crate::path::Point;
 use crate::planner::{plan, PlanOptions};
+use crate::tolerances::MAX_THREADS;
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -35,11 +36,11 @@ fn plan_caught(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Tr
 }
 
 /// Plan every path of `paths` on `robot` with the same options, in parallel; the result has one
-/// entry per path, in order. `threads`: worker count (`None`: all cores; `Some(0)` is an error;
+/// entry per path, in order. `threads`: worker count (`None`: all cores; 0 or more than [`MAX_THREADS`] is an error;
 /// `Some(1)` or a single path plans serially on the calling thread).
 pub fn plan_batch(paths: &[Vec<Point>], robot: &Robot, opts: &PlanOptions, threads: Option<usize>) -> Result<Vec<Result<Trajectory>>> {
-    if threads == Some(0) {
-        return Err(PlanError::invalid("threads must be >= 1 (or None for all cores), got 0"));
+    if let Some(t) = threads.filter(|t| !(1..=MAX_THREADS).contains(t)) {
+        return Err(PlanError::invalid(format!("threads must be 1 to {MAX_THREADS} (or None for all cores), got {t}")));
     }
     let n = threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).min(paths.len().max(1));
     if n <= 1 {

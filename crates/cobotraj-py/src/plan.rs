@@ -135,9 +135,6 @@ impl TrajectoryCore {
             return Err(to_py(py, PlanError::invalid(format!("derivative order must be 0..5, got {max_deriv}"))));
         }
         let out = run(py, || {
-            if let Some(i) = ts.iter().position(|x| !x.is_finite()) {
-                return Err(PlanError::invalid_at(i, format!("t[{i}] = {} is not a finite time", ts[i])));
-            }
             self.inner.joint_states(&ts, max_deriv)
         })?;
         let p = self.dof();
@@ -153,9 +150,6 @@ impl TrajectoryCore {
     ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
         let ts = t.as_array().to_vec();
         let (p, v, a) = run(py, || {
-            if let Some(i) = ts.iter().position(|x| !x.is_finite()) {
-                return Err(PlanError::invalid_at(i, format!("t[{i}] = {} is not a finite time", ts[i])));
-            }
             self.inner.tool_states(&ts)
         })?;
         Ok((convert::rows3(py, p), convert::rows3(py, v), convert::rows3(py, a)))
