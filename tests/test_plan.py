@@ -107,6 +107,27 @@ def test_pickle_round_trip(reference):
     assert len(blob) < 200 * len(traj.planned_times)
 
 
+def test_unpickled_trajectory_certifies_itself_on_first_use(reference):
+    """The certificate is not in the pickle: a trajectory loaded from parts reports the same
+    certificate as the planned one, computed again from its own spline, and one whose control
+    points were altered in the pickle reports the violation instead."""
+    _, traj = reference
+    back = pickle.loads(pickle.dumps(traj))
+    # The planner derived its final certificate from the unscaled fit's (Certificate::time_scaled):
+    # the joint ratios agree to rounding, the sampled tool ratios to the sample spacing.
+    mine, again = traj.report()["limit_ratios"], back.report()["limit_ratios"]
+    assert again.keys() == mine.keys() and again == pytest.approx(mine, rel=1e-3)
+    fn, parts = traj.__reduce__()
+    cps = np.array(parts[2]) * 1.0
+    cps[len(cps) // 2] += 0.05  # one control point 0.05 rad off: a kink the limits cannot hold
+    tampered = fn(*parts[:2], cps, *parts[3:])
+    rep = tampered.report()
+    assert max(rep["limit_ratios"].values()) > 1.0
+    assert not tampered.verify()["ok"]
+    with pytest.raises(ct.InvalidInput, match="inconsistent trajectory parts"):
+        fn(*parts[:7], parts[7][:-1], *parts[8:])
+
+
 @st.composite
 def workspace_paths(draw):
     """Reachable polylines for the paper arm in the table plane: sharp and shallow corners,

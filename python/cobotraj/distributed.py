@@ -3,9 +3,9 @@
 The paths are cut into chunks; each chunk is one Dask task in which a worker runs
 :func:`cobotraj.plan_batch` (Rust, GIL released); the trajectories come back pickled (knots,
 control points, planned points, limits and the repair report: about 80 bytes per planned point,
-no sampled arrays) and are re-certified as they are unpickled. That re-certification runs on the
-client, one trajectory after the other, and costs about as much as planning the path did, so
-for now the client's unpickling, not the cluster, bounds the throughput. Units: mm, rad, s.
+no sampled arrays). Unpickling on the client checks the parts but does not certify: each
+trajectory certifies itself again on its first ``report()`` (the certificate is never read from
+a pickle), so gathering costs about 1 % of planning. Units: mm, rad, s.
 
 This module does not import Dask itself: it only calls the ``client``'s ``submit``, ``gather``
 and ``nthreads``, so it imports without Dask installed and works with any

@@ -386,9 +386,9 @@ mod tests {
             "reference: {d:.4} s, scale {:.6}, rounds {:?}, ratios {:?}",
             traj.time_scale(),
             traj.rounds(),
-            traj.certificate().max_ratio
+            traj.certificate().unwrap().max_ratio
         );
-        assert!(traj.certificate().ok);
+        assert!(traj.certificate().unwrap().ok);
         assert!(d <= 17.8, "duration {d}");
         assert_eq!(traj.input_times().len(), 686);
     }
@@ -414,7 +414,7 @@ mod tests {
         assert_eq!(traj.path().n_points(), 20 + 10 + 1);
         assert_eq!(traj.input_to_planned(), &[0, 20, 30]);
         assert!(traj.path().lengths.iter().all(|&l| (l - 5.0).abs() < 1e-9));
-        assert!(traj.certificate().ok);
+        assert!(traj.certificate().unwrap().ok);
     }
 
     #[test]
@@ -423,7 +423,7 @@ mod tests {
         let robot = Robot::paper_arm(60.0).unwrap();
         let pts = [[260.0, 0.0, 0.0], [320.0, 0.0, 0.0], [320.5, 0.0, 0.0], [321.0, 0.0, 0.0], [321.5, 0.0, 0.0], [322.0, 0.0, 0.0]];
         let traj = plan(&pts, &robot, &PlanOptions::new(20.0, 63.0)).unwrap();
-        assert!(traj.certificate().ok);
+        assert!(traj.certificate().unwrap().ok);
         let l = &traj.path().lengths;
         for w in l.windows(2) {
             assert!(w[0] <= 2.0 * w[1] * (1.0 + 1e-6) && w[1] <= 2.0 * w[0] * (1.0 + 1e-6), "{w:?}");
@@ -437,7 +437,7 @@ mod tests {
         let robot = Robot::paper_arm(60.0).unwrap();
         let pts = [[300.0, 0.0, 0.0], [310.0, 0.0, 0.0], [310.0 + 2.5e-6, 0.0, 0.0], [310.0 + 2.5e-6 - 4.2e-5, 0.0, 0.0], [305.0, 0.0, 0.0]];
         let traj = plan(&pts, &robot, &PlanOptions::new(20.0, 20.0)).unwrap();
-        assert!(traj.certificate().ok);
+        assert!(traj.certificate().unwrap().ok);
         assert_eq!(traj.input_times().len(), 5);
     }
 

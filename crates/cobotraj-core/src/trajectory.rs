@@ -3,7 +3,9 @@
 //! report of the paper's figures. Units mm, rad, s.
 
 use crate::bspline::QuinticSpline;
-use crate::certify::{Certificate, Limits, Peak};
+use std::sync::OnceLock;
+
+use crate::certify::{certify, check_certifiable, Certificate, CertifyOptions, Limits, Peak};
 use crate::error::{PlanError, Result};
 use crate::validate::{check_positive, check_sample_count};
 use crate::kinematics::Robot;
@@ -56,7 +58,8 @@ pub struct Trajectory {
     path: Polyline,
     input_to_planned: Vec<usize>,
     lookahead_speeds: Vec<f64>,
-    certificate: Certificate,
+    /// Set by the planner; for a trajectory rebuilt from parts, computed on first use.
+    certificate: OnceLock<Certificate>,
     rounds: Vec<RepairRound>,
     joint_bound_segments: usize,
 }
@@ -95,10 +98,47 @@ impl Trajectory {
             path,
             input_to_planned,
             lookahead_speeds,
-            certificate,
+            certificate: OnceLock::from(certificate),
             rounds,
             joint_bound_segments,
         }
+    }
+
+    /// A trajectory from its stored parts (a pickle): the parts are checked for consistency
+    /// now, and the certificate is never taken from the store but computed again from the
+    /// spline, the robot and the limits on first use ([`Trajectory::certificate`]), so that
+    /// loading many trajectories costs no certification until one is asked for.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_parts(
+        robot: Robot,
+        limits: Limits,
+        spline: QuinticSpline,
+        time_scale: f64,
+        path: Polyline,
+        input_to_planned: Vec<usize>,
+        lookahead_speeds: Vec<f64>,
+        rounds: Vec<RepairRound>,
+        joint_bound_segments: usize,
+    ) -> Result<Self> {
+        if path.n_points() != spline.breakpoints().len() || lookahead_speeds.len() != path.n_points() {
+            return Err(PlanError::invalid("inconsistent trajectory parts: points, speeds and knots differ in count"));
+        }
+        if let Some(&bad) = input_to_planned.iter().find(|&&i| i >= path.n_points()) {
+            return Err(PlanError::invalid(format!("inconsistent trajectory parts: planned index {bad} out of range")));
+        }
+        check_certifiable(&spline, 1.0, &robot, &limits, &CertifyOptions::default())?;
+        Ok(Trajectory {
+            robot,
+            limits,
+            spline,
+            time_scale,
+            path,
+            input_to_planned,
+            lookahead_speeds,
+            certificate: OnceLock::new(),
+            rounds,
+            joint_bound_segments,
+        })
     }
 
     pub fn duration(&self) -> f64 {
@@ -125,8 +165,14 @@ impl Trajectory {
     pub fn lookahead_speeds(&self) -> &[f64] {
         &self.lookahead_speeds
     }
-    pub fn certificate(&self) -> &Certificate {
-        &self.certificate
+    /// The certificate of the final trajectory (the planner's; for one rebuilt from parts,
+    /// certified now if not yet, with the default options).
+    pub fn certificate(&self) -> Result<&Certificate> {
+        if let Some(c) = self.certificate.get() {
+            return Ok(c);
+        }
+        let c = certify(&self.spline, 1.0, &self.robot, &self.limits, &CertifyOptions::default())?;
+        Ok(self.certificate.get_or_init(|| c))
     }
     pub fn rounds(&self) -> &[RepairRound] {
         &self.rounds
@@ -173,6 +219,7 @@ impl Trajectory {
         check_positive("rate_hz", rate_hz)?;
         let t_end = self.duration();
         check_sample_count(t_end, rate_hz)?;
+        let cert = self.certificate()?;
         let n = ((t_end * rate_hz).ceil() as usize).max(1);
         let times: Vec<f64> = (0..=n).map(|k| t_end * k as f64 / n as f64).collect();
         let dt = t_end / n as f64;
@@ -208,8 +255,8 @@ impl Trajectory {
             time_above_08: above_08,
             peak_tool_speed: peak_v,
             peak_tool_acceleration: peak_a,
-            max_ratio: self.certificate.max_ratio,
-            worst: self.certificate.worst.clone(),
+            max_ratio: cert.max_ratio,
+            worst: cert.worst.clone(),
             max_deviation_mm: dev,
             repair_rounds: self.rounds.len().saturating_sub(1),
             time_scale: self.time_scale,

@@ -203,8 +203,8 @@ pub fn plan(
 }
 
 
-/// Rebuild a trajectory from its pickled parts; the certificate is computed again (so a
-/// tampered pickle cannot carry a false one).
+/// Rebuild a trajectory from its pickled parts. The parts are checked now; the certificate is
+/// not in the pickle (a tampered one cannot carry a false one) but computed again on first use.
 #[pyfunction]
 #[pyo3(signature = (robot, knots, control_points, tool_limits, joint_j_max, planned_points, input_to_planned, lookahead_speeds, time_scale, rounds, joint_bound_segments))]
 #[allow(clippy::too_many_arguments)]
@@ -234,20 +234,13 @@ pub fn trajectory_from_parts(
     let inner = run(py, move || {
         let spline = QuinticSpline::from_parts(knots, cps, cols)?;
         let path = Polyline::new(&pts)?;
-        if path.n_points() != spline.breakpoints().len() || lookahead_speeds.len() != path.n_points() {
-            return Err(PlanError::invalid("inconsistent trajectory parts: points, speeds and knots differ in count"));
-        }
-        if let Some(&bad) = input_to_planned.iter().find(|&&i| i >= path.n_points()) {
-            return Err(PlanError::invalid(format!("inconsistent trajectory parts: planned index {bad} out of range")));
-        }
         let mut joint = robot.limits().clone();
         if joint_j_max.is_some() {
             joint.j_max = joint_j_max;
         }
         let limits = Limits { joint, tool_v_max: tool_limits.0, tool_a_max: tool_limits.1, tool_j_max: tool_limits.2 };
-        let cert = certify(&spline, 1.0, &robot, &limits, &Default::default())?;
         let rounds = rounds.into_iter().map(|(duration, worst_ratio, violations)| RepairRound { duration, worst_ratio, violations }).collect();
-        Ok(Trajectory::new(robot, limits, spline, time_scale, path, input_to_planned, lookahead_speeds, cert, rounds, joint_bound_segments))
+        Trajectory::from_parts(robot, limits, spline, time_scale, path, input_to_planned, lookahead_speeds, rounds, joint_bound_segments)
     })?;
     Ok(TrajectoryCore { inner })
 }

@@ -236,17 +236,8 @@ pub fn certify(
     limits: &Limits,
     opts: &CertifyOptions,
 ) -> Result<Certificate> {
-    validate(spline, time_scale, robot, limits, opts)?;
+    check_certifiable(spline, time_scale, robot, limits, opts)?;
     let n = spline.n_spans();
-    let b = spline.breakpoints();
-    let total: f64 = (0..n).map(|k| intervals(b, time_scale, opts, k)).sum::<f64>() + 1.0;
-    if total > MAX_TOOL_SAMPLES {
-        return Err(PlanError::invalid(format!(
-            "the tool check would take {total:.3e} samples (more than {MAX_TOOL_SAMPLES:.0e}): \
-             raise max_sample_dt ({} s) or lower time_scale ({time_scale})",
-            opts.max_sample_dt
-        )));
-    }
     // Long splines in contiguous parts, one per thread of the current rayon pool (one thread:
     // one part, as inside a serial batch). Each part's tool pass runs one span past its end,
     // so that the peaks at the part's last breakpoint see both neighbours; that span's tool
@@ -265,6 +256,29 @@ pub fn certify(
         })
         .collect::<Result<Vec<Tally>>>()?;
     tallies.into_iter().reduce(Tally::merge).expect("at least one part").finish()
+}
+
+/// Every check [`certify`] makes before it samples: the options, the limits, the robot against
+/// the spline, and the number of tool samples. A trajectory rebuilt from parts runs them at once
+/// and certifies later, on first use.
+pub fn check_certifiable(
+    spline: &QuinticSpline,
+    time_scale: f64,
+    robot: &Robot,
+    limits: &Limits,
+    opts: &CertifyOptions,
+) -> Result<()> {
+    validate(spline, time_scale, robot, limits, opts)?;
+    let b = spline.breakpoints();
+    let total: f64 = (0..spline.n_spans()).map(|k| intervals(b, time_scale, opts, k)).sum::<f64>() + 1.0;
+    if total > MAX_TOOL_SAMPLES {
+        return Err(PlanError::invalid(format!(
+            "the tool check would take {total:.3e} samples (more than {MAX_TOOL_SAMPLES:.0e}): \
+             raise max_sample_dt ({} s) or lower time_scale ({time_scale})",
+            opts.max_sample_dt
+        )));
+    }
+    Ok(())
 }
 
 /// Splines of at least twice this many spans are certified in parallel parts (per-part work

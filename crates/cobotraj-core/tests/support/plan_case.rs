@@ -217,7 +217,7 @@ pub fn check(case: &Case) -> &'static str {
             let times = traj.input_times();
             assert_eq!(times.len(), n);
             assert!(times.windows(2).all(|w| w[0] <= w[1]) && times.iter().all(|t| t.is_finite()), "input times {times:?}\n{case:?}");
-            let cert = traj.certificate();
+            let cert = traj.certificate().expect("a planned trajectory carries its certificate");
             assert!(cert.ok && cert.max_ratio.iter().all(|r| r.is_finite() && *r <= 1.0), "certificate {cert:?}\n{case:?}");
             // Independently again: four times denser tool samples (or 1e5 over the whole
             // duration), no margin. The joint limits are exact in both.
