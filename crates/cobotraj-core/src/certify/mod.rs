@@ -268,37 +268,6 @@ pub fn check_certifiable(
     limits: &Limits,
     opts: &CertifyOptions,
 ) -> Result<()> {
-    validate(spline, time_scale, robot, limits, opts)?;
-    let b = spline.breakpoints();
-    let total: f64 = (0..spline.n_spans()).map(|k| intervals(b, time_scale, opts, k)).sum::<f64>() + 1.0;
-    if total > MAX_TOOL_SAMPLES {
-        return Err(PlanError::invalid(format!(
-            "the tool check would take {total:.3e} samples (more than {MAX_TOOL_SAMPLES:.0e}): \
-             raise max_sample_dt ({} s) or lower time_scale ({time_scale})",
-            opts.max_sample_dt
-        )));
-    }
-    Ok(())
-}
-
-/// Splines of at least twice this many spans are certified in parallel parts (per-part work
-/// of ~10 ms and more, well above the cost of a rayon task).
-pub const PARALLEL_MIN_SPANS: usize = 32_768;
-
-/// Intervals of span `k` (breakpoints `b`, time scale `s`): spacing ≤ `max_sample_dt` in scaled
-/// time, and at least `min_samples_per_span - 1`.
-fn intervals(b: &[f64], s: f64, opts: &CertifyOptions, k: usize) -> f64 {
-    let h = s * (b[k + 1] - b[k]);
-    (h / opts.max_sample_dt).ceil().max((opts.min_samples_per_span - 1) as f64)
-}
-
-fn validate(
-    spline: &QuinticSpline,
-    time_scale: f64,
-    robot: &Robot,
-    limits: &Limits,
-    opts: &CertifyOptions,
-) -> Result<()> {
     if !(time_scale.is_finite() && time_scale >= 1.0) {
         return Err(PlanError::invalid(format!("time_scale must be a finite number >= 1, got {time_scale}")));
     }
@@ -322,7 +291,28 @@ fn validate(
             }
         }
     }
-    opts.validate()
+    opts.validate()?;
+    let b = spline.breakpoints();
+    let total: f64 = (0..spline.n_spans()).map(|k| intervals(b, time_scale, opts, k)).sum::<f64>() + 1.0;
+    if total > MAX_TOOL_SAMPLES {
+        return Err(PlanError::invalid(format!(
+            "the tool check would take {total:.3e} samples (more than {MAX_TOOL_SAMPLES:.0e}): \
+             raise max_sample_dt ({} s) or lower time_scale ({time_scale})",
+            opts.max_sample_dt
+        )));
+    }
+    Ok(())
+}
+
+/// Splines of at least twice this many spans are certified in parallel parts (per-part work
+/// of ~10 ms and more, well above the cost of a rayon task).
+pub const PARALLEL_MIN_SPANS: usize = 32_768;
+
+/// Intervals of span `k` (breakpoints `b`, time scale `s`): spacing ≤ `max_sample_dt` in scaled
+/// time, and at least `min_samples_per_span - 1`.
+fn intervals(b: &[f64], s: f64, opts: &CertifyOptions, k: usize) -> f64 {
+    let h = s * (b[k + 1] - b[k]);
+    (h / opts.max_sample_dt).ceil().max((opts.min_samples_per_span - 1) as f64)
 }
 
 /// The running result: the overall worst peak of each kind and the violations.
