@@ -173,7 +173,9 @@ class Trajectory:
         """The paper's figures (execution time, mean tool acceleration, time above 0.5 and 0.8
         ``a_max``; sampled at ``rate_hz``), the largest ratio of every limit and where it is
         (``limit_ratios``, ``binding``: span, joint, time), the largest deviation of the tool from
-        the input polyline, and how the trajectory was obtained (repair rounds, time scale)."""
+        the input polyline, and how the trajectory was obtained (repair rounds, time scale).
+        An unpickled trajectory certifies itself on its first report (the certificate is never
+        read from a pickle)."""
         self._sample_count(rate_hz)
         return dict(self._core.report(as_float(rate_hz, "rate_hz")))
 
