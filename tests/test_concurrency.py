@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import gc
 import os
+import pickle
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -101,9 +102,10 @@ def short_paths(n: int, seed: int) -> list[np.ndarray]:
 
 @pytest.mark.skipif(not os.path.exists("/proc/self/statm"), reason="reads the resident set size from /proc")
 def test_memory_stays_flat_over_many_plans():
-    """Every tenth plan fails (out of reach or NaN), every fifth trajectory is evaluated, and
-    batches of plan_batch (one failure each) are mixed in; after a warm-up the resident set
-    must stay within 2 MiB (the allocator's noise is about ±1 MiB, whatever n). A leaked
+    """Every tenth plan fails (out of reach or NaN), every fifth trajectory is evaluated, every
+    fifth is pickled and its copy reports (certifying itself on that first use), and batches
+    of plan_batch (one failure each) are mixed in; after a warm-up the resident set must stay
+    within 2 MiB (the allocator's noise is about ±1 MiB, whatever n). A leaked
     trajectory of these paths holds at least its knots, control points and planned points
     (about 8 kB), so leaking one in four plans would already grow it by 2n kB."""
     n = int(os.environ.get("COBOTRAJ_LEAK_PLANS", "2000"))
@@ -130,6 +132,8 @@ def test_memory_stays_flat_over_many_plans():
                 traj = ct.plan(p, ROBOT, V_MAX, A_MAX)
                 if k % 5 == 0:
                     traj.q(t * traj.duration), traj.tool_velocity(t), traj.report()
+                elif k % 5 == 1:  # unpickled: certified on its first report
+                    pickle.loads(pickle.dumps(traj)).report()
                 done += 1
             k += 1
         return k
