@@ -1,0 +1,32 @@
+"""The reference path's trajectory, pinned bit for bit: duration, knots and control points.
+
+A change of structure (moving code between modules, sharing a piece that stood twice) must not
+change a single bit of the planned trajectory. A change that is meant to change the planner
+changes these digests in the same commit, and says why in its message.
+"""
+
+from __future__ import annotations
+
+import hashlib
+
+import numpy as np
+
+import cobotraj as ct
+
+# Planned on the paper arm (60 mm pen), v_max 200 mm/s, a_max 100 mm/s².
+DURATION_HEX = "0x1.1c844bca7e2bfp+4"  # 17.78229884241841 s
+TIME_SCALE_HEX = "0x1.000bcf3ea9cd2p+0"
+KNOTS_SHA256 = "b743551420c756170d5d5bb3e6ac6f69ed12a1f9b688ec68b5a6f99795c5f4f3"  # (696,)
+CONTROL_POINTS_SHA256 = "5c5c95e4e9e32357401ef380b4d33afd99388ffab98dbe683828de3dbcf1fe4c"  # (690, 4)
+
+
+def digest(a: np.ndarray) -> str:
+    return hashlib.sha256(np.ascontiguousarray(a, dtype=np.float64).tobytes()).hexdigest()
+
+
+def test_reference_trajectory_is_bitwise_pinned():
+    traj = ct.plan(ct.reference_path(), ct.Robot.paper_arm(tool_length=60.0), v_max=200.0, a_max=100.0)
+    assert traj.duration.hex() == DURATION_HEX
+    assert traj.time_scale.hex() == TIME_SCALE_HEX
+    assert traj.knots.shape == (696,) and digest(traj.knots) == KNOTS_SHA256
+    assert traj.control_points.shape == (690, 4) and digest(traj.control_points) == CONTROL_POINTS_SHA256
