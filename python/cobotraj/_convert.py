@@ -1,30 +1,32 @@
-"""Conversion of user input to what the Rust core takes: float64 arrays of the right shape and
-plain floats. Values (NaN, inf, non-positive limits, the numeric envelope) are checked in the
-core; here only types and shapes, so that the message can name the argument as the user wrote it.
+"""Conversion of user input to what the Rust core takes: float64 arrays of the right shape,
+plain floats and counts, and the one conversion of ``plan``'s arguments
+(:func:`plan_arguments`) that :func:`cobotraj.plan`, :func:`cobotraj.plan_batch`,
+:func:`cobotraj.validate` and :func:`cobotraj.problems` share. Values (NaN, inf, non-positive
+limits, the numeric envelope) are checked in the core; here only types and shapes, so that the
+message can name the argument as the user wrote it.
 
-Real numbers are converted to float64: ints, unsigned ints, float16/32/64 (any memory layout,
-read-only arrays included; the core gets a C-contiguous copy when needed). Everything else is
-rejected with a message naming the dtype: bool, complex, object, str, datetime."""
+Real numbers are converted to float64 by the core's one real-array conversion
+(``_core.real_array``): ints, unsigned ints, float16/32/64 (any memory layout, read-only arrays
+included). Everything else is rejected with a message naming the dtype: bool, complex, object,
+str, datetime. Units: mm, rad, s."""
 
 from __future__ import annotations
 
 import numbers
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
-from .errors import invalid
+from . import _core
+from .errors import InvalidInput, invalid
+
+# Counts cross into the core as 64-bit integers (usize); a larger Python int would overflow there.
+_MAX_COUNT = 2**63 - 1
 
 
 def as_array(x: Any, name: str) -> np.ndarray:
-    """A C-contiguous float64 array from any array-like of real numbers (float or int)."""
-    try:
-        arr = np.asarray(x)
-    except (ValueError, TypeError) as exc:  # ragged lists and the like
-        raise invalid(f"{name} must be an array of numbers: {exc}") from None
-    if arr.dtype.kind not in "fiu":
-        raise invalid(f"{name} must hold real numbers (float or int), got dtype {arr.dtype}")
-    return np.asarray(arr, dtype=np.float64, order="C")
+    """A C-contiguous float64 array (any shape) from any array-like of real numbers."""
+    return _core.real_array(x, name)
 
 
 def as_points(points: Any, name: str = "points", allow_empty: bool = False) -> np.ndarray:
@@ -48,8 +50,8 @@ def as_float(value: Any, name: str) -> float:
         raise invalid(f"{name} is beyond the float64 range (more than 1.8e308)") from None
 
 
-# Counts cross into the core as 64-bit integers (usize); a larger Python int would overflow there.
-_MAX_COUNT = 2**63 - 1
+def as_optional_float(value: Any, name: str) -> float | None:
+    return None if value is None else as_float(value, name)
 
 
 def as_count(value: Any, name: str, lo: int) -> int:
@@ -61,19 +63,13 @@ def as_count(value: Any, name: str, lo: int) -> int:
     return int(value)
 
 
-def as_limit_vector(value: Any, name: str, p: int) -> list[float]:
-    """One real value per joint (a scalar applies to every joint); values are checked in the core."""
-    try:
-        arr = np.asarray(value)
-    except (ValueError, TypeError) as exc:  # ragged lists and the like
-        raise invalid(f"{name} must be a number or one number per joint: {exc}") from None
-    if arr.dtype.kind not in "fiu":
-        raise invalid(f"{name} must hold real numbers, got dtype {arr.dtype}")
-    arr = arr.astype(np.float64)
+def as_vector(value: Any, name: str, p: int, what: str = "one value per joint") -> list[float]:
+    """``p`` real values (a scalar applies to all ``p``); values are checked in the core."""
+    arr = as_array(value, name)
     if arr.ndim == 0:
         return [float(arr)] * p
     if arr.shape != (p,):
-        raise invalid(f"{name} must be a scalar or have shape ({p},) (one value per joint), got shape {arr.shape}")
+        raise invalid(f"{name} must be a scalar or have shape ({p},) ({what}), got shape {arr.shape}")
     return arr.tolist()
 
 
@@ -87,11 +83,64 @@ def as_flag(value: Any, name: str) -> bool:
     raise invalid(f"{name} must be True or False, got {value!r}")
 
 
-def as_optional_float(value: Any, name: str) -> float | None:
-    return None if value is None else as_float(value, name)
-
-
 def as_method(method: Any) -> str:
     if method not in ("two_pass", "iterative"):
         raise invalid(f'method must be "two_pass" or "iterative", got {method!r}')
     return str(method)
+
+
+_NO_POINTS = object()
+
+
+def plan_arguments(
+    robot: Any,
+    v_max: Any,
+    a_max: Any,
+    j_max: Any = None,
+    joint_j_max: Any = None,
+    l_step: Any = None,
+    max_repair_rounds: Any = _core.MAX_REPAIR_ROUNDS,
+    allow_singular: Any = False,
+    points: Any = _NO_POINTS,
+    allow_empty: bool = False,
+    found: list[str] | None = None,
+) -> tuple[Any, np.ndarray | None, Any]:
+    """``plan``'s arguments as the core takes them: ``(robot core, points, PlanOptions)``.
+
+    ``points`` (mm) is converted to (N, 3) if given (``allow_empty``: an empty path is let
+    through, for the core to report), else ``None`` comes back. Units: mm/s, mm/s², mm/s³ for the tool limits, rad/s³
+    for ``joint_j_max``, mm for ``l_step``.
+
+    Without ``found`` the first bad argument raises its :class:`InvalidInput`. With a list,
+    every bad argument's message is appended to it (robot, points, then the order of the
+    signature) and ``(None, None, None)`` comes back if there was any. A flag that is not a
+    bool raises in both modes (it says how to plan, not what).
+    """
+    from .robot import Robot
+
+    def read(fn: Callable[..., Any], *args: Any) -> Any:
+        if found is None:
+            return fn(*args)
+        try:
+            return fn(*args)
+        except InvalidInput as exc:
+            found.append(str(exc))
+            return None
+
+    def robot_core(r: Any) -> Any:
+        if not isinstance(r, Robot):
+            raise invalid(f"robot must be a cobotraj.Robot, got {type(r).__name__}")
+        return r._core
+
+    before = 0 if found is None else len(found)
+    core = read(robot_core, robot)
+    pts = None if points is _NO_POINTS else read(as_points, points, "points", allow_empty)
+    vm, am = read(as_float, v_max, "v_max"), read(as_float, a_max, "a_max")
+    jm, ls = read(as_optional_float, j_max, "j_max"), read(as_optional_float, l_step, "l_step")
+    jj = None
+    if joint_j_max is not None and core is not None:
+        jj = read(as_vector, joint_j_max, "joint_j_max", robot.dof)
+    rounds = read(as_count, max_repair_rounds, "max_repair_rounds", 0)
+    if found is not None and len(found) > before:
+        return None, None, None
+    return core, pts, _core.PlanOptions(vm, am, jm, jj, ls, rounds, as_flag(allow_singular, "allow_singular"))

@@ -12,6 +12,11 @@ class JointRangeError(PlanningError): ...
 class SingularityError(PlanningError): ...
 class InternalError(PlanningError): ...
 
+MAX_REPORT_SAMPLES: float
+MAX_REPAIR_ROUNDS: int
+
+def real_array(x: object, name: str) -> npt.NDArray[np.float64]: ...
+
 def lookahead(
     points: npt.NDArray[np.float64],
     v_max: float,
@@ -247,17 +252,20 @@ class TrajectoryCore:
     def report(self, rate_hz: float = 1000.0) -> dict[str, Any]: ...
     def verify(self) -> dict[str, Any]: ...
 
-def plan(
-    points: npt.NDArray[np.float64],
-    robot: RobotCore,
-    v_max: float,
-    a_max: float,
-    j_max: float | None = None,
-    joint_j_max: list[float] | None = None,
-    l_step: float | None = None,
-    max_repair_rounds: int = 4,
-    allow_singular: bool = False,
-) -> TrajectoryCore: ...
+@final
+class PlanOptions:
+    def __new__(
+        cls,
+        v_max: float,
+        a_max: float,
+        j_max: float | None,
+        joint_j_max: list[float] | None,
+        l_step: float | None,
+        max_repair_rounds: int,
+        allow_singular: bool,
+    ) -> PlanOptions: ...
+
+def plan(points: npt.NDArray[np.float64], robot: RobotCore, options: PlanOptions) -> TrajectoryCore: ...
 def trajectory_from_parts(
     robot: RobotCore,
     knots: list[float],
@@ -274,34 +282,10 @@ def trajectory_from_parts(
 def plan_batch(
     paths: list[npt.NDArray[np.float64]],
     robot: RobotCore,
-    v_max: float,
-    a_max: float,
-    j_max: float | None = None,
-    joint_j_max: list[float] | None = None,
-    l_step: float | None = None,
-    max_repair_rounds: int = 4,
-    allow_singular: bool = False,
+    options: PlanOptions,
     threads: int | None = None,
 ) -> list[TrajectoryCore | PlanningError]: ...
-def validate(
-    points: npt.NDArray[np.float64],
-    robot: RobotCore,
-    v_max: float,
-    a_max: float,
-    j_max: float | None = None,
-    joint_j_max: list[float] | None = None,
-    l_step: float | None = None,
-    allow_singular: bool = False,
-    ik: bool = True,
-) -> None: ...
+def validate(points: npt.NDArray[np.float64], robot: RobotCore, options: PlanOptions, ik: bool) -> None: ...
 def problems(
-    points: npt.NDArray[np.float64],
-    robot: RobotCore,
-    v_max: float,
-    a_max: float,
-    j_max: float | None = None,
-    joint_j_max: list[float] | None = None,
-    l_step: float | None = None,
-    allow_singular: bool = False,
-    ik: bool = True,
+    points: npt.NDArray[np.float64], robot: RobotCore, options: PlanOptions, ik: bool
 ) -> list[tuple[str, str, int | None]]: ...

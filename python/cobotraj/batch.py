@@ -13,12 +13,39 @@ from typing import Any, Literal
 import numpy as np
 
 from . import _core
-from ._convert import as_count, as_flag, as_float, as_limit_vector, as_optional_float, as_points
+from ._convert import as_count, as_points, plan_arguments
 from .errors import PlanningError, invalid
 from .robot import Robot
 from .trajectory import Trajectory
 
 __all__ = ["plan_batch"]
+
+
+def read_paths(paths: Iterable[Any]) -> tuple[list[Any], list[np.ndarray], list[int]]:
+    """The paths as (N, 3) arrays: ``(slots, good, where)`` with one slot per path (``None``, or
+    the :class:`PlanningError` of a path that is not an (N, 3) array of numbers, with
+    ``path_index`` set), the good paths, and the slot of each good path."""
+    if isinstance(paths, (str, bytes)) or not isinstance(paths, Iterable):
+        raise invalid(f"paths must be an iterable of (N, 3) arrays, got {type(paths).__name__}")
+    slots: list[Any] = []
+    good: list[np.ndarray] = []
+    where: list[int] = []
+    for k, p in enumerate(paths):
+        try:
+            good.append(as_points(p, f"paths[{k}]"))
+            where.append(k)
+            slots.append(None)
+        except PlanningError as exc:
+            exc.path_index = k  # type: ignore[attr-defined]
+            slots.append(exc)
+    return slots, good, where
+
+
+def raise_first(slots: list[Any]) -> None:
+    """Raise the error of the first failed path (lowest index), if any."""
+    for r in slots:
+        if isinstance(r, BaseException):
+            raise r
 
 
 def plan_batch(
@@ -29,7 +56,7 @@ def plan_batch(
     j_max: float | None = None,
     joint_j_max: Any = None,
     l_step: float | None = None,
-    max_repair_rounds: int = 4,
+    max_repair_rounds: int = _core.MAX_REPAIR_ROUNDS,
     allow_singular: bool = False,
     threads: int | None = None,
     errors: Literal["raise", "return"] = "raise",
@@ -56,36 +83,15 @@ def plan_batch(
     """
     if errors not in ("raise", "return"):
         raise invalid(f'errors must be "raise" or "return", got {errors!r}')
-    if not isinstance(robot, Robot):
-        raise invalid(f"robot must be a cobotraj.Robot, got {type(robot).__name__}")
+    core, _, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, max_repair_rounds, allow_singular)
     n_threads = None if threads is None else as_count(threads, "threads", 1)
-    rounds = as_count(max_repair_rounds, "max_repair_rounds", 0)
-    if isinstance(paths, (str, bytes)) or not isinstance(paths, Iterable):
-        raise invalid(f"paths must be an iterable of (N, 3) arrays, got {type(paths).__name__}")
-    jj = None if joint_j_max is None else as_limit_vector(joint_j_max, "joint_j_max", robot.dof)
-    vm, am = as_float(v_max, "v_max"), as_float(a_max, "a_max")
-    jm, ls = as_optional_float(j_max, "j_max"), as_optional_float(l_step, "l_step")
-
-    out: list[Any] = []
-    good: list[np.ndarray] = []
-    slots: list[int] = []
-    for k, p in enumerate(paths):
-        try:
-            good.append(as_points(p, f"paths[{k}]"))
-            slots.append(k)
-            out.append(None)
-        except PlanningError as exc:
-            exc.path_index = k  # type: ignore[attr-defined]
-            out.append(exc)
-    results = _core.plan_batch(good, robot._core, vm, am, jm, jj, ls, rounds, as_flag(allow_singular, "allow_singular"), n_threads)
-    for k, r in zip(slots, results):
+    out, good, where = read_paths(paths)
+    for k, r in zip(where, _core.plan_batch(good, core, options, n_threads)):
         if isinstance(r, BaseException):
             r.path_index = k  # type: ignore[attr-defined]
             out[k] = r
         else:
             out[k] = Trajectory._wrap(r, robot)
     if errors == "raise":
-        for r in out:
-            if isinstance(r, BaseException):
-                raise r
+        raise_first(out)
     return out

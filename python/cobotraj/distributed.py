@@ -5,7 +5,8 @@ The paths are cut into chunks; each chunk is one Dask task in which a worker run
 control points, planned points, limits and the repair report: about 80 bytes per planned point,
 no sampled arrays). Unpickling on the client checks the parts but does not certify: each
 trajectory certifies itself again on its first ``report()`` (the certificate is never read from
-a pickle), so gathering costs about 1 % of planning. Units: mm, rad, s.
+a pickle), so unpickling costs about 3 % of planning (0.076 ms against 2.6 ms for the reference
+path's trajectory: ``benches/results/distributed.md``). Units: mm, rad, s.
 
 This module does not import Dask itself: it only calls the ``client``'s ``submit``, ``gather``
 and ``nthreads``, so it imports without Dask installed and works with any
@@ -21,9 +22,8 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ._convert import as_points
-from .batch import plan_batch
-from .errors import PlanningError, invalid
+from .batch import plan_batch, raise_first, read_paths
+from .errors import invalid
 from .robot import Robot
 
 __all__ = ["plan_many"]
@@ -99,24 +99,11 @@ def plan_many(
         raise invalid(f'errors must be "raise" or "return", got {errors!r}')
     if chunk is not None and (isinstance(chunk, bool) or not isinstance(chunk, numbers.Integral) or chunk < 1):
         raise invalid(f"chunk must be an integer >= 1 or None, got {chunk!r}")
-    if isinstance(paths, (str, bytes)) or not isinstance(paths, Iterable):
-        raise invalid(f"paths must be an iterable of (N, 3) arrays, got {type(paths).__name__}")
     kwargs = {"v_max": v_max, "a_max": a_max, "threads": 1, **plan_kwargs}
     # An empty batch checks the robot and the arguments' types now, not once per task (their
     # values are checked per path, as in plan_batch).
     plan_batch([], robot, **kwargs)
-
-    out: list[Any] = []
-    good: list[np.ndarray] = []
-    slots: list[int] = []
-    for k, p in enumerate(paths):
-        try:
-            good.append(as_points(p, f"paths[{k}]"))
-            slots.append(k)
-            out.append(None)
-        except PlanningError as exc:
-            exc.path_index = k  # type: ignore[attr-defined]
-            out.append(exc)
+    out, good, slots = read_paths(paths)
 
     if good:
         if chunk is None:
@@ -132,7 +119,5 @@ def plan_many(
                 out[k] = r
 
     if errors == "raise":
-        for r in out:
-            if isinstance(r, BaseException):
-                raise r
+        raise_first(out)
     return out

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._convert import as_array, as_count, as_flag, as_float, as_limit_vector, as_points
+from ._convert import as_array, as_count, as_flag, as_float, as_points, as_vector
 from .errors import invalid
 
 __all__ = ["Robot"]
@@ -108,8 +108,8 @@ class Robot:
         ranges = as_array(joint_ranges, "joint_ranges")
         if ranges.shape != (p, 2):
             raise invalid(f"joint_ranges must have shape ({p}, 2), got shape {ranges.shape}")
-        vm, am = as_limit_vector(v_max, "v_max", p), as_limit_vector(a_max, "a_max", p)
-        jm = None if j_max is None else as_limit_vector(j_max, "j_max", p)
+        vm, am = as_vector(v_max, "v_max", p), as_vector(a_max, "a_max", p)
+        jm = None if j_max is None else as_vector(j_max, "j_max", p)
         tool_m, base_m = _transform(tool, "tool"), _transform(base, "base")
         core = _core.RobotCore.from_dh(
             table, convention == "modified", ranges[:, 0].tolist(), ranges[:, 1].tolist(), vm, am, jm, tool_m, base_m

@@ -10,35 +10,13 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
 
 from . import _core
+from ._convert import as_array, as_vector
 from ._core import Spline
 from .errors import invalid
 
 __all__ = ["fit_quintic", "Spline"]
-
-
-def _real_array(x: Any, name: str) -> np.ndarray:
-    """A C-contiguous float64 array from any array-like of real numbers (bool, complex, strings,
-    objects and ragged lists are rejected)."""
-    try:
-        arr = np.asarray(x)
-    except (ValueError, TypeError) as exc:  # ragged lists and the like
-        raise invalid(f"{name} must be an array of real numbers: {exc}") from None
-    if arr.dtype.kind not in "fiu":
-        raise invalid(f"{name} must hold real numbers (float or int), got dtype {arr.dtype}")
-    return np.asarray(arr, dtype=np.float64, order="C")
-
-
-def _end_condition(x: Any, name: str, p: int, shape: str) -> list[float]:
-    """An end derivative: a real scalar (the same for every column) or one value per column."""
-    arr = _real_array(x, name)
-    if arr.ndim == 0:
-        return [float(arr)] * p
-    if arr.shape != (p,):
-        raise invalid(f"{name} must be a scalar or have shape ({p},) (one value per column of q {shape}), got shape {arr.shape}")
-    return arr.tolist()
 
 
 def fit_quintic(t: Any, q: Any, v0: Any = 0.0, a0: Any = 0.0, v1: Any = 0.0, a1: Any = 0.0) -> Spline:
@@ -74,10 +52,10 @@ def fit_quintic(t: Any, q: Any, v0: Any = 0.0, a0: Any = 0.0, v1: Any = 0.0, a1:
         non-increasing times (``index`` the offending time), NaN/inf in ``q`` (``index`` its
         row) or in an end condition, or a fit that is numerically singular.
     """
-    tt = _real_array(t, "t")
+    tt = as_array(t, "t")
     if tt.ndim != 1:
         raise invalid(f"t must have shape (n,) (times in s), got shape {tt.shape}")
-    qq = _real_array(q, "q")
+    qq = as_array(q, "q")
     if qq.ndim not in (1, 2):
         raise invalid(f"q must have shape (n,) or (n, p), got shape {qq.shape}")
     if qq.shape[0] != tt.shape[0]:
@@ -85,6 +63,6 @@ def fit_quintic(t: Any, q: Any, v0: Any = 0.0, a0: Any = 0.0, v1: Any = 0.0, a1:
     if qq.ndim == 2 and qq.shape[1] == 0:
         raise invalid(f"q must have at least one column, got shape {qq.shape}")
     p = 1 if qq.ndim == 1 else qq.shape[1]
-    shape = f"of shape {qq.shape}"
-    ends = [_end_condition(x, name, p, shape) for x, name in ((v0, "v0"), (a0, "a0"), (v1, "v1"), (a1, "a1"))]
+    what = f"one value per column of q of shape {qq.shape}"
+    ends = [as_vector(x, name, p, what) for x, name in ((v0, "v0"), (a0, "a0"), (v1, "v1"), (a1, "a1"))]
     return _core.fit_quintic(tt, qq, *ends)

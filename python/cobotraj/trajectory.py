@@ -12,7 +12,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import _core
-from ._convert import as_count, as_flag, as_float, as_limit_vector, as_optional_float, as_points
+from ._convert import as_float, plan_arguments
 from .errors import invalid
 from .robot import Robot
 
@@ -27,10 +27,6 @@ class Samples(NamedTuple):
     qd: np.ndarray
     qdd: np.ndarray
     qddd: np.ndarray
-
-
-# Trajectory.sample refuses more samples than this: past it the arrays pass 10 GB.
-_MAX_SAMPLES = 10**8
 
 
 def _times(t: Any) -> tuple[np.ndarray, tuple[int, ...]]:
@@ -158,14 +154,15 @@ class Trajectory:
         return Samples(t, q, qd, qdd, qddd)
 
     def _sample_count(self, rate_hz: Any) -> int:
-        """Intervals of sampling ``duration`` at ``rate_hz``, refused beyond ``_MAX_SAMPLES``."""
+        """Intervals of sampling ``duration`` at ``rate_hz``, refused beyond the core's
+        ``MAX_REPORT_SAMPLES`` (10⁸: past it the arrays pass 10 GB)."""
         rate = as_float(rate_hz, "rate_hz")
         if not (np.isfinite(rate) and rate > 0):
             raise invalid(f"rate_hz must be a finite number > 0, got {rate_hz!r}")
         n = max(1.0, np.ceil(self.duration * rate))
-        if n > _MAX_SAMPLES:
+        if n > _core.MAX_REPORT_SAMPLES:
             gb = n * 8 * (1 + 4 * self.dof) / 1e9
-            raise invalid(f"sampling {self.duration:.6g} s at {rate:.6g} Hz would take {n:.3g} samples ({gb:.3g} GB), more than {_MAX_SAMPLES:.0e}")
+            raise invalid(f"sampling {self.duration:.6g} s at {rate:.6g} Hz would take {n:.3g} samples ({gb:.3g} GB), more than {_core.MAX_REPORT_SAMPLES:.0e}")
         return int(n)
 
     # --- checks and figures -----------------------------------------------------------------
@@ -227,7 +224,7 @@ def plan(
     j_max: float | None = None,
     joint_j_max: Any = None,
     l_step: float | None = None,
-    max_repair_rounds: int = 4,
+    max_repair_rounds: int = _core.MAX_REPAIR_ROUNDS,
     allow_singular: bool = False,
 ) -> Trajectory:
     """Plan a certified, jerk-continuous trajectory of the tool through ``points``.
@@ -247,7 +244,7 @@ def plan(
     l_step : float, optional
         Subdivide longer segments into linear points every ``l_step`` mm.
     max_repair_rounds : int
-        Refits of the local repair before the global time scale.
+        Refits of the local repair before the global time scale (default 4).
     allow_singular : bool
         Plan through points near a singularity instead of raising ``SingularityError``.
 
@@ -256,19 +253,5 @@ def plan(
     InvalidInput, UnreachablePoint, JointRangeError, SingularityError
         With ``index`` the input point's index.
     """
-    if not isinstance(robot, Robot):
-        raise invalid(f"robot must be a cobotraj.Robot, got {type(robot).__name__}")
-    jj = None if joint_j_max is None else as_limit_vector(joint_j_max, "joint_j_max", robot.dof)
-    rounds = as_count(max_repair_rounds, "max_repair_rounds", 0)
-    core = _core.plan(
-        as_points(points),
-        robot._core,
-        as_float(v_max, "v_max"),
-        as_float(a_max, "a_max"),
-        as_optional_float(j_max, "j_max"),
-        jj,
-        as_optional_float(l_step, "l_step"),
-        rounds,
-        as_flag(allow_singular, "allow_singular"),
-    )
-    return Trajectory._wrap(core, robot)
+    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, max_repair_rounds, allow_singular, points=points)
+    return Trajectory._wrap(_core.plan(pts, core, options), robot)

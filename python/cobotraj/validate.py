@@ -15,11 +15,10 @@ The numeric envelope (coordinates, limits, durations, point counts) is documente
 
 from __future__ import annotations
 
-from typing import Any, Callable, NamedTuple
+from typing import Any, NamedTuple
 
 from . import _core
-from ._convert import as_flag, as_float, as_limit_vector, as_optional_float, as_points
-from .errors import InvalidInput, invalid
+from ._convert import as_flag, plan_arguments
 from .robot import Robot
 
 __all__ = ["Problem", "problems", "validate"]
@@ -38,32 +37,6 @@ class Problem(NamedTuple):
     kind: str
     message: str
     index: int | None
-
-
-def _arguments(
-    points: Any, robot: Any, v_max: Any, a_max: Any, j_max: Any, joint_j_max: Any, l_step: Any
-) -> tuple[tuple[Any, ...] | None, list[Problem]]:
-    """The arguments as the core takes them, or the problems that prevent it."""
-    found: list[Problem] = []
-
-    def read(fn: Callable[..., Any], *args: Any) -> Any:
-        try:
-            return fn(*args)
-        except InvalidInput as exc:
-            found.append(Problem("argument", str(exc), None))
-            return None
-
-    if not isinstance(robot, Robot):
-        found.append(Problem("argument", f"robot must be a cobotraj.Robot, got {type(robot).__name__}", None))
-    pts = read(as_points, points, "points", True)
-    vm, am = read(as_float, v_max, "v_max"), read(as_float, a_max, "a_max")
-    jm, ls = read(as_optional_float, j_max, "j_max"), read(as_optional_float, l_step, "l_step")
-    jj = None
-    if joint_j_max is not None and isinstance(robot, Robot):
-        jj = read(as_limit_vector, joint_j_max, "joint_j_max", robot.dof)
-    if found:
-        return None, found
-    return (pts, robot._core, vm, am, jm, jj, ls), found
 
 
 def problems(
@@ -91,10 +64,11 @@ def problems(
     An empty list means :func:`cobotraj.plan` will not reject the input up front; it can still
     fail later (e.g. the fitted spline leaving a joint range between two points).
     """
-    args, found = _arguments(points, robot, v_max, a_max, j_max, joint_j_max, l_step)
-    if args is None:
-        return found
-    return [Problem(k, m, i) for k, m, i in _core.problems(*args, as_flag(allow_singular, "allow_singular"), as_flag(ik, "ik"))]
+    found: list[str] = []
+    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, allow_singular=allow_singular, points=points, allow_empty=True, found=found)
+    if found:
+        return [Problem("argument", message, None) for message in found]
+    return [Problem(k, m, i) for k, m, i in _core.problems(pts, core, options, as_flag(ik, "ik"))]
 
 
 def validate(
@@ -116,7 +90,5 @@ def validate(
     InvalidInput, UnreachablePoint, JointRangeError, SingularityError
         With ``index`` the offending point (or element), or ``None``.
     """
-    args, found = _arguments(points, robot, v_max, a_max, j_max, joint_j_max, l_step)
-    if args is None:
-        raise invalid(found[0].message)
-    _core.validate(*args, as_flag(allow_singular, "allow_singular"), as_flag(ik, "ik"))
+    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, allow_singular=allow_singular, points=points, allow_empty=True)
+    _core.validate(pts, core, options, as_flag(ik, "ik"))

@@ -6,8 +6,9 @@ use cobotraj_core::certify::{certify, Limits};
 use cobotraj_core::kinematics::Robot;
 use cobotraj_core::lookahead::CartesianLimits;
 use cobotraj_core::path::{reference_path, Polyline};
-use cobotraj_core::planner::{plan, PlanOptions};
-use cobotraj_core::timing::{Geometry, TimingOptions};
+use cobotraj_core::options::PlanOptions;
+use cobotraj_core::planner::plan;
+use cobotraj_core::timing::Geometry;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
@@ -16,11 +17,10 @@ fn bench_plan(c: &mut Criterion) {
     let robot = Robot::paper_arm(60.0).unwrap();
     let opts = PlanOptions::new(200.0, 100.0);
     let cart = CartesianLimits::new(200.0, 100.0).unwrap();
-    let topts = TimingOptions::default();
     let poly = Polyline::new(&pts).unwrap();
     let q = robot.ik_path(&poly.points, None, &Default::default()).unwrap();
-    let geom = Geometry::new(&poly, &q, &cart, robot.limits(), &topts).unwrap();
-    let timing = geom.timing(&cart, robot.limits(), &topts, &geom.initial_state()).unwrap();
+    let geom = Geometry::new(&poly, &q, &cart, robot.limits()).unwrap();
+    let timing = geom.timing(&cart, robot.limits(), &geom.initial_state()).unwrap();
     let spline = fit_quintic_at_rest(&timing.times, &q, 4).unwrap();
     let limits = Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None };
 
@@ -28,10 +28,10 @@ fn bench_plan(c: &mut Criterion) {
     g.bench_function("plan", |b| b.iter(|| plan(black_box(&pts), &robot, &opts).unwrap()));
     g.bench_function("stage_ik", |b| b.iter(|| robot.ik_path(black_box(&poly.points), None, &Default::default()).unwrap()));
     g.bench_function("stage_geometry", |b| {
-        b.iter(|| Geometry::new(black_box(&poly), &q, &cart, robot.limits(), &topts).unwrap())
+        b.iter(|| Geometry::new(black_box(&poly), &q, &cart, robot.limits()).unwrap())
     });
     g.bench_function("stage_timing", |b| {
-        b.iter(|| geom.timing(&cart, robot.limits(), &topts, black_box(&geom.initial_state())).unwrap())
+        b.iter(|| geom.timing(&cart, robot.limits(), black_box(&geom.initial_state())).unwrap())
     });
     g.bench_function("stage_fit", |b| b.iter(|| fit_quintic_at_rest(black_box(&timing.times), &q, 4).unwrap()));
     g.bench_function("stage_certify", |b| {

@@ -14,7 +14,8 @@
 use crate::error::{PlanError, Result};
 use crate::kinematics::Robot;
 use crate::path::Point;
-use crate::planner::{plan, PlanOptions};
+use crate::options::PlanOptions;
+use crate::planner::plan;
 use crate::tolerances::MAX_THREADS;
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
@@ -22,17 +23,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// Plan one path, turning a panic into `PlanError::Internal`.
 fn plan_caught(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Trajectory> {
-    match catch_unwind(AssertUnwindSafe(|| plan(points, robot, opts))) {
-        Ok(r) => r,
-        Err(panic) => {
-            let what = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            Err(PlanError::internal(format!("panic: {what}")))
-        }
-    }
+    catch_unwind(AssertUnwindSafe(|| plan(points, robot, opts))).unwrap_or_else(|panic| Err(PlanError::from_panic(panic)))
 }
 
 /// Plan every path of `paths` on `robot` with the same options, in parallel; the result has one

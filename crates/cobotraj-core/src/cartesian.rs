@@ -1,13 +1,18 @@
 //! Stages 1 + 2 joined: the tool's motion along the polyline in Cartesian space (the paper's
 //! Fig. 7). Look-ahead speeds at the break points, one ACC/DEC profile per segment, the time of
 //! every point, the linear points at `l_step`, and the tool's state at any time.
+//!
+//! This is the paper's Cartesian stage on its own, as Python's `ct.cartesian_plan` gives it.
+//! `plan()` does not run it: its joint-space timing (stage 4, [`crate::timing`]) redoes the
+//! Cartesian look-ahead with the caps the quintic fit needs, on the same passes
+//! ([`crate::lookahead::passes_v2`]) and the same Tab. 2 durations
+//! ([`crate::profile::segment_time`]).
 
 use crate::error::Result;
 use crate::lookahead::{lookahead, CartesianLimits, Options};
-use crate::path::{Point, Polyline};
+use crate::path::{check_l_step, Point, Polyline};
 use crate::profile::Profile;
 use crate::tolerances::LINEAR_POINT_REMAINDER;
-use crate::validate::check_l_step;
 
 /// The tool's planned motion along a polyline. Units mm, mm/s, mm/s², s.
 #[derive(Debug, Clone)]

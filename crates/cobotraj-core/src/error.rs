@@ -36,6 +36,17 @@ impl PlanError {
         PlanError::Internal { message: message.into() }
     }
 
+    /// A panic caught at a boundary (a batch's path, the binding's call): a bug, reported as an
+    /// internal error with the panic's message.
+    pub fn from_panic(payload: Box<dyn std::any::Any + Send>) -> Self {
+        let what = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".into());
+        PlanError::internal(format!("panic: {what}"))
+    }
+
     /// The point (or element) index the error is about, if any.
     pub fn index(&self) -> Option<usize> {
         match self {

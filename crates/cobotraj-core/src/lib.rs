@@ -1,21 +1,69 @@
 //! cobotraj-core: trajectory planning for collaborative robots after the seed paper
-//! ("Trajectory Planning of High Precision Collaborative Robots"), stage by stage.
+//! ("Trajectory Planning of High Precision Collaborative Robots"), stage by stage. Pure Rust;
+//! the Python binding lives in `cobotraj-py`. Units everywhere: mm, rad, s.
+//!
+//! # The route `plan()` takes
 //!
 //! ```text
-//! path ─► lookahead ─► profile ─► kinematics ─► timing ─► bspline ─► certify ─► trajectory
+//!  points ─► validate ─► subdivide ─► kinematics ─► timing ─► bspline ─► certify ─┐
+//!            request     planned      IK of every   stage 4:   stage 5:  stage 6:   │
+//!            scan        polyline     planned point caps, the  quintic   exact      │
+//!                        (linear      (stage 3)     passes,    fit per   joints,    │
+//!                        points)                    Eq. 15     joint     sampled    │
+//!                                                     ▲                  tool       │
+//!                                                     └── repair: lower the caps ◄──┘
+//!         ─► repair: global time scale s ≥ 1 ─► trajectory (certificate, report)
 //! ```
-//! Units everywhere: mm, rad, s. Pure Rust; the Python binding lives in `cobotraj-py`.
+//!
+//! | step | module | what |
+//! |---|---|---|
+//! | request scan | [`validate`] | every problem of the request before any maths |
+//! | subdivision | [`subdivide`] | the planned polyline: distinct points plus graded linear points |
+//! | stage 3 | [`kinematics`] | robot model, FK, Jacobians, IK along the path |
+//! | stage 4 | [`timing`] | caps on v², the two passes, Tab. 2 per segment, Eq. 15 with the Cartesian time |
+//! | stage 5 | [`bspline`] | quintic B-spline through `(t_i, q_i)`, one banded solve for all joints |
+//! | stage 6 | [`certify`], [`repair`] | every limit checked per span; local refits, then one global scale |
+//! | result | [`trajectory`] | the certified spline, its evaluation, the report |
+//! | orchestrator | [`planner`], [`batch`] | `plan()` runs the steps above; `plan_batch` many paths on rayon |
+//!
+//! The paper's stand-alone Cartesian stage is [`lookahead`] (stage 1, Eqs. 1-10), [`profile`]
+//! (stage 2, Eq. 11 and Tabs. 1-2) and [`cartesian`] (the two joined, the tool's motion along
+//! the polyline): Python's `ct.lookahead` and `ct.cartesian_plan`. `plan()` does not run it: the
+//! timing redoes the Cartesian look-ahead with the caps the fit needs, on the same passes
+//! ([`lookahead::passes_v2`]) and the same Tab. 2 durations ([`profile::segment_time`]).
+//!
+//! # The module graph (acyclic; each module imports only those below it)
+//!
+//! ```text
+//!  batch ─► planner ─► validate, repair, subdivide, timing, options, trajectory
+//!  repair ─► timing, certify, bspline, trajectory, checks
+//!  validate ─► options, kinematics, path, checks
+//!  subdivide ─► options, path
+//!  options ─► certify, kinematics
+//!  trajectory ─► certify, bspline, kinematics, path, checks
+//!  timing ─► lookahead, profile, bspline, kinematics, path
+//!  cartesian ─► lookahead, profile, path
+//!  certify ─► bspline, kinematics, checks
+//!  kinematics ─► path, checks
+//!  lookahead ─► path, checks          profile ─► checks          path ─► checks
+//!  bspline ─► error                   checks ─► error, tolerances
+//!  error, tolerances: leaves
+//! ```
 
 pub mod batch;
 pub mod bspline;
 pub mod cartesian;
 pub mod certify;
+pub mod checks;
 pub mod error;
 pub mod kinematics;
 pub mod lookahead;
+pub mod options;
 pub mod path;
 pub mod planner;
 pub mod profile;
+pub mod repair;
+pub mod subdivide;
 pub mod timing;
 pub mod tolerances;
 pub mod trajectory;

@@ -21,10 +21,13 @@
 //!   always slow down in time) and one forward pass (`v_i^2 <= v_(i-1)^2 + 2 A l_i`, so it can
 //!   speed up in time), as in CNC and 3D-printer planners (grbl's `planner.c`). O(n), the default.
 //!
+//! Both passes are [`passes_v2`], which the joint-space timing (stage 4) runs too, with its own
+//! per-segment reach (an acceleration that depends on the speed) instead of `2 A l`.
+//!
 //! Everything runs on squared speeds (`_v2`, mm²/s²): Eq. 8 is linear in them.
 
+use crate::checks::{check_non_negative, check_positive, check_tool_limit};
 use crate::error::{PlanError, Result};
-use crate::validate::{check_non_negative, check_positive, check_tool_limit};
 use crate::path::Polyline;
 use crate::tolerances::{REL_SLACK, STRAIGHT_K};
 
@@ -101,12 +104,7 @@ pub fn corner_caps_v2(path: &Polyline, limits: &CartesianLimits, opts: &Options)
     let vm2 = limits.v_max * limits.v_max;
     let mut caps = vec![vm2; n];
     for i in 1..n - 1 {
-        let (u_in, u_out) = (path.units[i - 1], path.units[i]);
-        // Eq. 6: K = |u_out - u_in| (the paper's differences of direction cosines).
-        let k = ((u_out[0] - u_in[0]).powi(2)
-            + (u_out[1] - u_in[1]).powi(2)
-            + (u_out[2] - u_in[2]).powi(2))
-        .sqrt();
+        let k = path.turn_at(i); // Eq. 6
         if k > STRAIGHT_K {
             let dl = opts.l_step.map_or(path.lengths[i - 1], |s| s.min(path.lengths[i - 1]));
             caps[i] = vm2.min(limits.a_max * dl / k); // Eq. 4, squared
@@ -117,26 +115,35 @@ pub fn corner_caps_v2(path: &Polyline, limits: &CartesianLimits, opts: &Options)
     caps
 }
 
-/// Enforce Eq. 8 (`|v_i^2 - v_(i-1)^2| <= 2 a l_i`) on squared speeds in place, by a backward
-/// and a forward pass. `lengths[i]` is the distance between points `i` and `i + 1`; `a` is the
-/// average acceleration of the profile (`A_a`). Only lowers speeds; the result is the largest
-/// vector below the caps that satisfies Eq. 8.
-pub fn two_pass_v2(v2: &mut [f64], lengths: &[f64], a: f64) {
-    debug_assert_eq!(v2.len(), lengths.len() + 1);
-    // Backward: from point i the tool must be able to slow down to v_(i+1) within l_(i+1).
-    for i in (0..lengths.len()).rev() {
-        let reachable = v2[i + 1] + 2.0 * a * lengths[i];
+/// The backward and the forward pass over the squared speeds `v2` (one per point, the caps on
+/// entry), in place: `reach(y, i)` is the largest v² at one end of segment `i` from which the
+/// tool can still change to v² = `y` at its other end (speeding up and slowing down alike).
+/// Only lowers speeds.
+pub fn passes_v2(v2: &mut [f64], reach: impl Fn(f64, usize) -> f64) {
+    let segments = v2.len() - 1;
+    // Backward: from point i the tool must be able to slow down to v_(i+1) within segment i.
+    for i in (0..segments).rev() {
+        let reachable = reach(v2[i + 1], i);
         if reachable < v2[i] {
             v2[i] = reachable;
         }
     }
-    // Forward: the tool must be able to speed up from v_(i-1) to v_i within l_i.
-    for i in 0..lengths.len() {
-        let reachable = v2[i] + 2.0 * a * lengths[i];
+    // Forward: the tool must be able to speed up from v_i to v_(i+1) within segment i.
+    for i in 0..segments {
+        let reachable = reach(v2[i], i);
         if reachable < v2[i + 1] {
             v2[i + 1] = reachable;
         }
     }
+}
+
+/// Enforce Eq. 8 (`|v_i^2 - v_(i-1)^2| <= 2 a l_i`) on squared speeds in place, by a backward
+/// and a forward pass ([`passes_v2`]). `lengths[i]` is the distance between points `i` and
+/// `i + 1`; `a` is the average acceleration of the profile (`A_a`). Only lowers speeds; the
+/// result is the largest vector below the caps that satisfies Eq. 8.
+pub fn two_pass_v2(v2: &mut [f64], lengths: &[f64], a: f64) {
+    debug_assert_eq!(v2.len(), lengths.len() + 1);
+    passes_v2(v2, |y, i| y + 2.0 * a * lengths[i]);
 }
 
 /// The paper's adjustment of Fig. 2 on squared speeds: sweep over every neighbour pair, lower

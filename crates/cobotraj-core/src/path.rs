@@ -1,13 +1,14 @@
-//! The input path: validation, merging of repeated points, and the reference path.
+//! The input path: its checks, merging of repeated points, the turn at a break point (Eq. 6),
+//! and the generated paths (the reference path, a benchmark spiral).
 //!
 //! A path is a polyline of points in mm. Consecutive points closer than
 //! [`DUPLICATE_MM`](crate::tolerances::DUPLICATE_MM) are merged before anything divides by a
 //! segment length; `input_to_merged` keeps the map back to the caller's indices so that every
 //! result can be reported per input point.
 
+use crate::checks::{Found, ProblemKind};
 use crate::error::Result;
-use crate::validate::check_path;
-use crate::tolerances::DUPLICATE_MM;
+use crate::tolerances::{DUPLICATE_MM, MAX_COORD_MM, MAX_PLANNED_POINTS, MIN_L_STEP_MM};
 
 pub type Point = [f64; 3];
 
@@ -26,6 +27,103 @@ pub struct Polyline {
 
 pub fn distance(a: &Point, b: &Point) -> f64 {
     ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
+}
+
+/// The turn `K = |u_out - u_in|` between two unit directions (Eq. 6: the paper's differences of
+/// direction cosines): 0 straight on, `sqrt(2)` at a right angle, 2 for a full reversal.
+pub fn turn(u_in: &Point, u_out: &Point) -> f64 {
+    distance(u_in, u_out)
+}
+
+/// The checks of a path alone (what [`Polyline::new`] needs): not empty, every coordinate
+/// finite and inside [`MAX_COORD_MM`], at least two distinct points.
+pub fn check_path(points: &[Point]) -> Result<()> {
+    let mut found = Found::first();
+    scan_points(points, &mut found);
+    found.into_result()
+}
+
+/// Point `i` not finite or outside the envelope: its problem.
+pub fn point_error(i: usize, p: &Point) -> Option<(ProblemKind, String)> {
+    const AXES: [&str; 3] = ["x", "y", "z"];
+    if let Some(k) = p.iter().position(|c| !c.is_finite()) {
+        return Some((ProblemKind::NonFinite, format!("point {i} has a non-finite coordinate {} = {}", AXES[k], p[k])));
+    }
+    let k = p.iter().position(|c| c.abs() > MAX_COORD_MM)?;
+    Some((
+        ProblemKind::Envelope,
+        format!("point {i} has {} = {:e} mm, outside the numeric envelope (|coordinate| <= {MAX_COORD_MM:e} mm)", AXES[k], p[k]),
+    ))
+}
+
+/// The point checks into `found`; `None` if the path cannot be measured (empty or too few valid
+/// distinct points), else the lengths of the segments between consecutive distinct valid points.
+pub fn scan_points(points: &[Point], found: &mut Found) -> Option<Vec<f64>> {
+    if points.is_empty() {
+        found.invalid(ProblemKind::TooFewPoints, None, "the path is empty: give at least two distinct points".into());
+        return None;
+    }
+    let mut lengths = Vec::new();
+    let mut last: Option<Point> = None;
+    let mut all_valid = true;
+    for (i, p) in points.iter().enumerate() {
+        if let Some((kind, message)) = point_error(i, p) {
+            all_valid = false;
+            found.invalid(kind, Some(i), message);
+            if found.done() {
+                return None;
+            }
+            continue;
+        }
+        match last {
+            None => last = Some(*p),
+            Some(q) => {
+                let l = distance(&q, p);
+                if l > DUPLICATE_MM {
+                    lengths.push(l);
+                    last = Some(*p);
+                }
+            }
+        }
+    }
+    if lengths.is_empty() {
+        let which = if all_valid { "" } else { " valid" };
+        let message = match points.len() {
+            1 => "the path has 1 point: give at least two distinct points (fewer than two distinct ones)".to_string(),
+            n => format!("the path has {n} points but fewer than two distinct{which} ones (points closer than {DUPLICATE_MM} mm are one point)"),
+        };
+        found.invalid(ProblemKind::TooFewPoints, None, message);
+        return None;
+    }
+    Some(lengths)
+}
+
+/// `l_step` (mm): finite, at least [`MIN_L_STEP_MM`]; and the points it makes on segments of
+/// `lengths` (one per `l_step` and the ends) at most [`MAX_PLANNED_POINTS`]. The look-ahead's
+/// linear points run it too.
+pub fn check_l_step(l_step: f64, lengths: &[f64]) -> Result<()> {
+    let mut found = Found::first();
+    found.limit(None, "l_step", l_step, "mm", &(MIN_L_STEP_MM..=f64::MAX));
+    if found.problems.is_empty() {
+        count_planned_points(&mut found, lengths, l_step);
+    }
+    found.into_result()
+}
+
+/// The points a path of segments `lengths` is cut into with pieces of at most `hmax` mm (the
+/// distinct points plus the linear ones) against [`MAX_PLANNED_POINTS`].
+pub fn count_planned_points(found: &mut Found, lengths: &[f64], hmax: f64) {
+    let planned = 1.0 + lengths.iter().map(|l| (l / hmax).ceil()).sum::<f64>();
+    if planned > MAX_PLANNED_POINTS {
+        let total: f64 = lengths.iter().sum();
+        found.invalid(
+            ProblemKind::Envelope,
+            None,
+            format!(
+                "the path ({total:.6e} mm, pieces of at most {hmax} mm) would be planned through about {planned:.3e} points, more than the numeric envelope's {MAX_PLANNED_POINTS:e}; give a larger l_step"
+            ),
+        );
+    }
 }
 
 impl Polyline {
@@ -60,6 +158,12 @@ impl Polyline {
 
     pub fn n_segments(&self) -> usize {
         self.lengths.len()
+    }
+
+    /// The turn `K` (Eq. 6) at interior point `i` (`0 < i < n_points - 1`): from segment `i - 1`
+    /// into segment `i`.
+    pub fn turn_at(&self, i: usize) -> f64 {
+        turn(&self.units[i - 1], &self.units[i])
     }
 
     /// Spread a per-merged-point array back to one value per input point.
@@ -157,5 +261,15 @@ mod tests {
         let e = Polyline::new(&[[0.0; 3], [1.0, f64::NAN, 0.0]]).unwrap_err();
         assert_eq!(e.index(), Some(1));
         assert!(e.message().contains("y = NaN"));
+        // Two points 1.5e-6 mm apart are distinct: accepted, not merged.
+        assert!(check_path(&[[300.0, 0.0, 0.0], [300.0, 1.5e-6, 0.0]]).is_ok());
+    }
+
+    #[test]
+    fn turn_is_eq6() {
+        let poly = Polyline::new(&[[0.0; 3], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [1.0, 2.0, 0.0], [1.0, 0.5, 0.0]]).unwrap();
+        assert!((poly.turn_at(1) - 2f64.sqrt()).abs() < 1e-15);
+        assert_eq!(poly.turn_at(2), 0.0);
+        assert_eq!(poly.turn_at(3), 2.0);
     }
 }

@@ -30,8 +30,8 @@
 //! uniform motion), which we label IV. All seven are one formula here: ACC from `V_s` to
 //! `v_peak = min(V_m, V_a)`, uniform at `v_peak`, DEC to `V_e`; `case` names the shape.
 
+use crate::checks::{check_non_negative, check_positive};
 use crate::error::{PlanError, Result};
-use crate::validate::{check_non_negative, check_positive};
 use crate::tolerances::REL_SLACK;
 
 /// Position, velocity, acceleration and jerk of one cubic ramp from `v0` to `v1` lasting `t`,

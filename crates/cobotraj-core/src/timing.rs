@@ -8,9 +8,11 @@
 //! ```
 //! The paper times the joint points from its Cartesian look-ahead (Eq. 4 at every break point)
 //! and a per-joint look-ahead; read literally, the quintic fit through those times takes the
-//! tool to 2.6 a_m at sharp corners and line-to-arc joins (DESIGN §6). The numpy prototype in
-//! `benches/timing_prototype/` chose the rules below, which on the reference path give
-//! 17.78 s with every limit held and no refit:
+//! tool to 2.6 a_m at sharp corners and line-to-arc joins (`docs/timing.md`). The numpy
+//! prototype in `docs/research/timing-prototype/` chose the rules below, which on the reference
+//! path give 17.78 s with every limit held and no refit. Their constants are in
+//! [`crate::tolerances`] (`CORNER_K`, `CORNER_FACTOR`, `REVERSAL_K`, `CURVATURE_SHARE`,
+//! `ACCEL_SHARE`, `CURVATURE_SAMPLES`).
 //!
 //! 1. **Curvature from the path's own quintic spline** (in arc length) instead of Eq. 4 on
 //!    smooth stretches: the spline reproduces the ringing at line-to-arc joins that the joint
@@ -19,63 +21,35 @@
 //! 2. **Caps per point on v²**: `v_m²`; `share · a_m / kappa` (centripetal); for every joint
 //!    `(omega_j / |q'_j|)²` and `A_j / |q''_j|` with `q' = dq/ds`, `q'' = d²q/ds²` and
 //!    `A_j = 2/3 alpha_j` — the DESIGN's "joint limits as caps on the path speed".
-//! 3. **Corner cap** where the direction turns sharply (`K > corner_k`, Eq. 6):
-//!    `v_c² <= a_m l_in / (K · corner_factor)`, Eq. 4 made `corner_factor` times stricter,
+//! 3. **Corner cap** where the direction turns sharply (`K > CORNER_K`, Eq. 6):
+//!    `v_c² <= a_m l_in / (K · CORNER_FACTOR)`, Eq. 4 made `CORNER_FACTOR` times stricter,
 //!    since the spline rounds a 90° corner with a radius of only ~0.3 mm. Where the path turns
-//!    back on itself (`K >= reversal_k`, a turn of 170° or more) the tool stops: any speed there
+//!    back on itself (`K >= REVERSAL_K`, a turn of 170° or more) the tool stops: any speed there
 //!    would carry it past the point.
 //! 4. **Per-segment average acceleration** `A_i = min(2/3 a_m, sqrt((mu a_m)² - (kappa_i v²)²),
 //!    min_j (A_j - |q''_j| v²) / |q'_j|)` with v² the larger end: tangential and normal parts
 //!    share `a_m`, and each joint's `q' a_t + q'' v²` stays within `A_j`.
-//! 5. **Two passes** (as stage 1) whose every step solves `x - y <= 2 l A_i(x)` for the largest
-//!    x in closed form.
+//! 5. **Two passes** (stage 1's [`passes_v2`]) whose every step solves `x - y <= 2 l A_i(x)`
+//!    for the largest x in closed form.
 //! 6. **Tab. 2 durations** with the segment's own cap `V_m = max(sqrt(min(cap_i, cap_i+1)),
 //!    v_i, v_i+1)`, so that a profile cannot speed up between two capped points; a corner's cap
 //!    is a point's, not its segments', and is left out of `V_m`.
 //! 7. **Eq. 15 with Correction 2**: `dT_i = max(dT_cart,i, dT_1,i, ..., dT_p,i)`. Each joint's
 //!    time comes from the paper's per-joint look-ahead (Step 3: speeds `|q'_j| v`, lowered only,
 //!    `A_j`, lengths `|Δq_j|`); Step 1 (zero velocity) only where the joint really reverses at a
-//!    sharp corner, not at smooth extrema (DESIGN §4).
+//!    sharp corner, not at smooth extrema (`docs/timing.md`).
 
 use crate::bspline::fit_quintic;
 use crate::error::{PlanError, Result};
 use crate::kinematics::JointLimits;
-use crate::lookahead::{two_pass_v2, CartesianLimits};
+use crate::lookahead::{passes_v2, two_pass_v2, CartesianLimits};
 use crate::path::Polyline;
-use rayon::prelude::*;
 use crate::profile::segment_time;
-use crate::tolerances::{ARC_SPEED_FLOOR, DQ_DS_FLOOR_RAD_MM, MIN_SEGMENT_ACCEL_MM_S2, ROUNDING_REL, STRAIGHT_KAPPA_PER_MM};
-
-/// The constants of the rules above (dimensionless).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TimingOptions {
-    /// A point whose unit direction changes by more than this (`K`, Eq. 6; 90° is 1.414) is a
-    /// sharp corner (rule 3).
-    pub corner_k: f64,
-    /// How much stricter than Eq. 4 the corner cap is (rule 3).
-    pub corner_factor: f64,
-    /// A corner with `K` at least this (170° of turn: `2 sin 85°`) is a reversal: the tool stops.
-    pub reversal_k: f64,
-    /// Share of `a_m` the centripetal cap allows (rule 2).
-    pub curvature_share: f64,
-    /// Share of `a_m` the tangential + normal budget allows (rule 4).
-    pub accel_share: f64,
-    /// Samples per segment (plus one) of the path spline's curvature (rule 1).
-    pub curvature_samples: usize,
-}
-
-impl Default for TimingOptions {
-    fn default() -> Self {
-        TimingOptions {
-            corner_k: 0.5,
-            corner_factor: 8.0,
-            reversal_k: 1.992,
-            curvature_share: 0.999,
-            accel_share: 0.995,
-            curvature_samples: 8,
-        }
-    }
-}
+use crate::tolerances::{
+    ACCEL_SHARE, ARC_SPEED_FLOOR, CORNER_FACTOR, CORNER_K, CURVATURE_SAMPLES, CURVATURE_SHARE, DQ_DS_FLOOR_RAD_MM,
+    MIN_SEGMENT_ACCEL_MM_S2, REVERSAL_K, ROUNDING_REL, STRAIGHT_KAPPA_PER_MM,
+};
+use rayon::prelude::*;
 
 /// Everything about the path that the timing needs and that the repair never changes.
 #[derive(Debug, Clone)]
@@ -189,13 +163,7 @@ fn spline_curvature(path: &Polyline, samples: usize) -> Result<Vec<f64>> {
 
 impl Geometry {
     /// Rules 1-3 for `path` with joint angles `q` (row-major `n × p`, one row per point).
-    pub fn new(
-        path: &Polyline,
-        q: &[f64],
-        cart: &CartesianLimits,
-        joint: &JointLimits,
-        opts: &TimingOptions,
-    ) -> Result<Geometry> {
+    pub fn new(path: &Polyline, q: &[f64], cart: &CartesianLimits, joint: &JointLimits) -> Result<Geometry> {
         let n = path.n_points();
         let p = joint.v_max.len();
         if q.len() != n * p {
@@ -206,12 +174,11 @@ impl Geometry {
         let mut corner = vec![false; n];
         let mut k = vec![0.0; n];
         for i in 1..n - 1 {
-            let (a, b) = (path.units[i - 1], path.units[i]);
-            k[i] = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
-            corner[i] = k[i] > opts.corner_k;
+            k[i] = path.turn_at(i);
+            corner[i] = k[i] > CORNER_K;
         }
         let near = |i: usize| corner[i] || (i > 0 && corner[i - 1]) || (i + 1 < n && corner[i + 1]);
-        let mut kappa = spline_curvature(path, opts.curvature_samples.max(1))?;
+        let mut kappa = spline_curvature(path, CURVATURE_SAMPLES)?;
         for (i, kap) in kappa.iter_mut().enumerate() {
             if near(i) || near(i + 1) {
                 *kap = 0.0; // corners get rule 3 instead
@@ -252,11 +219,11 @@ impl Geometry {
             };
             let c = &mut cap2[i];
             if kp > STRAIGHT_KAPPA_PER_MM {
-                *c = c.min(opts.curvature_share * cart.a_max / kp);
+                *c = c.min(CURVATURE_SHARE * cart.a_max / kp);
             }
             if corner[i] {
-                *c = c.min(cart.a_max * l[i - 1] / (k[i] * opts.corner_factor));
-                if k[i] >= opts.reversal_k {
+                *c = c.min(cart.a_max * l[i - 1] / (k[i] * CORNER_FACTOR));
+                if k[i] >= REVERSAL_K {
                     *c = 0.0;
                 }
             }
@@ -312,24 +279,13 @@ impl Geometry {
     }
 
     /// Rules 4-7: the times of all points for the repair state `st`.
-    pub fn timing(
-        &self,
-        cart: &CartesianLimits,
-        joint: &JointLimits,
-        opts: &TimingOptions,
-        st: &TimingState,
-    ) -> Result<Timing> {
+    pub fn timing(&self, cart: &CartesianLimits, joint: &JointLimits, st: &TimingState) -> Result<Timing> {
         let (n, p) = (self.n, self.p);
-        let mu = opts.accel_share;
+        let mu = ACCEL_SHARE;
         let mut v2 = st.cap2.clone();
         v2[0] = 0.0;
         v2[n - 1] = 0.0;
-        for i in (0..n - 1).rev() {
-            v2[i] = v2[i].min(self.step(cart, mu, v2[i + 1], i, st.accel_factor[i]));
-        }
-        for i in 1..n {
-            v2[i] = v2[i].min(self.step(cart, mu, v2[i - 1], i - 1, st.accel_factor[i - 1]));
-        }
+        passes_v2(&mut v2, |y, i| self.step(cart, mu, y, i, st.accel_factor[i]));
         let v: Vec<f64> = v2.iter().map(|x| x.max(0.0).sqrt()).collect();
         // Cartesian segment times (rules 4 and 6).
         let mut dt = Vec::with_capacity(n - 1);
@@ -404,12 +360,11 @@ mod tests {
     #[test]
     fn reference_path_timing_matches_the_prototype() {
         let (poly, q, robot, cart) = reference();
-        let opts = TimingOptions::default();
-        let g = Geometry::new(&poly, &q, &cart, robot.limits(), &opts).unwrap();
+        let g = Geometry::new(&poly, &q, &cart, robot.limits()).unwrap();
         assert_eq!(g.corner.iter().filter(|&&c| c).count(), 2, "two sharp 90° corners");
-        let t = g.timing(&cart, robot.limits(), &opts, &g.initial_state()).unwrap();
+        let t = g.timing(&cart, robot.limits(), &g.initial_state()).unwrap();
         let total = *t.times.last().unwrap();
-        // benches/timing_prototype/final.py, variant B: 17.7791 s.
+        // docs/research/timing-prototype/final.py, variant B: 17.7791 s.
         assert!((total - 17.7791).abs() < 0.01, "duration {total}");
         eprintln!("reference duration {total:.5} s, joint-bound segments {}", t.joint_bound_segments);
         assert!(t.speeds.iter().all(|&v| v <= 200.0 + 1e-9));
@@ -420,15 +375,14 @@ mod tests {
     #[test]
     fn lowering_caps_only_slows_down() {
         let (poly, q, robot, cart) = reference();
-        let opts = TimingOptions::default();
-        let g = Geometry::new(&poly, &q, &cart, robot.limits(), &opts).unwrap();
-        let base = g.timing(&cart, robot.limits(), &opts, &g.initial_state()).unwrap();
+        let g = Geometry::new(&poly, &q, &cart, robot.limits()).unwrap();
+        let base = g.timing(&cart, robot.limits(), &g.initial_state()).unwrap();
         let mut st = g.initial_state();
         for c in st.cap2[300..320].iter_mut() {
             *c *= 0.5;
         }
         st.accel_factor[100] = 0.5;
-        let slower = g.timing(&cart, robot.limits(), &opts, &st).unwrap();
+        let slower = g.timing(&cart, robot.limits(), &st).unwrap();
         for (a, b) in base.times.windows(2).zip(slower.times.windows(2)) {
             assert!(b[1] - b[0] >= (a[1] - a[0]) * (1.0 - 1e-12));
         }

@@ -64,6 +64,42 @@ pub const DQ_DS_FLOOR_RAD_MM: f64 = 1e-12;
 /// tight curve at full speed, and a profile needs a positive one.
 pub const MIN_SEGMENT_ACCEL_MM_S2: f64 = 1e-9;
 
+// ── The timing rules (stage 4) and the repair ───────────────────────────────────────────────
+
+/// A point whose unit direction changes by more than this (`K`, Eq. 6; 90° is 1.414) is a sharp
+/// corner (dimensionless): it gets the corner cap of the timing's rule 3 instead of the path
+/// spline's curvature, and short pieces next to it.
+pub const CORNER_K: f64 = 0.5;
+
+/// How much stricter than Eq. 4 the timing's corner cap is (dimensionless): the quintic rounds a
+/// 90° corner with a radius of only about 0.3 mm, so `a_m l_in / K` alone lets the fit overshoot.
+pub const CORNER_FACTOR: f64 = 8.0;
+
+/// A corner with `K` at least this (170° of turn: `2 sin 85°`, dimensionless) is a reversal: the
+/// tool stops there, since any speed would carry it past the point.
+pub const REVERSAL_K: f64 = 1.992;
+
+/// Share of `a_m` the centripetal cap of the timing's rule 2 allows (dimensionless).
+pub const CURVATURE_SHARE: f64 = 0.999;
+
+/// Share of `a_m` the tangential + normal budget of the timing's rule 4 allows (dimensionless).
+pub const ACCEL_SHARE: f64 = 0.995;
+
+/// Samples per segment (plus one) of the path spline's curvature (the timing's rule 1).
+pub const CURVATURE_SAMPLES: usize = 8;
+
+/// Share of a limit a repaired span is brought to (`mu`, dimensionless): a little below 1, so
+/// that the refit does not land a hair above the limit again.
+pub const REPAIR_SHARE: f64 = 0.995;
+
+/// Spans whose worst ratio is at most this (dimensionless) are left to the global time scale:
+/// a refit costs a whole fit and certification, a scale of 1.002 costs 0.2 % of the duration.
+pub const REPAIR_THRESHOLD: f64 = 1.002;
+
+/// Refits of the local repair before the global time scale when the caller does not say
+/// (`PlanOptions::max_repair_rounds`, Python's `max_repair_rounds`).
+pub const MAX_REPAIR_ROUNDS: usize = 4;
+
 // ── Kinematics ──────────────────────────────────────────────────────────────────────────────
 
 /// Default IK convergence tolerance on the tool position (mm).

@@ -1,13 +1,14 @@
-//! The result of `plan`: the certified quintic B-spline of every joint, with what limited it and
-//! how it was obtained (STYLE 3), evaluation of joint and tool states at arrays of times, and the
-//! report of the paper's figures. Units mm, rad, s.
+//! The result of `plan`: the certified quintic B-spline of every joint, with what limited it
+//! (the certificate's worst peaks) and how it was obtained (the repair rounds, the global time
+//! scale), evaluation of joint and tool states at arrays of times, and the report of the
+//! paper's figures. Units mm, rad, s.
 
-use crate::bspline::QuinticSpline;
 use std::sync::OnceLock;
 
-use crate::certify::{certify, check_certifiable, Certificate, CertifyOptions, Limits, Peak};
+use crate::bspline::QuinticSpline;
+use crate::certify::{certify, check_certifiable, Certificate, CertifyOptions, Limits, Peak, N_LIMIT_KINDS};
+use crate::checks::{check_positive, check_sample_count};
 use crate::error::{PlanError, Result};
-use crate::validate::{check_positive, check_sample_count};
 use crate::kinematics::Robot;
 use crate::path::{Point, Polyline};
 
@@ -32,11 +33,14 @@ pub struct Report {
     /// Time with the tool's acceleration above 0.5 and 0.8 `a_max`, s (the paper's Fig. 11).
     pub time_above_half: f64,
     pub time_above_08: f64,
+    /// The same times as shares of the duration (the paper: about 75 % above 0.5 `a_max`).
+    pub share_above_half: f64,
+    pub share_above_08: f64,
     pub peak_tool_speed: f64,
     pub peak_tool_acceleration: f64,
     /// Largest ratio of every limit (index = `LimitKind as usize`) and where it is.
-    pub max_ratio: [f64; 7],
-    pub worst: [Option<Peak>; 7],
+    pub max_ratio: [f64; N_LIMIT_KINDS],
+    pub worst: [Option<Peak>; N_LIMIT_KINDS],
     /// Largest distance of the tool from the input polyline, mm.
     pub max_deviation_mm: f64,
     /// Refits after the first fit, and the global time scale (1 = none).
@@ -174,6 +178,11 @@ impl Trajectory {
         let c = certify(&self.spline, 1.0, &self.robot, &self.limits, &CertifyOptions::default())?;
         Ok(self.certificate.get_or_init(|| c))
     }
+    /// Certify the final trajectory again, from its spline, robot and limits (the default
+    /// options): what Python's `Trajectory.verify()` reports.
+    pub fn verify(&self) -> Result<Certificate> {
+        certify(&self.spline, 1.0, &self.robot, &self.limits, &CertifyOptions::default())
+    }
     pub fn rounds(&self) -> &[RepairRound] {
         &self.rounds
     }
@@ -253,10 +262,12 @@ impl Trajectory {
             mean_tool_acceleration: sum_a / times.len() as f64,
             time_above_half: above_half,
             time_above_08: above_08,
+            share_above_half: above_half / t_end,
+            share_above_08: above_08 / t_end,
             peak_tool_speed: peak_v,
             peak_tool_acceleration: peak_a,
             max_ratio: cert.max_ratio,
-            worst: cert.worst.clone(),
+            worst: cert.worst,
             max_deviation_mm: dev,
             repair_rounds: self.rounds.len().saturating_sub(1),
             time_scale: self.time_scale,

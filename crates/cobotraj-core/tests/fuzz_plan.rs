@@ -18,7 +18,7 @@ use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 use cobotraj_core::kinematics::{IkOptions, Robot};
-use cobotraj_core::planner::PlanOptions;
+use cobotraj_core::options::PlanOptions;
 use plan_case::Case;
 use proptest::collection::vec;
 use proptest::prelude::*;

@@ -2,13 +2,12 @@
 //! the generated paths.
 
 use crate::convert;
-use crate::errors::{run, to_py};
+use crate::errors::{run, Result};
 use cobotraj_core::cartesian::CartesianPlan as CorePlan;
 use cobotraj_core::lookahead::{lookahead as core_lookahead, CartesianLimits, Method, Options};
 use cobotraj_core::path::{self, Polyline};
 use cobotraj_core::profile::Profile as CoreProfile;
 use cobotraj_core::PlanError;
-use numpy::ndarray::{ArrayD, IxDyn};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::IntoPyObjectExt;
@@ -30,11 +29,11 @@ fn eval_times<'py>(
     t: &Bound<'py, PyAny>,
     width: usize,
     f: impl Fn(f64, &mut [f64]) + Send + Sync,
-) -> PyResult<Py<PyAny>> {
-    let t = convert::real_array(t, "t")?;
+) -> Result<Py<PyAny>> {
+    let t = convert::real(t, "t")?;
     let view = t.as_array();
     let mut shape = view.shape().to_vec();
-    let ts = convert::times(&view).map_err(|e| to_py(py, e))?;
+    let ts = convert::times(&view)?;
     let out = run(py, || {
         let mut out = vec![0.0; ts.len() * width];
         for (k, &x) in ts.iter().enumerate() {
@@ -43,13 +42,12 @@ fn eval_times<'py>(
         Ok(out)
     })?;
     if shape.is_empty() && width == 1 {
-        return out[0].into_py_any(py);
+        return Ok(out[0].into_py_any(py)?);
     }
     if width > 1 {
         shape.push(width);
     }
-    let arr = ArrayD::from_shape_vec(IxDyn(&shape), out).map_err(|e| to_py(py, PlanError::internal(e.to_string())))?;
-    arr.into_pyarray(py).into_py_any(py)
+    Ok(convert::shaped(py, shape, out)?.unbind())
 }
 
 /// lookahead(points, v_max, a_max, method, l_step, v_start, v_end) -> speeds per input point
@@ -65,8 +63,8 @@ pub fn lookahead<'py>(
     l_step: Option<f64>,
     v_start: f64,
     v_end: f64,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let pts = convert::points(&points).map_err(|e| to_py(py, e))?;
+) -> Result<Bound<'py, PyArray1<f64>>> {
+    let pts = convert::points(&points)?;
     let method = method.to_owned();
     let speeds = run(py, move || {
         let limits = CartesianLimits::new(v_max, a_max)?;
@@ -96,10 +94,10 @@ impl Profile {
         v_end: &Bound<'_, PyAny>,
         v_max: &Bound<'_, PyAny>,
         a_max: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
+    ) -> Result<Self> {
         let (length, v_start, v_end) =
-            (convert::real(length, "length")?, convert::real(v_start, "v_start")?, convert::real(v_end, "v_end")?);
-        let (v_max, a_max) = (convert::real(v_max, "v_max")?, convert::real(a_max, "a_max")?);
+            (convert::scalar(length, "length")?, convert::scalar(v_start, "v_start")?, convert::scalar(v_end, "v_end")?);
+        let (v_max, a_max) = (convert::scalar(v_max, "v_max")?, convert::scalar(a_max, "a_max")?);
         let inner = run(py, || CoreProfile::new(length, v_start, v_end, v_max, a_max))?;
         Ok(Profile { inner })
     }
@@ -155,19 +153,19 @@ impl Profile {
         (self.inner.t_acc, self.inner.t_uniform, self.inner.t_dec)
     }
 
-    fn position<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
+    fn position<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> Result<Py<PyAny>> {
         let p = self.inner;
         eval_times(py, t, 1, move |x, o| o[0] = p.state(x)[0])
     }
-    fn velocity<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
+    fn velocity<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> Result<Py<PyAny>> {
         let p = self.inner;
         eval_times(py, t, 1, move |x, o| o[0] = p.state(x)[1])
     }
-    fn acceleration<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
+    fn acceleration<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> Result<Py<PyAny>> {
         let p = self.inner;
         eval_times(py, t, 1, move |x, o| o[0] = p.state(x)[2])
     }
-    fn jerk<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
+    fn jerk<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> Result<Py<PyAny>> {
         let p = self.inner;
         eval_times(py, t, 1, move |x, o| o[0] = p.state(x)[3])
     }
@@ -220,7 +218,7 @@ impl CartesianPlan {
     }
 
     /// The profile of segment `i` (between the i-th and (i+1)-th distinct points).
-    fn profile(&self, i: &Bound<'_, PyAny>) -> PyResult<Profile> {
+    fn profile(&self, i: &Bound<'_, PyAny>) -> Result<Profile> {
         let n = self.inner.profiles.len();
         let i = convert::index(i, "the segment index", &format!("an integer (the path has {n} segments)"), n - 1)?;
         Ok(Profile { inner: self.inner.profiles[i] })
@@ -235,23 +233,23 @@ impl CartesianPlan {
         (convert::rows3(py, lp.points), convert::vec1(py, lp.times), convert::vec1(py, lp.speeds))
     }
 
-    fn position<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
+    fn position<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> Result<Py<PyAny>> {
         let plan = &self.inner;
         eval_times(py, t, 3, |x, o| o.copy_from_slice(&plan.state(x).position))
     }
-    fn speed<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
+    fn speed<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> Result<Py<PyAny>> {
         let plan = &self.inner;
         eval_times(py, t, 1, |x, o| o[0] = plan.state(x).speed)
     }
-    fn acceleration<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
+    fn acceleration<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> Result<Py<PyAny>> {
         let plan = &self.inner;
         eval_times(py, t, 1, |x, o| o[0] = plan.state(x).acceleration)
     }
-    fn jerk<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
+    fn jerk<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> Result<Py<PyAny>> {
         let plan = &self.inner;
         eval_times(py, t, 1, |x, o| o[0] = plan.state(x).jerk)
     }
-    fn distance<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
+    fn distance<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> Result<Py<PyAny>> {
         let plan = &self.inner;
         eval_times(py, t, 1, |x, o| o[0] = plan.state(x).distance)
     }
@@ -279,8 +277,8 @@ pub fn cartesian_plan(
     l_step: Option<f64>,
     v_start: f64,
     v_end: f64,
-) -> PyResult<CartesianPlan> {
-    let pts = convert::points(&points).map_err(|e| to_py(py, e))?;
+) -> Result<CartesianPlan> {
+    let pts = convert::points(&points)?;
     let method = method.to_owned();
     let inner = run(py, move || {
         let limits = CartesianLimits::new(v_max, a_max)?;

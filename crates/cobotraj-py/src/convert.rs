@@ -1,27 +1,74 @@
-//! numpy ⇄ core conversions. The Python layer has already checked dtype and shape; here the
-//! values are read (any memory layout) and results are returned as owned numpy arrays.
+//! numpy ⇄ core conversions, one per argument kind, shared by every entry point: real arrays
+//! (also Python's `_convert.as_array`), points, times, scalars and indices in; owned numpy
+//! arrays out. A wrong type or value is an `InvalidInput` naming the argument, never pyo3's
+//! TypeError / ValueError / OverflowError.
 
+use crate::errors::{invalid, Result};
 use cobotraj_core::path::Point;
-use cobotraj_core::PlanError;
-use numpy::ndarray::{Array2, ArrayViewD};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2, PyReadonlyArrayDyn};
+use numpy::ndarray::{Array2, ArrayD, ArrayViewD, IxDyn};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArray2, PyReadonlyArrayDyn};
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyString};
+use pyo3::types::{PyBool, PyDict, PyString};
+use std::borrow::Cow;
+
+/// real_array(x, name) -> ndarray: a C-contiguous float64 array (any shape) from numbers of
+/// dtype kind float, int or uint, as `numpy.asarray` reads `x`; bool, complex, strings,
+/// objects, datetimes, `None` and ragged lists are `InvalidInput` naming `name` (and the dtype).
+#[pyfunction]
+pub fn real_array<'py>(x: &Bound<'py, PyAny>, name: &str) -> Result<Bound<'py, PyArrayDyn<f64>>> {
+    let py = x.py();
+    let np = py.import("numpy")?;
+    let arr = match np.call_method1("asarray", (x,)) {
+        Ok(a) => a,
+        Err(e) if e.is_instance_of::<PyValueError>(py) || e.is_instance_of::<PyTypeError>(py) => {
+            return Err(invalid(format!("{name} must be an array of real numbers: {e}")));
+        }
+        Err(e) => return Err(e.into()),
+    };
+    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "f" | "i" | "u") {
+        let dtype = arr.getattr("dtype")?.str()?.to_string();
+        return Err(invalid(format!("{name} must hold real numbers (float or int), got dtype {dtype}")));
+    }
+    let kw = PyDict::new(py);
+    kw.set_item("dtype", "float64")?;
+    kw.set_item("order", "C")?;
+    Ok(np.call_method("asarray", (arr,), Some(&kw))?.cast_into::<PyArrayDyn<f64>>().map_err(PyErr::from)?)
+}
+
+/// [`real_array`], read.
+pub fn real<'py>(x: &Bound<'py, PyAny>, name: &str) -> Result<PyReadonlyArrayDyn<'py, f64>> {
+    Ok(real_array(x, name)?.readonly())
+}
+
+/// The values of an array in row-major (C) order: borrowed when contiguous, else copied.
+pub fn c_order<'a, D: numpy::ndarray::Dimension>(a: &'a numpy::PyReadonlyArray<'_, f64, D>) -> Cow<'a, [f64]> {
+    match a.as_slice() {
+        Ok(s) => Cow::Borrowed(s),
+        Err(_) => Cow::Owned(a.as_array().iter().copied().collect()),
+    }
+}
 
 /// Rows of an (N, 3) float64 array as points.
-pub fn points(a: &PyReadonlyArray2<'_, f64>) -> cobotraj_core::Result<Vec<Point>> {
+pub fn points(a: &PyReadonlyArray2<'_, f64>) -> Result<Vec<Point>> {
     let v = a.as_array();
     if v.ncols() != 3 {
-        return Err(PlanError::invalid(format!("points must have shape (N, 3), got (N, {})", v.ncols())));
+        return Err(invalid(format!("points must have shape (N, 3), got (N, {})", v.ncols())));
     }
     Ok(v.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
 }
 
+/// An (N, p) float64 array as a flat row-major vector and its column count.
+pub fn flat(a: &PyReadonlyArray2<'_, f64>) -> (Vec<f64>, usize) {
+    (c_order(a).into_owned(), a.as_array().ncols())
+}
+
 /// Times as a flat vector; a non-finite time is an error naming its index.
-pub fn times(t: &ArrayViewD<'_, f64>) -> cobotraj_core::Result<Vec<f64>> {
+pub fn times(t: &ArrayViewD<'_, f64>) -> Result<Vec<f64>> {
     let out: Vec<f64> = t.iter().copied().collect();
     if let Some(i) = out.iter().position(|x| !x.is_finite()) {
-        return Err(PlanError::invalid_at(i, format!("t[{i}] = {} is not a finite time", out[i])));
+        return Err(cobotraj_core::PlanError::invalid_at(i, format!("t[{i}] = {} is not a finite time", out[i])).into());
     }
     Ok(out)
 }
@@ -31,11 +78,17 @@ pub fn vec1<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
 }
 
 /// A flat row-major buffer as an (len / cols, cols) array.
-pub fn to2<'py>(py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+pub fn to2<'py>(py: Python<'py>, v: Vec<f64>, cols: usize) -> Result<Bound<'py, PyArray2<f64>>> {
     let rows = if cols == 0 { 0 } else { v.len() / cols };
-    Array2::from_shape_vec((rows, cols), v)
-        .map(|a| a.into_pyarray(py))
-        .map_err(|e| crate::errors::to_py(py, PlanError::internal(e.to_string())))
+    Ok(Array2::from_shape_vec((rows, cols), v)
+        .map_err(|e| cobotraj_core::PlanError::internal(e.to_string()))?
+        .into_pyarray(py))
+}
+
+/// A flat row-major buffer as an array of `shape`.
+pub fn shaped<'py>(py: Python<'py>, shape: Vec<usize>, v: Vec<f64>) -> Result<Bound<'py, PyAny>> {
+    let arr = ArrayD::from_shape_vec(IxDyn(&shape), v).map_err(|e| cobotraj_core::PlanError::internal(e.to_string()))?;
+    Ok(arr.into_pyarray(py).into_any())
 }
 
 pub fn rows3<'py>(py: Python<'py>, v: Vec<Point>) -> Bound<'py, PyArray2<f64>> {
@@ -44,48 +97,23 @@ pub fn rows3<'py>(py: Python<'py>, v: Vec<Point>) -> Bound<'py, PyArray2<f64>> {
     Array2::from_shape_vec((n, 3), flat).expect("n x 3 buffer").into_pyarray(py)
 }
 
-/// The argument conversions of the native classes (`Spline`, `Profile`, `CartesianPlan`), which
-/// have no Python layer in front: every wrong type or value is an `InvalidInput` naming the
-/// argument, never pyo3's TypeError / ValueError / OverflowError.
-fn invalid(py: Python<'_>, message: String) -> PyErr {
-    crate::errors::to_py(py, PlanError::invalid(message))
-}
-
-/// A float64 array (any shape, C order) from numbers of dtype kind float, int or uint (what
-/// `numpy.asarray` makes of `obj`); bool, complex, strings, objects and `None` are refused.
-pub fn real_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
-    let py = obj.py();
-    let arr = py
-        .import("numpy")?
-        .call_method1("asarray", (obj,))
-        .map_err(|e| invalid(py, format!("{name} must be real numbers: {e}")))?;
-    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
-    if !matches!(kind.as_str(), "f" | "i" | "u") {
-        let dtype = arr.getattr("dtype")?.str()?.to_string();
-        return Err(invalid(py, format!("{name} must hold real numbers (float or int), got dtype {dtype}")));
-    }
-    arr.call_method1("astype", ("float64",))?.extract::<PyReadonlyArrayDyn<'py, f64>>()
-}
-
-/// A real scalar (int, float or a numpy number; not bool).
-pub fn real(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
-    let py = obj.py();
+/// A real scalar (int, float or a numpy number; not bool, not a string).
+pub fn scalar(obj: &Bound<'_, PyAny>, name: &str) -> Result<f64> {
     match obj.extract::<f64>() {
         Ok(x) if !obj.is_instance_of::<PyBool>() && !obj.is_instance_of::<PyString>() => Ok(x),
-        _ => Err(invalid(py, format!("{name} must be a real number, got {}", obj.repr()?))),
+        _ => Err(invalid(format!("{name} must be a real number, got {}", obj.repr()?))),
     }
 }
 
 /// An integer in `0..=max` (an int or a numpy integer; not bool, not a float); `what` says
 /// what it is in the message ("`name` must be `what` in 0..=max").
-pub fn index(obj: &Bound<'_, PyAny>, name: &str, what: &str, max: usize) -> PyResult<usize> {
-    let py = obj.py();
-    let out_of = || -> PyResult<PyErr> { Ok(invalid(py, format!("{name} must be {what} in 0..={max}, got {}", obj.repr()?))) };
+pub fn index(obj: &Bound<'_, PyAny>, name: &str, what: &str, max: usize) -> Result<usize> {
+    let out_of = || -> Result<usize> { Err(invalid(format!("{name} must be {what} in 0..={max}, got {}", obj.repr()?))) };
     if obj.is_instance_of::<PyBool>() {
-        return Err(out_of()?);
+        return out_of();
     }
     match obj.extract::<i128>() {
         Ok(i) if (0..=max as i128).contains(&i) => Ok(i as usize),
-        _ => Err(out_of()?),
+        _ => out_of(),
     }
 }

@@ -1,8 +1,11 @@
-//! The Python exception classes and the one mapping from core errors to them.
+//! The Python exception classes and the one conversion from core errors to them.
 //!
 //! Every core error kind has its class under `PlanningError(ValueError)`; the index of the
-//! offending point (if any) is set as the exception's `index` attribute. A Rust panic is caught
-//! at the boundary and becomes `InternalError`, so no panic ever reaches Python.
+//! offending point (if any) is set as the exception's `index` attribute. Binding functions
+//! return [`Result`], whose error is either a core [`PlanError`] or a Python exception, so that
+//! every call site is `?` on both; pyo3 turns it into the exception through
+//! `impl From<Error> for PyErr`. A Rust panic is caught at the boundary ([`run`]) and becomes
+//! `InternalError`, so no panic ever reaches Python.
 
 use cobotraj_core::PlanError;
 use pyo3::create_exception;
@@ -17,8 +20,38 @@ create_exception!(cobotraj, JointRangeError, PlanningError, "A point reachable o
 create_exception!(cobotraj, SingularityError, PlanningError, "A point at or too near a kinematic singularity.");
 create_exception!(cobotraj, InternalError, PlanningError, "A bug in cobotraj: please report it with the input that caused it.");
 
-/// Convert a core error to its Python exception, with `index` (and `joint`) attributes.
-pub fn to_py(py: Python<'_>, e: PlanError) -> PyErr {
+/// An error of a binding call: the core's, or one Python raised.
+#[derive(Debug)]
+pub enum Error {
+    Core(PlanError),
+    Py(PyErr),
+}
+
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl From<PlanError> for Error {
+    fn from(e: PlanError) -> Self {
+        Error::Core(e)
+    }
+}
+
+impl From<PyErr> for Error {
+    fn from(e: PyErr) -> Self {
+        Error::Py(e)
+    }
+}
+
+impl From<Error> for PyErr {
+    fn from(e: Error) -> PyErr {
+        match e {
+            Error::Py(e) => e,
+            Error::Core(e) => Python::attach(|py| to_py(py, e)),
+        }
+    }
+}
+
+/// A core error as its Python exception, with `index` (and `joint`, `condition`) attributes.
+fn to_py(py: Python<'_>, e: PlanError) -> PyErr {
     let msg = e.message().to_owned();
     let err = match &e {
         PlanError::InvalidInput { .. } => InvalidInput::new_err(msg),
@@ -40,21 +73,23 @@ pub fn to_py(py: Python<'_>, e: PlanError) -> PyErr {
     err
 }
 
-/// Run core work with the GIL released, turning its error or a panic into a Python exception.
-pub fn run<T: Send>(py: Python<'_>, f: impl FnOnce() -> cobotraj_core::Result<T> + Send) -> PyResult<T> {
+/// An `InvalidInput` with `message`.
+pub fn invalid(message: impl Into<String>) -> Error {
+    Error::Core(PlanError::invalid(message))
+}
+
+/// Run core work with the GIL released, turning a panic into `InternalError`.
+pub fn run<T: Send>(py: Python<'_>, f: impl FnOnce() -> cobotraj_core::Result<T> + Send) -> Result<T> {
     let out = py.detach(|| catch_unwind(AssertUnwindSafe(f)));
-    match out {
-        Ok(Ok(v)) => Ok(v),
-        Ok(Err(e)) => Err(to_py(py, e)),
-        Err(panic) => {
-            let what = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            Err(to_py(py, PlanError::internal(format!("panic: {what}"))))
-        }
-    }
+    Ok(out.unwrap_or_else(|panic| Err(PlanError::from_panic(panic)))?)
+}
+
+/// The exception object of an error with `path_index` set: a failed path's slot of
+/// `plan_batch`, which Python raises or returns.
+pub fn with_path_index(py: Python<'_>, e: impl Into<PyErr>, k: usize) -> PyResult<PyErr> {
+    let err: PyErr = e.into();
+    err.value(py).setattr("path_index", k)?;
+    Ok(err)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

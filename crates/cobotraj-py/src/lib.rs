@@ -1,20 +1,27 @@
-//! `cobotraj._core`: the thin pyo3 binding of `cobotraj-core`. It converts numpy arrays, releases
-//! the GIL around all work, and maps core errors to the Python exception classes; no maths here.
+//! `cobotraj._core`: the thin pyo3 binding of `cobotraj-core`. It converts numpy arrays and
+//! arguments (one conversion per kind, `convert`), releases the GIL around all work, and maps
+//! core errors to the Python exception classes (one conversion, `errors`); no maths here.
 
 mod batch;
 mod cartesian;
 mod convert;
 mod errors;
+mod options;
 mod plan;
 mod robot;
 mod spline;
 mod validate;
 
+use cobotraj_core::tolerances::{MAX_REPAIR_ROUNDS, MAX_REPORT_SAMPLES};
 use pyo3::prelude::*;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
+    // The envelope constants Python needs, read from the core rather than copied.
+    m.add("MAX_REPORT_SAMPLES", MAX_REPORT_SAMPLES)?;
+    m.add("MAX_REPAIR_ROUNDS", MAX_REPAIR_ROUNDS)?;
+    m.add_function(wrap_pyfunction!(convert::real_array, m)?)?;
     m.add_function(wrap_pyfunction!(cartesian::lookahead, m)?)?;
     m.add_function(wrap_pyfunction!(cartesian::cartesian_plan, m)?)?;
     m.add_function(wrap_pyfunction!(cartesian::reference_path, m)?)?;
@@ -24,6 +31,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::RobotCore>()?;
     m.add_function(wrap_pyfunction!(spline::fit_quintic, m)?)?;
     m.add_class::<spline::Spline>()?;
+    m.add_class::<options::PlanOptions>()?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(plan::trajectory_from_parts, m)?)?;
     m.add_class::<plan::TrajectoryCore>()?;

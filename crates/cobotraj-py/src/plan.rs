@@ -1,18 +1,18 @@
 //! Binding of the whole pipeline: `plan` and the trajectory it returns. The Python
 //! `cobotraj.Trajectory` wraps `TrajectoryCore` (shapes, scalars, pickling, scipy export).
 
-use crate::convert;
-use crate::errors::{run, to_py};
+use crate::convert::{self, to2};
+use crate::errors::{invalid, run, Result};
+use crate::options::PlanOptions;
 use crate::robot::RobotCore;
-use cobotraj_core::certify::{certify, LimitKind, Peak};
-use cobotraj_core::planner::{plan as core_plan, PlanOptions};
-use cobotraj_core::trajectory::{Report, Trajectory};
-use cobotraj_core::PlanError;
+use cobotraj_core::bspline::QuinticSpline;
+use cobotraj_core::certify::{Certificate, LimitKind, Limits, Peak, N_LIMIT_KINDS};
+use cobotraj_core::path::Polyline;
+use cobotraj_core::planner::plan as core_plan;
+use cobotraj_core::trajectory::{RepairRound, Report, Trajectory};
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-
-use crate::convert::to2;
 
 fn peak_dict<'py>(py: Python<'py>, pk: &Peak) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -24,7 +24,7 @@ fn peak_dict<'py>(py: Python<'py>, pk: &Peak) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
-fn ratios_dict<'py>(py: Python<'py>, max_ratio: &[f64; 7], worst: &[Option<Peak>; 7]) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+fn ratios_dict<'py>(py: Python<'py>, max_ratio: &[f64; N_LIMIT_KINDS], worst: &[Option<Peak>; N_LIMIT_KINDS]) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
     let ratios = PyDict::new(py);
     let binding = PyDict::new(py);
     for k in LimitKind::ALL {
@@ -43,8 +43,8 @@ fn report_dict<'py>(py: Python<'py>, r: &Report) -> PyResult<Bound<'py, PyDict>>
     d.set_item("mean_tool_acceleration_mm_s2", r.mean_tool_acceleration)?;
     d.set_item("time_above_0.5_a_max_s", r.time_above_half)?;
     d.set_item("time_above_0.8_a_max_s", r.time_above_08)?;
-    d.set_item("share_above_0.5_a_max", r.time_above_half / r.duration)?;
-    d.set_item("share_above_0.8_a_max", r.time_above_08 / r.duration)?;
+    d.set_item("share_above_0.5_a_max", r.share_above_half)?;
+    d.set_item("share_above_0.8_a_max", r.share_above_08)?;
     d.set_item("peak_tool_speed_mm_s", r.peak_tool_speed)?;
     d.set_item("peak_tool_acceleration_mm_s2", r.peak_tool_acceleration)?;
     let (ratios, binding) = ratios_dict(py, &r.max_ratio, &r.worst)?;
@@ -101,7 +101,7 @@ impl TrajectoryCore {
         convert::vec1(py, self.inner.spline().knots().to_vec())
     }
     #[getter]
-    fn control_points<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn control_points<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyArray2<f64>>> {
         to2(py, self.inner.spline().control_points().to_vec(), self.dof())
     }
     #[getter]
@@ -129,14 +129,12 @@ impl TrajectoryCore {
     }
 
     /// Joint derivatives 0..=max_deriv at 1-D times: a list of (len(t), p) arrays.
-    fn joint_states<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>, max_deriv: usize) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
+    fn joint_states<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>, max_deriv: usize) -> Result<Vec<Bound<'py, PyArray2<f64>>>> {
         let ts = t.as_array().to_vec();
         if max_deriv > 5 {
-            return Err(to_py(py, PlanError::invalid(format!("derivative order must be 0..5, got {max_deriv}"))));
+            return Err(invalid(format!("derivative order must be 0..5, got {max_deriv}")));
         }
-        let out = run(py, || {
-            self.inner.joint_states(&ts, max_deriv)
-        })?;
+        let out = run(py, || self.inner.joint_states(&ts, max_deriv))?;
         let p = self.dof();
         let block = ts.len() * p;
         (0..=max_deriv).map(|r| to2(py, out[r * block..(r + 1) * block].to_vec(), p)).collect()
@@ -147,24 +145,21 @@ impl TrajectoryCore {
         &self,
         py: Python<'py>,
         t: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+    ) -> Result<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
         let ts = t.as_array().to_vec();
-        let (p, v, a) = run(py, || {
-            self.inner.tool_states(&ts)
-        })?;
+        let (p, v, a) = run(py, || self.inner.tool_states(&ts))?;
         Ok((convert::rows3(py, p), convert::rows3(py, v), convert::rows3(py, a)))
     }
 
     #[pyo3(signature = (rate_hz = 1000.0))]
-    fn report<'py>(&self, py: Python<'py>, rate_hz: f64) -> PyResult<Bound<'py, PyDict>> {
+    fn report<'py>(&self, py: Python<'py>, rate_hz: f64) -> Result<Bound<'py, PyDict>> {
         let r = run(py, || self.inner.report(rate_hz))?;
-        report_dict(py, &r)
+        Ok(report_dict(py, &r)?)
     }
 
     /// Re-run the certification of the final trajectory: (ok, ratios, binding, violations).
-    fn verify<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let t = &self.inner;
-        let cert = run(py, || certify(t.spline(), 1.0, t.robot(), t.limits(), &Default::default()))?;
+    fn verify<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
+        let cert: Certificate = run(py, || self.inner.verify())?;
         let d = PyDict::new(py);
         d.set_item("ok", cert.ok)?;
         let (ratios, binding) = ratios_dict(py, &cert.max_ratio, &cert.worst)?;
@@ -175,33 +170,13 @@ impl TrajectoryCore {
     }
 }
 
-/// plan(points, robot, v_max, a_max, ...) -> TrajectoryCore
+/// plan(points, robot, options) -> TrajectoryCore
 #[pyfunction]
-#[pyo3(signature = (points, robot, v_max, a_max, j_max = None, joint_j_max = None, l_step = None, max_repair_rounds = 4, allow_singular = false))]
-#[allow(clippy::too_many_arguments)]
-pub fn plan(
-    py: Python<'_>,
-    points: PyReadonlyArray2<'_, f64>,
-    robot: &RobotCore,
-    v_max: f64,
-    a_max: f64,
-    j_max: Option<f64>,
-    joint_j_max: Option<Vec<f64>>,
-    l_step: Option<f64>,
-    max_repair_rounds: usize,
-    allow_singular: bool,
-) -> PyResult<TrajectoryCore> {
-    let pts = convert::points(&points).map_err(|e| to_py(py, e))?;
-    let mut opts = PlanOptions::new(v_max, a_max);
-    opts.j_max = j_max;
-    opts.joint_j_max = joint_j_max;
-    opts.l_step = l_step;
-    opts.max_repair_rounds = max_repair_rounds;
-    opts.ik.allow_singular = allow_singular;
-    let inner = run(py, || core_plan(&pts, &robot.inner, &opts))?;
+pub fn plan(py: Python<'_>, points: PyReadonlyArray2<'_, f64>, robot: &RobotCore, options: &PlanOptions) -> Result<TrajectoryCore> {
+    let pts = convert::points(&points)?;
+    let inner = run(py, || core_plan(&pts, &robot.inner, &options.inner))?;
     Ok(TrajectoryCore { inner })
 }
-
 
 /// Rebuild a trajectory from its pickled parts. The parts are checked now; the certificate is
 /// not in the pickle (a tampered one cannot carry a false one) but computed again on first use.
@@ -221,24 +196,14 @@ pub fn trajectory_from_parts(
     time_scale: f64,
     rounds: Vec<(f64, f64, usize)>,
     joint_bound_segments: usize,
-) -> PyResult<TrajectoryCore> {
-    use cobotraj_core::bspline::QuinticSpline;
-    use cobotraj_core::certify::Limits;
-    use cobotraj_core::path::Polyline;
-    use cobotraj_core::trajectory::RepairRound;
-    let cp = control_points.as_array();
-    let cols = cp.ncols();
-    let cps: Vec<f64> = cp.iter().copied().collect();
-    let pts = convert::points(&planned_points).map_err(|e| to_py(py, e))?;
+) -> Result<TrajectoryCore> {
+    let (cps, cols) = convert::flat(&control_points);
+    let pts = convert::points(&planned_points)?;
     let robot = robot.inner.clone();
     let inner = run(py, move || {
         let spline = QuinticSpline::from_parts(knots, cps, cols)?;
         let path = Polyline::new(&pts)?;
-        let mut joint = robot.limits().clone();
-        if joint_j_max.is_some() {
-            joint.j_max = joint_j_max;
-        }
-        let limits = Limits { joint, tool_v_max: tool_limits.0, tool_a_max: tool_limits.1, tool_j_max: tool_limits.2 };
+        let limits = Limits::new(&robot, joint_j_max.as_deref(), tool_limits.0, tool_limits.1, tool_limits.2);
         let rounds = rounds.into_iter().map(|(duration, worst_ratio, violations)| RepairRound { duration, worst_ratio, violations }).collect();
         Trajectory::from_parts(robot, limits, spline, time_scale, path, input_to_planned, lookahead_speeds, rounds, joint_bound_segments)
     })?;

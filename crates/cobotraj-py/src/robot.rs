@@ -2,8 +2,8 @@
 //! joint data cross as (N, p) float64 arrays; the Python `Robot` class wraps this one and
 //! handles single configurations and dtype/shape checks.
 
-use crate::convert::{self, to2};
-use crate::errors::{run, to_py};
+use crate::convert::{self, flat, to2};
+use crate::errors::{run, Result};
 use cobotraj_core::kinematics::{
     isometry_from_matrix, Convention, DhLink, IkMethod, IkOptions, JointLimits, Robot as CoreRobot,
 };
@@ -13,11 +13,6 @@ use nalgebra::Matrix4;
 use numpy::ndarray::Array3;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
 use pyo3::prelude::*;
-
-fn flat(a: &PyReadonlyArray2<'_, f64>) -> (Vec<f64>, usize) {
-    let v = a.as_array();
-    (v.iter().copied().collect(), v.ncols())
-}
 
 fn matrix4(a: &PyReadonlyArray2<'_, f64>, name: &str) -> cobotraj_core::Result<Matrix4<f64>> {
     let v = a.as_array();
@@ -52,7 +47,7 @@ impl RobotCore {
 impl RobotCore {
     #[staticmethod]
     #[pyo3(signature = (tool_length = 60.0, pitch = 0.0))]
-    fn paper_arm(py: Python<'_>, tool_length: f64, pitch: f64) -> PyResult<Self> {
+    fn paper_arm(py: Python<'_>, tool_length: f64, pitch: f64) -> Result<Self> {
         let inner = run(py, || CoreRobot::paper_arm_with_pitch(tool_length, pitch))?;
         Ok(RobotCore { inner })
     }
@@ -71,10 +66,10 @@ impl RobotCore {
         j_max: Option<Vec<f64>>,
         tool: PyReadonlyArray2<'_, f64>,
         base: PyReadonlyArray2<'_, f64>,
-    ) -> PyResult<Self> {
+    ) -> Result<Self> {
         let (table, cols) = flat(&dh);
-        let tool = matrix4(&tool, "tool").map_err(|e| to_py(py, e))?;
-        let base = matrix4(&base, "base").map_err(|e| to_py(py, e))?;
+        let tool = matrix4(&tool, "tool")?;
+        let base = matrix4(&base, "base")?;
         let inner = run(py, move || {
             if cols != 4 {
                 return Err(PlanError::invalid(format!(
@@ -120,12 +115,12 @@ impl RobotCore {
     }
     /// (p, 4): d (mm), a (mm), alpha (rad), offset (rad) per joint.
     #[getter]
-    fn dh<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn dh<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyArray2<f64>>> {
         let v = self.inner.links().iter().flat_map(|l| [l.d_mm, l.a_mm, l.alpha_rad, l.offset_rad]).collect();
         to2(py, v, 4)
     }
     #[getter]
-    fn joint_ranges<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn joint_ranges<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyArray2<f64>>> {
         let l = self.inner.limits();
         to2(py, l.range_lo.iter().zip(&l.range_hi).flat_map(|(a, b)| [*a, *b]).collect(), 2)
     }
@@ -142,26 +137,26 @@ impl RobotCore {
         self.inner.limits().j_max.clone().map(|j| convert::vec1(py, j))
     }
     #[getter]
-    fn tool<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn tool<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyArray2<f64>>> {
         let m = self.inner.tool().to_homogeneous();
         to2(py, (0..16).map(|k| m[(k / 4, k % 4)]).collect(), 4)
     }
     #[getter]
-    fn base<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn base<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyArray2<f64>>> {
         let m = self.inner.base().to_homogeneous();
         to2(py, (0..16).map(|k| m[(k / 4, k % 4)]).collect(), 4)
     }
 
     /// (N, p) joint angles -> (N, 3) tool positions, mm.
-    fn fk<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
+    fn fk<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>) -> Result<Bound<'py, PyArray2<f64>>> {
+        let q = self.states("q", &q)?;
         let pts = run(py, || self.inner.fk_positions(&q))?;
         Ok(convert::rows3(py, pts))
     }
 
     /// (N, p) -> (N, 4, 4) tool poses.
-    fn fk_pose<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray3<f64>>> {
-        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
+    fn fk_pose<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>) -> Result<Bound<'py, PyArray3<f64>>> {
+        let q = self.states("q", &q)?;
         let poses = run(py, || self.inner.fk_poses(&q))?;
         let n = poses.len();
         let flat: Vec<f64> = poses.iter().flat_map(|m| (0..16).map(move |k| m[(k / 4, k % 4)])).collect();
@@ -169,9 +164,9 @@ impl RobotCore {
     }
 
     /// (N, p) -> (N, 6, p) geometric Jacobians (rows: linear mm/rad, angular rad/rad).
-    fn jacobian<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    fn jacobian<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>) -> Result<Bound<'py, PyArray3<f64>>> {
         let p = self.inner.dof();
-        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
+        let q = self.states("q", &q)?;
         let flat = run(py, || {
             let mut out = Vec::with_capacity(q.len() * 6);
             for qi in q.chunks_exact(p) {
@@ -194,10 +189,10 @@ impl RobotCore {
         py: Python<'py>,
         q: PyReadonlyArray2<'py, f64>,
         qd: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    ) -> Result<Bound<'py, PyArray2<f64>>> {
         let p = self.inner.dof();
-        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
-        let qd = self.states("qd", &qd).map_err(|e| to_py(py, e))?;
+        let q = self.states("q", &q)?;
+        let qd = self.states("qd", &qd)?;
         let out = run(py, || {
             if q.len() != qd.len() {
                 return Err(PlanError::invalid(format!("q has {} rows, qd has {}", q.len() / p, qd.len() / p)));
@@ -212,9 +207,9 @@ impl RobotCore {
     }
 
     /// (N, p) -> (N,): condition number of the position Jacobian.
-    fn condition_number<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn condition_number<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>) -> Result<Bound<'py, PyArray1<f64>>> {
         let p = self.inner.dof();
-        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
+        let q = self.states("q", &q)?;
         let out = run(py, || q.chunks_exact(p).map(|qi| self.inner.condition_number(qi)).collect())?;
         Ok(convert::vec1(py, out))
     }
@@ -231,8 +226,8 @@ impl RobotCore {
         allow_singular: bool,
         tol: f64,
         max_iterations: usize,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let pts = convert::points(&points).map_err(|e| to_py(py, e))?;
+    ) -> Result<Bound<'py, PyArray2<f64>>> {
+        let pts = convert::points(&points)?;
         let opts = IkOptions {
             method: if numerical { IkMethod::Numerical } else { IkMethod::Auto },
             tol_mm: tol,
@@ -252,9 +247,9 @@ impl RobotCore {
         q: PyReadonlyArray2<'py, f64>,
         v: PyReadonlyArray2<'py, f64>,
         allow_singular: bool,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
-        let v: Vec<Point> = convert::points(&v).map_err(|e| to_py(py, e))?;
+    ) -> Result<Bound<'py, PyArray2<f64>>> {
+        let q = self.states("q", &q)?;
+        let v: Vec<Point> = convert::points(&v)?;
         let out = run(py, || self.inner.joint_velocities(&q, &v, allow_singular))?;
         to2(py, out, self.inner.dof())
     }
@@ -265,9 +260,9 @@ impl RobotCore {
         py: Python<'py>,
         q: PyReadonlyArray2<'py, f64>,
         qd: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
-        let qd = self.states("qd", &qd).map_err(|e| to_py(py, e))?;
+    ) -> Result<Bound<'py, PyArray2<f64>>> {
+        let q = self.states("q", &q)?;
+        let qd = self.states("qd", &qd)?;
         let out = run(py, || self.inner.tool_velocities(&q, &qd))?;
         to2(py, out.into_iter().flatten().collect(), 6)
     }
@@ -279,10 +274,10 @@ impl RobotCore {
         q: PyReadonlyArray2<'py, f64>,
         qd: PyReadonlyArray2<'py, f64>,
         qdd: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = self.states("q", &q).map_err(|e| to_py(py, e))?;
-        let qd = self.states("qd", &qd).map_err(|e| to_py(py, e))?;
-        let qdd = self.states("qdd", &qdd).map_err(|e| to_py(py, e))?;
+    ) -> Result<Bound<'py, PyArray2<f64>>> {
+        let q = self.states("q", &q)?;
+        let qd = self.states("qd", &qd)?;
+        let qdd = self.states("qdd", &qdd)?;
         let out = run(py, || self.inner.tool_accelerations(&q, &qd, &qdd))?;
         to2(py, out.into_iter().flatten().collect(), 6)
     }

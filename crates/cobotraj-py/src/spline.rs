@@ -2,31 +2,19 @@
 //!
 //! The Python wrapper `cobotraj.fit_quintic` has already checked dtypes and shapes (float64 `t`
 //! of shape (n,), `q` of shape (n,) or (n, p), one end derivative per column); the values
-//! (finite, strictly increasing times, n >= 2) are checked in the core. A spline remembers
-//! whether `q` was 1-D, so that its control points and values come back without the column axis.
+//! (finite, strictly increasing times, n >= 2, derivatives within float64) are checked in the
+//! core. A spline remembers whether `q` was 1-D, so that its control points and values come back
+//! without the column axis.
 
-use crate::convert;
-use crate::errors::{run, to_py};
+use crate::convert::{self, c_order, shaped};
+use crate::errors::{run, Result};
 use cobotraj_core::bspline::{fit_quintic as core_fit, QuinticSpline, DEGREE};
 use cobotraj_core::PlanError;
-use numpy::ndarray::{Array2, ArrayD, IxDyn};
-use numpy::{
-    IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArrayDyn,
-    PyUntypedArrayMethods,
-};
+use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyImportError;
 use pyo3::prelude::*;
 use pyo3::types::{PyTuple, PyType};
 use pyo3::IntoPyObjectExt;
-use std::borrow::Cow;
-
-/// The values of an array in row-major (C) order: borrowed when contiguous, else copied.
-fn c_order<'a, D: numpy::ndarray::Dimension>(a: &'a numpy::PyReadonlyArray<'_, f64, D>) -> Cow<'a, [f64]> {
-    match a.as_slice() {
-        Ok(s) => Cow::Borrowed(s),
-        Err(_) => Cow::Owned(a.as_array().iter().copied().collect()),
-    }
-}
 
 /// `(columns, q was 1-D)` from the shape of `q` or of the control points.
 fn columns_of(shape: &[usize], name: &str) -> cobotraj_core::Result<(usize, bool)> {
@@ -57,40 +45,13 @@ pub fn fit_quintic<'py>(
     a0: Vec<f64>,
     v1: Vec<f64>,
     a1: Vec<f64>,
-) -> PyResult<Spline> {
-    let (_, vector) = columns_of(q.shape(), "q").map_err(|e| to_py(py, e))?;
+) -> Result<Spline> {
+    let (_, vector) = columns_of(q.shape(), "q")?;
     let ts = c_order(&t);
     let qs = c_order(&q);
     let (ts, qs) = (&*ts, &*qs);
-    let inner = run(py, move || {
-        let spline = core_fit(ts, qs, &v0, &a0, &v1, &a1)?;
-        derivatives_finite(&spline)?;
-        Ok(spline)
-    })?;
+    let inner = run(py, move || core_fit(ts, qs, &v0, &a0, &v1, &a1))?;
     Ok(Spline { inner, vector })
-}
-
-/// Refuse a fit whose derivatives overflow (data or end conditions near f64's range, or times
-/// a hair apart), so that no evaluation of the returned spline gives inf: derivatives 0..5 at
-/// every breakpoint and span middle (the 5th is constant per span, the 4th linear).
-fn derivatives_finite(spline: &QuinticSpline) -> cobotraj_core::Result<()> {
-    let b = spline.breakpoints();
-    let mut ts = Vec::with_capacity(2 * b.len());
-    for w in b.windows(2) {
-        ts.extend([w[0], 0.5 * (w[0] + w[1])]);
-    }
-    ts.push(b[b.len() - 1]);
-    let (m, p) = (ts.len(), spline.columns());
-    let mut out = vec![0.0; 6 * m * p];
-    spline.eval_many_derivs(&ts, 5, &mut out)?;
-    match out.iter().position(|x| !x.is_finite()) {
-        None => Ok(()),
-        Some(k) => Err(PlanError::invalid(format!(
-            "the fitted spline's derivative {} is not finite at t = {} s: the values or end conditions are too large for float64, or the times too close together",
-            k / (m * p),
-            ts[(k % (m * p)) / p]
-        ))),
-    }
 }
 
 /// A quintic (degree-5) B-spline through the fitted points, one column per joint.
@@ -114,23 +75,18 @@ impl Spline {
 
 }
 
-fn shaped<'py>(py: Python<'py>, shape: Vec<usize>, v: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
-    let arr = ArrayD::from_shape_vec(IxDyn(&shape), v).map_err(|e| to_py(py, PlanError::internal(e.to_string())))?;
-    Ok(arr.into_pyarray(py).into_any())
-}
-
 #[pymethods]
 impl Spline {
     /// Spline(knots, control_points): rebuild a spline from its parts (as pickling does).
     #[new]
     #[pyo3(signature = (knots, control_points))]
-    fn new<'py>(py: Python<'py>, knots: &Bound<'py, PyAny>, control_points: &Bound<'py, PyAny>) -> PyResult<Self> {
-        let knots = convert::real_array(knots, "knots")?;
-        let control_points = convert::real_array(control_points, "control_points")?;
+    fn new<'py>(py: Python<'py>, knots: &Bound<'py, PyAny>, control_points: &Bound<'py, PyAny>) -> Result<Self> {
+        let knots = convert::real(knots, "knots")?;
+        let control_points = convert::real(control_points, "control_points")?;
         if knots.ndim() != 1 {
-            return Err(to_py(py, PlanError::invalid(format!("knots must be 1-D, got shape {:?}", knots.shape()))));
+            return Err(PlanError::invalid(format!("knots must be 1-D, got shape {:?}", knots.shape())).into());
         }
-        let (p, vector) = columns_of(control_points.shape(), "control_points").map_err(|e| to_py(py, e))?;
+        let (p, vector) = columns_of(control_points.shape(), "control_points")?;
         let k = knots.as_array().iter().copied().collect();
         let c = c_order(&control_points).into_owned();
         let inner = run(py, move || QuinticSpline::from_parts(k, c, p))?;
@@ -167,18 +123,16 @@ impl Spline {
     }
     /// The control points, (n + 4, p), or (n + 4,) if q was 1-D (scipy's `c`).
     #[getter]
-    fn control_points<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn control_points<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         let c = self.inner.control_points().to_vec();
         if self.vector {
             return Ok(convert::vec1(py, c).into_any());
         }
-        let p = self.inner.columns();
-        let a = Array2::from_shape_vec((c.len() / p, p), c).map_err(|e| to_py(py, PlanError::internal(e.to_string())))?;
-        Ok(a.into_pyarray(py).into_any())
+        Ok(convert::to2(py, c, self.inner.columns())?.into_any())
     }
     /// Alias of `control_points` (scipy's naming).
     #[getter]
-    fn c<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn c<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         self.control_points(py)
     }
     #[getter]
@@ -199,9 +153,9 @@ impl Spline {
     /// The `nu`-th derivative (0..5) at `t`: shape `t.shape + (p,)` (`t.shape` for a 1-D
     /// spline, a float for a scalar `t`). Times outside `[t_0, t_(n-1)]` are clamped.
     #[pyo3(signature = (t, nu = None))]
-    fn __call__<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>, nu: Option<&Bound<'py, PyAny>>) -> PyResult<Py<PyAny>> {
+    fn __call__<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>, nu: Option<&Bound<'py, PyAny>>) -> Result<Py<PyAny>> {
         let nu = nu.map_or(Ok(0), |nu| convert::index(nu, "nu", "a derivative order", DEGREE))?;
-        let t = convert::real_array(t, "t")?;
+        let t = convert::real(t, "t")?;
         let tshape = t.shape().to_vec();
         let ts = c_order(&t);
         let ts = &*ts;
@@ -212,7 +166,7 @@ impl Spline {
             Ok(out)
         })?;
         if tshape.is_empty() && self.vector {
-            return out[0].into_py_any(py);
+            return Ok(out[0].into_py_any(py)?);
         }
         Ok(shaped(py, self.value_shape(&tshape), out)?.unbind())
     }
@@ -224,9 +178,9 @@ impl Spline {
         py: Python<'py>,
         t: &Bound<'py, PyAny>,
         max_nu: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyTuple>> {
+    ) -> Result<Bound<'py, PyTuple>> {
         let max_nu = max_nu.map_or(Ok(3), |m| convert::index(m, "max_nu", "a derivative order", DEGREE))?;
-        let t = convert::real_array(t, "t")?;
+        let t = convert::real(t, "t")?;
         let tshape = t.shape().to_vec();
         let ts = c_order(&t);
         let ts = &*ts;
@@ -237,14 +191,14 @@ impl Spline {
             Ok(out)
         })?;
         if tshape.is_empty() && self.vector {
-            return PyTuple::new(py, out);
+            return Ok(PyTuple::new(py, out)?);
         }
         let mut shape = vec![max_nu + 1];
         shape.extend(self.value_shape(&tshape));
         let all = shaped(py, shape, out)?;
         // Views into one array, one per derivative order.
         let items = (0..=max_nu).map(|r| all.get_item(r)).collect::<PyResult<Vec<_>>>()?;
-        PyTuple::new(py, items)
+        Ok(PyTuple::new(py, items)?)
     }
 
     /// The same spline as a `scipy.interpolate.BSpline(t, c, 5)` (which extrapolates outside

@@ -129,7 +129,9 @@ pub fn fit_quintic(
             ),
         ));
     }
-    Ok(QuinticSpline { knots, coeffs, columns: p })
+    let spline = QuinticSpline { knots, coeffs, columns: p };
+    spline.check_finite_derivatives()?;
+    Ok(spline)
 }
 
 /// [`fit_quintic`] with zero end velocities and accelerations (start and stop at rest).
@@ -417,6 +419,33 @@ impl QuinticSpline {
             return Err(PlanError::invalid_at(i, format!("control point entry {i} is not finite")));
         }
         Ok(QuinticSpline { knots, coeffs: control_points, columns })
+    }
+
+    /// Refuse a spline whose derivatives overflow float64 (values or end conditions near its
+    /// range, or times a hair apart), so that no evaluation of it gives ±inf or NaN: every
+    /// derivative control point `d^(r)_j` of Eq. 21, `r = 1..5`, computed with the operations the
+    /// evaluation uses, is finite. The `r`-th derivative is a convex combination of them on every
+    /// span (Eq. 20), so this bounds it everywhere, at `O(n p)` cost (no evaluation).
+    pub fn check_finite_derivatives(&self) -> Result<()> {
+        let (nt, p) = (self.n_control_points(), self.columns);
+        let mut d = self.coeffs.clone();
+        for r in 1..=K {
+            // d^(r)_j over d^(r-1), j descending so that d^(r-1)_(j-1) is still in place.
+            for j in (r..nt).rev() {
+                let f = (K - r + 1) as f64 / (self.knots[j + K - r + 1] - self.knots[j]);
+                for c in 0..p {
+                    let v = f * (d[j * p + c] - d[(j - 1) * p + c]);
+                    if !v.is_finite() {
+                        return Err(PlanError::invalid(format!(
+                            "the fitted spline's derivative {r} (column {c}) is not finite near t = {} s: the values or end conditions are too large for float64, or the times too close together",
+                            self.knots[j]
+                        )));
+                    }
+                    d[j * p + c] = v;
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The knot vector (`n + 10` entries, scipy's `BSpline.t`).

@@ -5,11 +5,14 @@
 //!
 //! `COBOTRAJ_CERTIFY_SWEEP` sets the number of random splines of the sweep (default 4).
 
+use super::tool::{eval_poly, span_poly};
 use super::*;
 use crate::bspline::{fit_quintic, fit_quintic_at_rest};
 use crate::cartesian::CartesianPlan;
 use crate::lookahead::CartesianLimits;
+use crate::kinematics::MAX_DOF;
 use crate::path::{reference_path, Point, Polyline};
+use crate::tolerances::RANGE_SLACK_RAD;
 
 /// xorshift64*, uniform in [0, 1): the tests need no extra crate.
 struct Rng(u64);

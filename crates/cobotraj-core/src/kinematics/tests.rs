@@ -7,7 +7,8 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use nalgebra::{Isometry3, Matrix4, Vector3};
 
 use super::*;
-use crate::path::reference_path;
+use crate::error::PlanError;
+use crate::path::{reference_path, Point};
 use crate::tolerances::SINGULAR_COND;
 
 /// xorshift64*: a tiny reproducible PRNG (no `rand` dependency).
@@ -685,7 +686,7 @@ fn invalid_inputs_are_rejected() {
 
 #[test]
 fn rotation_vector_is_accurate_at_small_and_large_angles() {
-    use super::ik::rotation_vector;
+    use super::dls::rotation_vector;
     let mut rng = Rng(11);
     for angle in [0.0, 1e-12, 3e-9, 1e-4, 0.7, 1.6, 3.0, PI - 1e-7, PI] {
         let axis = nalgebra::Unit::new_normalize(Vector3::new(

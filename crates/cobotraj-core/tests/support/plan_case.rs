@@ -15,7 +15,8 @@
 use cobotraj_core::certify::{certify, CertifyOptions, LimitKind};
 use cobotraj_core::kinematics::{Convention, DhLink, IkMethod, JointLimits, Robot};
 use cobotraj_core::path::Point;
-use cobotraj_core::planner::{plan, PlanOptions};
+use cobotraj_core::options::PlanOptions;
+use cobotraj_core::planner::plan;
 use cobotraj_core::PlanError;
 use nalgebra::Isometry3;
 

@@ -1,0 +1,144 @@
+//! The exact joint pass of the certificate: range, velocity, acceleration and (if limited) jerk
+//! of every joint, span by span, from the extrema of each span's quintic (the roots of the next
+//! derivative, [`super::roots`]) and the span ends, the values taken by B-spline evaluation.
+
+use super::tool::ToolPass;
+use super::{roots, LimitKind, Peak, Tally, INV_FACT};
+use crate::bspline::QuinticSpline;
+use crate::error::{PlanError, Result};
+use crate::kinematics::{JointLimits, MAX_DOF};
+use crate::tolerances::RANGE_SLACK_RAD;
+
+/// Spans per chunk of the exact joint pass (the candidate buffer holds at most
+/// `10 p JOINT_CHUNK_SPANS` interior times).
+const JOINT_CHUNK_SPANS: usize = 256;
+
+/// Reject a non-finite value of the spline or the kinematics: an overflow somewhere, reported
+/// rather than certified.
+fn check_finite(what: &str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => {
+            Err(PlanError::internal(format!("certify: {what} entry {i} is not finite ({})", values[i])))
+        }
+    }
+}
+
+/// The largest ratio and where, of one (kind, joint) on the current span.
+#[derive(Debug, Clone, Copy)]
+struct Best {
+    ratio: f64,
+    t: f64,
+}
+
+impl Best {
+    const NONE: Best = Best { ratio: f64::NEG_INFINITY, t: 0.0 };
+
+    #[inline]
+    fn update(&mut self, ratio: f64, t: f64) {
+        // A NaN is kept, so that it reaches `Tally::offer`, which reports it.
+        if ratio > self.ratio || ratio.is_nan() {
+            *self = Best { ratio, t };
+        }
+    }
+}
+
+/// The exact joint limits (range, velocity, acceleration, jerk) span by span, on the spans
+/// `own`. Each chunk's breakpoint derivatives also go to the tool pass, which samples the same
+/// spans and the ones up to its own end.
+pub(super) fn joint_pass(
+    spline: &QuinticSpline,
+    s: f64,
+    lim: &JointLimits,
+    tool: &mut ToolPass,
+    tally: &mut Tally,
+    own: std::ops::Range<usize>,
+) -> Result<()> {
+    let p = spline.columns();
+    let b = spline.breakpoints();
+    let with_jerk = lim.j_max.is_some();
+    let max_d = if with_jerk { 3 } else { 2 };
+    let kinds = &LimitKind::ALL[..=max_d];
+    // Per joint: the range's centre and half-width, and every limit in the spline's time
+    // (the limit times s^r), so that the ratio is |S^(r)| / scaled.
+    let mut mid = [0.0; MAX_DOF];
+    let mut scaled = [[0.0; MAX_DOF]; 4];
+    for j in 0..p {
+        mid[j] = 0.5 * (lim.range_lo[j] + lim.range_hi[j]);
+        // A point on the bound is fitted to within rounding of it: RANGE_SLACK_RAD, as in the IK.
+        scaled[0][j] = 0.5 * (lim.range_hi[j] - lim.range_lo[j]) + RANGE_SLACK_RAD;
+        scaled[1][j] = lim.v_max[j] * s;
+        scaled[2][j] = lim.a_max[j] * s * s;
+        scaled[3][j] = lim.j_max.as_ref().map_or(f64::INFINITY, |jm| jm[j] * s * s * s);
+    }
+    // Fold row `i` (time `t`) of `vals` (blocks of `m x p` per derivative) into `best`.
+    let scan = |best: &mut [[Best; MAX_DOF]; 4], vals: &[f64], m: usize, i: usize, t: f64| {
+        for (r, best_r) in best.iter_mut().enumerate().take(max_d + 1) {
+            let row = &vals[(r * m + i) * p..(r * m + i + 1) * p];
+            for (j, (&v, bj)) in row.iter().zip(best_r.iter_mut()).enumerate() {
+                let centred = if r == 0 { v - mid[j] } else { v };
+                bj.update(centred.abs() / scaled[r][j], t);
+            }
+        }
+    };
+
+    let mut ends = Vec::new();
+    let mut times = Vec::with_capacity(JOINT_CHUNK_SPANS * 10 * p);
+    let mut starts = Vec::with_capacity(JOINT_CHUNK_SPANS + 1);
+    let mut vals = Vec::new();
+    for s0 in (own.start..tool.end).step_by(JOINT_CHUNK_SPANS) {
+        let s1 = (s0 + JOINT_CHUNK_SPANS).min(tool.end);
+        // Derivatives 0..5 at the chunk's breakpoints, once: at b[span] they are the span's
+        // right-hand derivatives, i.e. its monomial coefficients times r! (what
+        // `span_polynomial` computes, without a second evaluation of the ends), and every
+        // breakpoint is the end candidate of the spans either side.
+        let nb = s1 - s0 + 1;
+        ends.resize(6 * nb * p, 0.0);
+        spline.eval_many_derivs(&b[s0..=s1], 5, &mut ends)?;
+        check_finite("joint derivative", &ends)?;
+        tool.spans(s0, s1, &ends, nb, tally)?;
+        // The tool's extra span past `own` has no joint work here.
+        let s1 = s1.min(own.end);
+        // The interior candidates of span s0 + k: times[starts[k]..starts[k + 1]].
+        times.clear();
+        starts.clear();
+        for (k, span) in (s0..s1).enumerate() {
+            starts.push(times.len());
+            let (t0, h) = (b[span], b[span + 1] - b[span]);
+            for j in 0..p {
+                let c: [f64; 6] = std::array::from_fn(|r| ends[(r * nb + k) * p + j] * INV_FACT[r]);
+                roots::extremum_candidates(&c, h, with_jerk, |x| times.push(t0 + x * h));
+            }
+        }
+        starts.push(times.len());
+
+        let m = times.len();
+        vals.resize((max_d + 1) * m * p, 0.0);
+        spline.eval_many_derivs(&times, max_d, &mut vals)?;
+        check_finite("joint derivative", &vals)?;
+        for (k, span) in (s0..s1).enumerate() {
+            let mut best = [[Best::NONE; MAX_DOF]; 4];
+            // `ends` has six derivative blocks; `scan` reads the first max_d + 1 of them.
+            scan(&mut best, &ends, nb, k, b[span]);
+            scan(&mut best, &ends, nb, k + 1, b[span + 1]);
+            let own = starts[k]..starts[k + 1];
+            for (i, &t) in own.clone().zip(&times[own]) {
+                scan(&mut best, &vals, m, i, t);
+            }
+            for (&kind, best_r) in kinds.iter().zip(&best) {
+                for (j, bj) in best_r.iter().enumerate().take(p) {
+                    tally.offer(Peak {
+                        kind,
+                        joint: Some(j),
+                        span,
+                        time: s * bj.t,
+                        ratio: bj.ratio,
+                        tangential: 0.0,
+                        normal: 0.0,
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
+}

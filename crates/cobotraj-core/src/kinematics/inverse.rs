@@ -1,0 +1,360 @@
+//! Inverse kinematics along a path: every point seeded with the previous point's solution so
+//! that the path stays on one branch, by the paper arm's closed form ([`super::paper_arm`]) or
+//! damped least squares ([`super::dls`]); the cheap reach test of the request scan; and the
+//! errors, each naming the point's index: out of reach, reachable only outside the joint
+//! ranges, or near a singularity.
+
+use nalgebra::{Isometry3, Vector3};
+
+use super::chain::Frame;
+use super::dls::{Dls, Outcome, Target};
+use super::forward::{check_finite_rows, position_condition};
+use super::paper_arm::{PaperArm, Solution};
+use super::{Robot, MAX_DOF};
+use crate::checks::check_positive;
+use crate::error::{PlanError, Result};
+use crate::path::Point;
+use crate::tolerances::{IK_TOL_MM, IK_TOL_RAD, REACH_SLACK, SINGULAR_COND};
+
+/// Default iteration cap of the numerical IK. From a neighbouring point's solution it
+/// converges in 3-6 iterations; the cap only ends hopeless solves.
+pub const IK_MAX_ITERATIONS: usize = 100;
+
+/// How [`Robot::ik_path`] solves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum IkMethod {
+    /// Closed form when the robot has one (the paper's arm), damped least squares otherwise.
+    #[default]
+    Auto,
+    /// Damped least squares always (position only: on the paper arm the pitch is then free).
+    Numerical,
+}
+
+/// Options of the inverse kinematics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IkOptions {
+    pub method: IkMethod,
+    /// Position tolerance (mm).
+    pub tol_mm: f64,
+    /// Orientation tolerance (rad), full-pose tasks only.
+    pub tol_rad: f64,
+    /// Iteration cap of the numerical IK.
+    pub max_iterations: usize,
+    /// Accept points whose position Jacobian's condition number exceeds [`SINGULAR_COND`].
+    pub allow_singular: bool,
+}
+
+impl Default for IkOptions {
+    fn default() -> Self {
+        IkOptions {
+            method: IkMethod::Auto,
+            tol_mm: IK_TOL_MM,
+            tol_rad: IK_TOL_RAD,
+            max_iterations: IK_MAX_ITERATIONS,
+            allow_singular: false,
+        }
+    }
+}
+
+impl IkOptions {
+    pub fn validate(&self) -> Result<()> {
+        check_positive("tol_mm", self.tol_mm)?;
+        check_positive("tol_rad", self.tol_rad)?;
+        if self.max_iterations == 0 {
+            return Err(PlanError::invalid("max_iterations must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// One numerical IK solve, whether or not it converged.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IkSolution {
+    /// Joint angles (rad), inside the ranges.
+    pub q: Vec<f64>,
+    /// Both residuals within tolerance.
+    pub converged: bool,
+    pub iterations: usize,
+    /// Distance of the tool from the target (mm).
+    pub residual_mm: f64,
+    /// Angle between the tool's and the target's orientation (rad); 0 for a position task.
+    pub residual_rad: f64,
+    /// Condition number of the position Jacobian at `q`.
+    pub condition: f64,
+}
+
+impl Robot {
+
+    /// Joint angles (flat row-major `N × p`, rad) reaching `points` (mm) in order, each seeded
+    /// with the previous point's solution; the first with `seed` (default: all zeros, the paper's
+    /// initial pose, clamped into the ranges). Errors name the point's index.
+    pub fn ik_path(
+        &self,
+        points: &[Point],
+        seed: Option<&[f64]>,
+        opts: &IkOptions,
+    ) -> Result<Vec<f64>> {
+        opts.validate()?;
+        check_points(points)?;
+        let n = self.dof();
+        let solver = PointSolver::new(self, opts);
+        let mut prev = self.first_seed(seed)?;
+        let mut out = Vec::with_capacity(points.len() * n);
+        for (i, p) in points.iter().enumerate() {
+            prev = solver.solve(i, p, &prev)?;
+            out.extend_from_slice(&prev[..n]);
+        }
+        Ok(out)
+    }
+
+    /// [`Robot::ik_path`] that goes on after a failure: the error of every point that fails,
+    /// each point seeded with the last solved one. Points for which `skip(i)` holds are left
+    /// out (their index is kept in the errors of the others).
+    pub fn ik_failures(
+        &self,
+        points: &[Point],
+        opts: &IkOptions,
+        skip: impl Fn(usize) -> bool,
+    ) -> Result<Vec<PlanError>> {
+        opts.validate()?;
+        let solver = PointSolver::new(self, opts);
+        let mut prev = self.first_seed(None)?;
+        let mut failures = Vec::new();
+        for (i, p) in points.iter().enumerate() {
+            if skip(i) {
+                continue;
+            }
+            check_points(std::slice::from_ref(p)).map_err(|e| PlanError::invalid_at(i, e.message()))?;
+            match solver.solve(i, p, &prev) {
+                Ok(q) => prev = q,
+                Err(e) => failures.push(e),
+            }
+        }
+        Ok(failures)
+    }
+
+    /// The cheap test of reach, no IK: `Some(error)` if `p` (point `i`, mm) is certainly out of
+    /// reach. For the paper's arm solved in closed form (`IkMethod::Auto`) it is exact (the
+    /// wrist outside the 2R annulus for both arm postures); for any other chain a bound: farther
+    /// from the base than the sum of the link translations `sqrt(a² + d²)` and the tool offset.
+    pub fn reach_error(&self, i: usize, p: &Point, opts: &IkOptions) -> Option<PlanError> {
+        if let (Some(arm), IkMethod::Auto) = (&self.closed_form, opts.method) {
+            return arm.out_of_reach(p).map(|wrist_mm| out_of_reach_error(i, p, wrist_mm));
+        }
+        let reach = self.links().iter().map(|l| l.a_mm.hypot(l.d_mm)).sum::<f64>() + self.tool().translation.vector.norm();
+        let dist = (Vector3::from(*p) - self.base().translation.vector).norm();
+        (dist > reach * (1.0 + REACH_SLACK)).then(|| PlanError::UnreachablePoint {
+            message: format!(
+                "point {i} {} is out of reach: it is {dist:.3} mm from the base, the chain reaches \
+                 at most {reach:.3} mm",
+                fmt_point(p)
+            ),
+            index: i,
+        })
+    }
+
+    /// The seed of a path's first point: `seed` (default zeros) clamped into the ranges.
+    fn first_seed(&self, seed: Option<&[f64]>) -> Result<[f64; MAX_DOF]> {
+        let mut prev = [0.0; MAX_DOF];
+        if let Some(s) = seed {
+            self.check_config("seed", s)?;
+            prev[..self.dof()].copy_from_slice(s);
+        }
+        let (lo, hi) = (&self.limits.range_lo, &self.limits.range_hi);
+        for ((v, &l), &h) in prev.iter_mut().zip(lo).zip(hi) {
+            *v = v.clamp(l, h);
+        }
+        Ok(prev)
+    }
+
+    /// Numerical IK (damped least squares, ranges respected) of one tool position from `seed`.
+    /// Not converging is not an error: see [`IkSolution::converged`].
+    pub fn ik_position(
+        &self,
+        target: &Point,
+        seed: &[f64],
+        opts: &IkOptions,
+    ) -> Result<IkSolution> {
+        opts.validate()?;
+        check_points(std::slice::from_ref(target))?;
+        self.ik_numerical(&Target::Position(Vector3::from(*target)), seed, opts)
+    }
+
+    /// Numerical IK of one full tool pose (position and orientation) from `seed`. On a chain
+    /// with fewer than 6 joints only poses the chain can take are reachable.
+    pub fn ik_pose(
+        &self,
+        target: &Isometry3<f64>,
+        seed: &[f64],
+        opts: &IkOptions,
+    ) -> Result<IkSolution> {
+        opts.validate()?;
+        let finite = target
+            .translation
+            .vector
+            .iter()
+            .chain(target.rotation.coords.iter())
+            .all(|v| v.is_finite());
+        if !finite {
+            return Err(PlanError::invalid("the target pose has a non-finite entry"));
+        }
+        self.ik_numerical(&Target::Pose(Frame::from_isometry(target)), seed, opts)
+    }
+
+
+    fn ik_numerical(&self, target: &Target, seed: &[f64], opts: &IkOptions) -> Result<IkSolution> {
+        self.check_config("seed", seed)?;
+        let n = self.dof();
+        let sol = Dls::new(self, opts, true).solve(target, seed);
+        Ok(IkSolution {
+            q: sol.q[..n].to_vec(),
+            converged: sol.converged,
+            iterations: sol.iterations,
+            residual_mm: sol.residual_mm,
+            residual_rad: sol.residual_rad,
+            condition: position_condition(&self.chain.forward(&sol.q[..n])),
+        })
+    }
+
+    /// The constrained solve of point `i` failed: solve again ignoring the ranges. A solution
+    /// inside the ranges after all is returned; one outside them is a `JointRange` error, no
+    /// solution an `UnreachablePoint`.
+    fn retry_without_ranges(
+        &self,
+        i: usize,
+        p: &Point,
+        target: &Target,
+        seed: &[f64],
+        opts: &IkOptions,
+    ) -> Result<Outcome> {
+        let free = Dls::new(self, opts, false).solve(target, seed);
+        if !free.converged {
+            return Err(PlanError::UnreachablePoint {
+                message: format!(
+                    "point {i} {} is out of reach: the numerical IK (seeded from the previous point) \
+                     stopped {:.3e} mm away after {} iterations",
+                    fmt_point(p),
+                    free.residual_mm,
+                    free.iterations
+                ),
+                index: i,
+            });
+        }
+        let lim = &self.limits;
+        let worst = (0..self.dof())
+            .map(|j| {
+                (
+                    j,
+                    (lim.range_lo[j] - free.q[j]).max(free.q[j] - lim.range_hi[j]),
+                )
+            })
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        match worst {
+            Some((j, excess)) if excess > 0.0 => Err(self.range_error(i, p, j, free.q[j])),
+            _ => Ok(free),
+        }
+    }
+
+    fn range_error(&self, i: usize, p: &Point, joint: usize, angle: f64) -> PlanError {
+        PlanError::JointRange {
+            message: format!(
+                "point {i} {} is reachable only outside the joint ranges: joint {joint} would need \
+                 {angle:.6} rad, its range is [{:.6}, {:.6}] rad",
+                fmt_point(p),
+                self.limits.range_lo[joint],
+                self.limits.range_hi[joint]
+            ),
+            index: i,
+            joint,
+        }
+    }
+
+}
+
+/// The IK of one path point from the previous point's solution: the paper arm's closed form
+/// when it applies, else damped least squares (retried without the ranges to tell an
+/// unreachable point from one outside them).
+enum PointSolver<'a> {
+    ClosedForm { robot: &'a Robot, arm: PaperArm, max_condition: f64 },
+    Numerical { robot: &'a Robot, dls: Dls<'a>, opts: &'a IkOptions },
+}
+
+impl<'a> PointSolver<'a> {
+    fn new(robot: &'a Robot, opts: &'a IkOptions) -> Self {
+        match (robot.closed_form, opts.method) {
+            (Some(arm), IkMethod::Auto) => {
+                let max_condition = if opts.allow_singular { f64::INFINITY } else { SINGULAR_COND };
+                PointSolver::ClosedForm { robot, arm, max_condition }
+            }
+            _ => PointSolver::Numerical { robot, dls: Dls::new(robot, opts, true), opts },
+        }
+    }
+
+    /// Joint angles (the first `dof` entries) reaching point `i` at `p`; errors name `i`.
+    fn solve(&self, i: usize, p: &Point, prev: &[f64; MAX_DOF]) -> Result<[f64; MAX_DOF]> {
+        match self {
+            PointSolver::ClosedForm { robot, arm, max_condition } => {
+                let (lo, hi) = (&robot.limits.range_lo[..], &robot.limits.range_hi[..]);
+                let prev4 = [prev[0], prev[1], prev[2], prev[3]];
+                match arm.select(&arm.geometry(p), &prev4, lo, hi, *max_condition) {
+                    Solution::Found { q } => {
+                        let mut out = [0.0; MAX_DOF];
+                        out[..4].copy_from_slice(&q);
+                        Ok(out)
+                    }
+                    Solution::Singular { condition, .. } => Err(singularity_error(i, p, condition)),
+                    Solution::OutOfRange { joint, angle } => Err(robot.range_error(i, p, joint, angle)),
+                    Solution::OutOfReach { wrist_mm } => Err(out_of_reach_error(i, p, wrist_mm)),
+                }
+            }
+            PointSolver::Numerical { robot, dls, opts } => {
+                let n = robot.dof();
+                let target = Target::Position(Vector3::from(*p));
+                let mut sol = dls.solve(&target, &prev[..n]);
+                if !sol.converged {
+                    sol = robot.retry_without_ranges(i, p, &target, &prev[..n], opts)?;
+                }
+                let condition = position_condition(&robot.chain.forward(&sol.q[..n]));
+                if condition > SINGULAR_COND && !opts.allow_singular {
+                    return Err(singularity_error(i, p, condition));
+                }
+                Ok(sol.q)
+            }
+        }
+    }
+}
+
+/// Point `i` out of the paper arm's reach with the pitch held: its wrist is `wrist_mm` from the
+/// shoulder.
+fn out_of_reach_error(i: usize, p: &Point, wrist_mm: f64) -> PlanError {
+    let (rmin, rmax) = PaperArm::reach_mm();
+    PlanError::UnreachablePoint {
+        message: format!(
+            "point {i} {} is out of reach: with the pitch held the wrist would be \
+             {wrist_mm:.3} mm from the shoulder, outside [{rmin}, {rmax}] mm",
+            fmt_point(p)
+        ),
+        index: i,
+    }
+}
+
+
+fn check_points(points: &[Point]) -> Result<()> {
+    check_finite_rows("point", points)
+}
+
+fn singularity_error(i: usize, p: &Point, condition: f64) -> PlanError {
+    PlanError::Singularity {
+        message: format!(
+            "point {i} {} is at or near a singularity: the position Jacobian's condition number \
+             {condition:.3e} exceeds {SINGULAR_COND:.0e}",
+            fmt_point(p)
+        ),
+        index: i,
+        condition,
+    }
+}
+
+fn fmt_point(p: &Point) -> String {
+    format!("({:.6}, {:.6}, {:.6}) mm", p[0], p[1], p[2])
+}

@@ -1,0 +1,46 @@
+//! What `plan` takes besides the points and the robot: the tool's limits, the joints' jerk
+//! limits, the subdivision step, the IK's options and the repair's budget. Plain fields
+//! (`Option` where absent); [`crate::validate`] checks them before any maths.
+
+use crate::certify::Limits;
+use crate::kinematics::{IkOptions, Robot};
+use crate::tolerances::MAX_REPAIR_ROUNDS;
+
+/// Everything `plan` takes besides the points and the robot. Units mm, rad, s.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanOptions {
+    /// Tool speed limit, mm/s.
+    pub v_max: f64,
+    /// Tool acceleration (norm) limit, mm/s².
+    pub a_max: f64,
+    /// Tool jerk (norm) limit, mm/s³ (certified; met by the repair and the global scale).
+    pub j_max: Option<f64>,
+    /// Joint jerk limits, rad/s³; `None` = the robot's own (if any).
+    pub joint_j_max: Option<Vec<f64>>,
+    /// Subdivide segments longer than this (mm) into linear points before planning.
+    pub l_step: Option<f64>,
+    pub ik: IkOptions,
+    /// Refits of the local repair before the global time scale.
+    pub max_repair_rounds: usize,
+}
+
+impl PlanOptions {
+    /// The tool's speed (mm/s) and acceleration (mm/s²) limits, everything else by default.
+    pub fn new(v_max: f64, a_max: f64) -> Self {
+        PlanOptions {
+            v_max,
+            a_max,
+            j_max: None,
+            joint_j_max: None,
+            l_step: None,
+            ik: IkOptions::default(),
+            max_repair_rounds: MAX_REPAIR_ROUNDS,
+        }
+    }
+
+    /// The limits a plan on `robot` is certified against: the robot's joint limits (with
+    /// `joint_j_max` as their jerk limits, if given) and these tool limits.
+    pub fn limits(&self, robot: &Robot) -> Limits {
+        Limits::new(robot, self.joint_j_max.as_deref(), self.v_max, self.a_max, self.j_max)
+    }
+}

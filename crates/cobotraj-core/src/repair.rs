@@ -1,0 +1,162 @@
+//! Stage 6's repair (beyond the paper): fit, certify, and where a limit breaks lower the timing's
+//! caps there and fit again; what is left after the last refit is removed by one global time
+//! scale, which always ends.
+//!
+//! ```text
+//!  ┌► timing (stage 4) ─► quintic fit (stage 5) ─► certify ─┐   at most max_repair_rounds refits
+//!  └──────── lower caps and accelerations at the spans ◄────┘   of spans over REPAIR_THRESHOLD
+//!  ─► global time scale s ≥ 1 for the rest ─► certificate scaled with it (or certified again)
+//! ```
+//! The local repair works per violating span k, on the v² caps of its two end points and on its
+//! average acceleration (rules from the timing prototype, `docs/research/timing-prototype/`),
+//! with `mu` = [`REPAIR_SHARE`]:
+//! - tool acceleration mostly normal (tangential part `a_t < 0.6 mu a_m`): v² times
+//!   `sqrt((mu a_m)² - a_t²) / a_N` (the normal part scales with v²); otherwise v² and the
+//!   segment's acceleration both times `mu a_m / |a|`;
+//! - joint acceleration: both times `mu / ratio`; speeds: v² times `(mu / ratio)²`;
+//!   jerk: both times `(mu / ratio)^(2/3)` (jerk scales with v³ along a fixed path).
+//!
+//! Spans only a little over (ratio ≤ [`REPAIR_THRESHOLD`]) are left to the global scale, which
+//! divides velocities by s, accelerations by s², jerks by s³.
+
+use crate::bspline::{fit_quintic_at_rest, QuinticSpline};
+use crate::certify::{certify, Certificate, CertifyOptions, LimitKind, Limits, Peak};
+use crate::checks::check_duration;
+use crate::error::{PlanError, Result};
+use crate::kinematics::Robot;
+use crate::lookahead::CartesianLimits;
+use crate::timing::{Geometry, Timing, TimingState};
+use crate::tolerances::{REPAIR_SHARE, REPAIR_THRESHOLD, RESCALE_WITHOUT_RESAMPLING, SCALE_HEADROOM};
+use crate::trajectory::RepairRound;
+
+/// The last fit of the local repair: the spline, its certificate, the timing it was fitted to,
+/// and every round.
+pub struct Fitted {
+    pub spline: QuinticSpline,
+    pub cert: Certificate,
+    pub timing: Timing,
+    pub rounds: Vec<RepairRound>,
+}
+
+/// Time, fit and certify the joint path `q` (row-major `n × p`) over the geometry `geom`,
+/// repairing locally up to `max_rounds` times. `check` sees every fit's certificate first and
+/// may end the plan (a joint range broken between two points is not repaired by slowing down).
+#[allow(clippy::too_many_arguments)]
+pub fn fit_with_local_repair(
+    geom: &Geometry,
+    q: &[f64],
+    robot: &Robot,
+    cart: &CartesianLimits,
+    limits: &Limits,
+    max_rounds: usize,
+    check: impl Fn(&Certificate) -> Result<()>,
+) -> Result<Fitted> {
+    let p = robot.dof();
+    let mut state = geom.initial_state();
+    let mut rounds = Vec::new();
+    // Sampled a little denser than asked, so that a final time scale up to
+    // RESCALE_WITHOUT_RESAMPLING keeps the requested spacing and its certificate follows from
+    // this one by `Certificate::time_scaled`, without a second certification.
+    let defaults = CertifyOptions::default();
+    let dense = CertifyOptions { max_sample_dt: defaults.max_sample_dt / RESCALE_WITHOUT_RESAMPLING, ..defaults };
+    loop {
+        let timing = geom.timing(cart, &limits.joint, &state)?;
+        check_duration(timing.times[timing.times.len() - 1])?;
+        let spline = fit_quintic_at_rest(&timing.times, q, p)?;
+        let cert = certify(&spline, 1.0, robot, limits, &dense)?;
+        let worst = cert.max_ratio.iter().copied().fold(0.0, f64::max);
+        rounds.push(RepairRound { duration: spline.t_end(), worst_ratio: worst, violations: cert.violations.len() });
+        check(&cert)?;
+        let to_repair: Vec<_> = cert.violations.iter().filter(|pk| pk.ratio > REPAIR_THRESHOLD).collect();
+        if to_repair.is_empty() || rounds.len() > max_rounds {
+            return Ok(Fitted { spline, cert, timing, rounds });
+        }
+        state = repair(&state, &timing.speeds, &to_repair, limits.tool_a_max);
+    }
+}
+
+/// The global time scale for what the local repair left (velocity ~ 1/s, acceleration ~ 1/s²,
+/// jerk ~ 1/s³): the scaled spline, its certificate and the scale. Up to
+/// [`RESCALE_WITHOUT_RESAMPLING`] the certificate is scaled with the spline; beyond it the tool
+/// samples would end too far apart, so the scaled spline is certified again and, rarely,
+/// stretched once more.
+pub fn global_time_scale(fitted: &Fitted, robot: &Robot, limits: &Limits) -> Result<(QuinticSpline, Certificate, f64)> {
+    let p = robot.dof();
+    let mut scale = 1.0f64;
+    let (mut spline, mut cert) = (fitted.spline.clone(), fitted.cert.clone());
+    for _ in 0..4 {
+        let r = |k: LimitKind| cert.max_ratio[k as usize];
+        let needed = 1.0f64
+            .max(r(LimitKind::JointVelocity))
+            .max(r(LimitKind::ToolSpeed))
+            .max(r(LimitKind::JointAcceleration).sqrt())
+            .max(r(LimitKind::ToolAcceleration).sqrt())
+            .max(r(LimitKind::JointJerk).cbrt())
+            .max(r(LimitKind::ToolJerk).cbrt());
+        if cert.ok && needed <= 1.0 {
+            break;
+        }
+        let step = needed * (1.0 + SCALE_HEADROOM);
+        scale *= step;
+        let knots: Vec<f64> = fitted.spline.knots().iter().map(|t| t * scale).collect();
+        spline = QuinticSpline::from_parts(knots, spline.control_points().to_vec(), p)?;
+        cert = if scale <= RESCALE_WITHOUT_RESAMPLING {
+            fitted.cert.time_scaled(scale)
+        } else {
+            certify(&spline, 1.0, robot, limits, &CertifyOptions::default())?
+        };
+    }
+    if !cert.ok {
+        return Err(PlanError::internal(format!(
+            "the trajectory failed certification after the global time scale {scale}: {:?}",
+            cert.worst
+        )));
+    }
+    Ok((spline, cert, scale))
+}
+
+/// One round of the local repair (module docs): new caps and acceleration factors, for the tool
+/// acceleration limit `a_max` (mm/s²).
+fn repair(st: &TimingState, speeds: &[f64], peaks: &[&Peak], a_max: f64) -> TimingState {
+    let n = speeds.len();
+    let mu = REPAIR_SHARE;
+    let mut fv = vec![1.0f64; n - 1];
+    let mut fa = vec![1.0f64; n - 1];
+    for pk in peaks {
+        let k = pk.span.min(n - 2);
+        match pk.kind {
+            LimitKind::ToolAcceleration => {
+                let lim = mu * a_max;
+                let (at, an) = (pk.tangential, pk.normal);
+                let total = (at * at + an * an).sqrt().max(f64::MIN_POSITIVE);
+                if at < 0.6 * lim && an > 0.0 {
+                    fv[k] = fv[k].min((lim * lim - at * at).max(0.0).sqrt() / an);
+                } else {
+                    fv[k] = fv[k].min(lim / total);
+                    fa[k] = fa[k].min(lim / total);
+                }
+            }
+            LimitKind::JointAcceleration => {
+                fv[k] = fv[k].min(mu / pk.ratio);
+                fa[k] = fa[k].min(mu / pk.ratio);
+            }
+            LimitKind::ToolSpeed | LimitKind::JointVelocity => fv[k] = fv[k].min((mu / pk.ratio).powi(2)),
+            LimitKind::JointJerk | LimitKind::ToolJerk => {
+                let f = (mu / pk.ratio).powf(2.0 / 3.0);
+                fv[k] = fv[k].min(f);
+                fa[k] = fa[k].min(f);
+            }
+            LimitKind::JointRange => {}
+        }
+    }
+    let mut cap2 = st.cap2.clone();
+    // The end points are at rest by the boundary conditions, not by a cap: leave them.
+    for i in 1..n - 1 {
+        let f = fv[i - 1].min(fv[i]);
+        if f < 1.0 {
+            cap2[i] = cap2[i].min(speeds[i] * speeds[i] * f);
+        }
+    }
+    let accel_factor = st.accel_factor.iter().zip(&fa).map(|(a, b)| a.min(*b)).collect();
+    TimingState { cap2, accel_factor }
+}

@@ -1,0 +1,178 @@
+//! The planned polyline: the input's distinct points with linear points on every segment, so
+//! that the quintic fit of stage 5 meets points dense and even enough to follow the path.
+//!
+//! ```text
+//!  input ──► merge duplicates ──► per point the piece size it wants:     ──► pieces per segment,
+//!  points    (Polyline)           min(neighbouring lengths, l_step),        graded from both ends
+//!                                 v_max²/(8 a_max) at the ends and at       (growth ≤ 1.5x), the
+//!                                 sharp corners, 0.05 mm at reversals       middle shared evenly
+//! ```
+//! A quintic through sparse or uneven points rings: four points on 50 mm with a reversal once
+//! took the tool 128 mm off the path, a 60 mm segment beside 0.5 mm ones swung a joint 12 % of
+//! its range past its bound. The maps between input and planned points let every error name the
+//! caller's index.
+
+use crate::error::{PlanError, Result};
+use crate::options::PlanOptions;
+use crate::path::{Point, Polyline};
+use crate::tolerances::{CORNER_K, DUPLICATE_MM, MAX_PIECE_MM, PIECE_COUNT_SLACK, REVERSAL_K, REVERSAL_PIECE_MM};
+
+/// The planned polyline and its maps to and from the input points.
+#[derive(Debug, Clone)]
+pub struct PlannedPath {
+    /// The distinct input points plus the linear points.
+    pub path: Polyline,
+    /// For every input point, the index of its planned point.
+    pub input_to_planned: Vec<usize>,
+    /// For every planned point, the first input point mapped to it, or for a linear point the
+    /// input point before it.
+    pub planned_to_input: Vec<usize>,
+}
+
+impl PlannedPath {
+    /// Subdivide `points` (see the module docs) for the limits and `l_step` of `opts`.
+    pub fn new(points: &[Point], opts: &PlanOptions) -> Result<PlannedPath> {
+        let (path, input_to_planned) = planned_path(points, opts)?;
+        let mut planned_to_input = vec![0usize; path.n_points()];
+        for (inp, &pl) in input_to_planned.iter().enumerate().rev() {
+            planned_to_input[pl] = inp;
+        }
+        for i in 1..planned_to_input.len() {
+            if input_to_planned[planned_to_input[i]] != i {
+                planned_to_input[i] = planned_to_input[i - 1];
+            }
+        }
+        Ok(PlannedPath { path, input_to_planned, planned_to_input })
+    }
+
+    /// The input point at or before planned point `k`.
+    pub fn input_at(&self, k: usize) -> usize {
+        self.planned_to_input[k.min(self.planned_to_input.len() - 1)]
+    }
+
+    /// Planned point `k` is an input point (not a linear point).
+    pub fn is_input_point(&self, k: usize) -> bool {
+        self.input_to_planned.get(self.input_at(k)) == Some(&k)
+    }
+
+    /// The first input point after span `k` of the planned path (the last input point at most).
+    pub fn input_after_span(&self, k: usize) -> usize {
+        self.input_to_planned.partition_point(|&pl| pl <= k).min(self.input_to_planned.len() - 1)
+    }
+
+    /// Re-point an error about planned point `i` to the first input point that became it.
+    pub fn at_input(&self, e: PlanError) -> PlanError {
+        let remap = |i: usize| self.planned_to_input.get(i).copied().unwrap_or(i);
+        let fix = |m: String, i: usize, j: usize| m.replacen(&format!("point {i} "), &format!("point {j} "), 1);
+        match e {
+            PlanError::UnreachablePoint { message, index } => {
+                let j = remap(index);
+                PlanError::UnreachablePoint { message: fix(message, index, j), index: j }
+            }
+            PlanError::JointRange { message, index, joint } => {
+                let j = remap(index);
+                PlanError::JointRange { message: fix(message, index, j), index: j, joint }
+            }
+            PlanError::Singularity { message, index, condition } => {
+                let j = remap(index);
+                PlanError::Singularity { message: fix(message, index, j), index: j, condition }
+            }
+            other => other,
+        }
+    }
+}
+
+/// Positions (from 0, excluding `l`) of the pieces of a segment of length `l` whose pieces start
+/// at size `h0`, end at size `h1`, never exceed `hmax`, and grow by at most 1.5x from piece to
+/// piece: graded from both ends towards the middle, the middle gap shared out evenly.
+fn pieces(l: f64, h0: f64, h1: f64, hmax: f64, out: &mut Vec<f64>) {
+    const GROWTH: f64 = 1.5;
+    let (h0, h1) = (h0.min(hmax), h1.min(hmax));
+    if h0 >= 0.5 * l.min(2.0 * hmax) && h1 >= 0.5 * l.min(2.0 * hmax) {
+        // Neighbours at least half as long: equal pieces of at most hmax.
+        let c = (l / hmax - PIECE_COUNT_SLACK).ceil().max(1.0) as usize;
+        out.extend((0..c).map(|k| l * k as f64 / c as f64));
+        return;
+    }
+    let (mut left, mut a) = (vec![0.0], h0);
+    while left[left.len() - 1] + a < 0.5 * l {
+        left.push(left[left.len() - 1] + a);
+        a = (a * GROWTH).min(hmax);
+    }
+    let (mut right, mut b) = (vec![l], h1);
+    while right[right.len() - 1] - b > 0.5 * l {
+        right.push(right[right.len() - 1] - b);
+        b = (b * GROWTH).min(hmax);
+    }
+    // The gap in the middle: merged into the last left piece if small, else shared out.
+    let last_piece = |v: &Vec<f64>| if v.len() > 1 { (v[v.len() - 1] - v[v.len() - 2]).abs() } else { f64::INFINITY };
+    let (pl, pr) = (last_piece(&left), last_piece(&right));
+    let mut gap = right[right.len() - 1] - left[left.len() - 1];
+    if left.len() > 1 && gap < 0.5 * pl.min(pr) {
+        left.pop();
+        gap = right[right.len() - 1] - left[left.len() - 1];
+    }
+    let c = (gap / pl.min(pr).min(hmax) - PIECE_COUNT_SLACK).ceil().max(1.0) as usize;
+    let s0 = left[left.len() - 1];
+    out.extend_from_slice(&left);
+    out.extend((1..c).map(|k| s0 + gap * k as f64 / c as f64));
+    out.extend(right[1..].iter().rev());
+}
+
+/// Pieces per speed-change distance `v_max² / a_max` next to a point where the speed changes
+/// hard (the ends, reversals, sharp corners). With slow, brisk limits (1e-3 mm/s, 1e6 mm/s²)
+/// the tool reaches full speed within nanometres, and a quintic through points millimetres
+/// apart cannot follow that: from rest its peak speed is 15/8 of its mean, which the global
+/// time scale then pays for (measured: 1.87x the Cartesian time on a 1 mm line).
+pub const PIECES_PER_SPEED_CHANGE: f64 = 8.0;
+
+/// The polyline to plan: the input's distinct points with linear points on the segments, so
+/// that pieces are at most `l_step` (default [`MAX_PIECE_MM`]), grade smoothly between
+/// neighbours, shrink to [`REVERSAL_PIECE_MM`] where the path turns back on itself and to
+/// `v_max² / (PIECES_PER_SPEED_CHANGE a_max)` where the speed changes hard; and for every input
+/// point the index of its planned point.
+fn planned_path(points: &[Point], opts: &PlanOptions) -> Result<(Polyline, Vec<usize>)> {
+    let poly = Polyline::new(points)?;
+    let (n, m) = (poly.n_points(), poly.n_segments());
+    let hmax = opts.l_step.unwrap_or(MAX_PIECE_MM);
+    let h_speed_change = opts.v_max * opts.v_max / (PIECES_PER_SPEED_CHANGE * opts.a_max);
+    // Piece size wanted at every point: its neighbouring segments' length, small at reversals.
+    let mut h_point = vec![0.0; n];
+    for i in 0..n {
+        let l_in = if i > 0 { poly.lengths[i - 1] } else { f64::INFINITY };
+        let l_out = if i < m { poly.lengths[i] } else { f64::INFINITY };
+        let mut h = l_in.min(l_out).min(hmax);
+        // Never below a few merge distances, so that no piece is merged away.
+        let floor = (4.0 * DUPLICATE_MM).min(h);
+        let k = if i > 0 && i < m {
+            poly.turn_at(i) // Eq. 6
+        } else {
+            f64::INFINITY // the ends: at rest
+        };
+        if k >= CORNER_K {
+            h = h.min(h_speed_change.max(floor));
+        }
+        if k >= REVERSAL_K && k.is_finite() {
+            h = h.min(REVERSAL_PIECE_MM).min(l_in.min(l_out) / 4.0).max(floor);
+        }
+        h_point[i] = h;
+    }
+    let mut pts = Vec::with_capacity(n);
+    let mut merged_to_planned = Vec::with_capacity(n);
+    let mut at = Vec::new();
+    for i in 0..m {
+        merged_to_planned.push(pts.len());
+        let (p0, u, l) = (poly.points[i], poly.units[i], poly.lengths[i]);
+        at.clear();
+        pieces(l, h_point[i], h_point[i + 1], hmax.min(l), &mut at);
+        for &s in &at {
+            pts.push([p0[0] + u[0] * s, p0[1] + u[1] * s, p0[2] + u[2] * s]);
+        }
+    }
+    merged_to_planned.push(pts.len());
+    pts.push(poly.points[n - 1]);
+    let planned = Polyline::new(&pts)?;
+    // Through the planned polyline's own merge map, in case rounding merged a piece.
+    let map = poly.input_to_merged.iter().map(|&m| planned.input_to_merged[merged_to_planned[m]]).collect();
+    Ok((planned, map))
+}

@@ -1,0 +1,36 @@
+//! The one conversion of `plan`'s options: Python's `cobotraj._convert.plan_arguments` builds a
+//! `PlanOptions` once, and `plan`, `plan_batch`, `validate` and `problems` all take it.
+
+use cobotraj_core::options::PlanOptions as CoreOptions;
+use pyo3::prelude::*;
+
+/// The options of a plan (see `cobotraj.plan`): tool limits in mm/s, mm/s², mm/s³, joint jerk
+/// limits in rad/s³, `l_step` in mm; every argument is given (Python's `plan_arguments` holds
+/// the defaults). Values are checked by the core's request scan, not here.
+#[pyclass(frozen, module = "cobotraj._core", name = "PlanOptions")]
+pub struct PlanOptions {
+    pub(crate) inner: CoreOptions,
+}
+
+#[pymethods]
+impl PlanOptions {
+    #[new]
+    #[pyo3(signature = (v_max, a_max, j_max, joint_j_max, l_step, max_repair_rounds, allow_singular))]
+    fn new(v_max: f64, a_max: f64, j_max: Option<f64>, joint_j_max: Option<Vec<f64>>, l_step: Option<f64>, max_repair_rounds: usize, allow_singular: bool) -> Self {
+        let mut inner = CoreOptions::new(v_max, a_max);
+        inner.j_max = j_max;
+        inner.joint_j_max = joint_j_max;
+        inner.l_step = l_step;
+        inner.max_repair_rounds = max_repair_rounds;
+        inner.ik.allow_singular = allow_singular;
+        PlanOptions { inner }
+    }
+
+    fn __repr__(&self) -> String {
+        let o = &self.inner;
+        format!(
+            "PlanOptions(v_max={}, a_max={}, j_max={:?}, joint_j_max={:?}, l_step={:?}, max_repair_rounds={}, allow_singular={})",
+            o.v_max, o.a_max, o.j_max, o.joint_j_max, o.l_step, o.max_repair_rounds, o.ik.allow_singular
+        )
+    }
+}
