@@ -15,6 +15,19 @@ from .errors import invalid
 __all__ = ["lookahead", "cartesian_plan", "reference_path", "spiral_path", "Profile", "CartesianPlan"]
 
 
+def _arguments(points: Any, v_max: Any, a_max: Any, method: Any, l_step: Any, v_start: Any, v_end: Any) -> tuple[Any, ...]:
+    """The arguments of the Cartesian stage as the core takes them (mm, mm/s, mm/s²)."""
+    return (
+        as_points(points),
+        as_float(v_max, "v_max"),
+        as_float(a_max, "a_max"),
+        as_method(method),
+        as_optional_float(l_step, "l_step"),
+        as_float(v_start, "v_start"),
+        as_float(v_end, "v_end"),
+    )
+
+
 def lookahead(
     points: Any,
     v_max: float,
@@ -54,15 +67,7 @@ def lookahead(
         NaN/inf coordinates (with the point index), wrong shape or dtype, fewer than two
         distinct points, non-positive or NaN limits, end speeds that cannot be kept.
     """
-    return _core.lookahead(
-        as_points(points),
-        as_float(v_max, "v_max"),
-        as_float(a_max, "a_max"),
-        as_method(method),
-        as_optional_float(l_step, "l_step"),
-        as_float(v_start, "v_start"),
-        as_float(v_end, "v_end"),
-    )
+    return _core.lookahead(*_arguments(points, v_max, a_max, method, l_step, v_start, v_end))
 
 
 def cartesian_plan(
@@ -83,19 +88,11 @@ def cartesian_plan(
     clamped to ``[0, duration]``); ``linear_points()`` gives the break points plus the points
     every ``l_step`` mm with their times and speeds.
     """
-    return _core.cartesian_plan(
-        as_points(points),
-        as_float(v_max, "v_max"),
-        as_float(a_max, "a_max"),
-        as_method(method),
-        as_optional_float(l_step, "l_step"),
-        as_float(v_start, "v_start"),
-        as_float(v_end, "v_end"),
-    )
+    return _core.cartesian_plan(*_arguments(points, v_max, a_max, method, l_step, v_start, v_end))
 
 
 def reference_path() -> np.ndarray:
-    """The (686, 3) reference closed path (mm), generated from the table in DESIGN.md: lines and
+    """The (686, 3) reference closed path (mm), generated from the table in ``docs/pages/reference-path.md``: lines and
     arcs in the z = 0 plane, anticlockwise, the last point equal to the first."""
     return _core.reference_path()
 

@@ -22,7 +22,7 @@ use crate::path::Point;
 use crate::repair::{fit_with_local_repair, global_time_scale};
 use crate::subdivide::PlannedPath;
 use crate::timing::Geometry;
-use crate::trajectory::Trajectory;
+use crate::trajectory::{Trajectory, TrajectoryParts};
 use crate::validate::validate;
 
 /// Plan a certified, jerk-continuous joint trajectory through `points` (mm) for `robot`.
@@ -41,19 +41,18 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
         range_between_points(cert, &planned, &limits.joint)
     })?;
     let (spline, cert, scale) = global_time_scale(&fitted, robot, &limits)?;
-    let PlannedPath { path, input_to_planned, .. } = planned;
-    Ok(Trajectory::new(
-        robot.clone(),
+    let parts = TrajectoryParts {
+        robot: robot.clone(),
         limits,
         spline,
-        scale,
-        path,
-        input_to_planned,
-        fitted.timing.speeds,
-        cert,
-        fitted.rounds,
-        fitted.timing.joint_bound_segments,
-    ))
+        time_scale: scale,
+        path: planned.path,
+        input_to_planned: planned.input_to_planned,
+        lookahead_speeds: fitted.timing.speeds,
+        rounds: fitted.rounds,
+        joint_bound_segments: fitted.timing.joint_bound_segments,
+    };
+    Ok(Trajectory::certified(parts, cert))
 }
 
 /// Stage 3 on the planned points (row-major `n × p`). A linear point that fails is reported at

@@ -52,20 +52,33 @@ pub struct Report {
     pub rate_hz: f64,
 }
 
+/// What a trajectory is made of, as it is stored (a pickle holds exactly these): the robot,
+/// the limits, the joint splines in final (scaled) time and how they were obtained. No
+/// certificate: that is computed from these, never stored.
+#[derive(Debug, Clone)]
+pub struct TrajectoryParts {
+    pub robot: Robot,
+    pub limits: Limits,
+    pub spline: QuinticSpline,
+    /// The global time scale applied after the local repair (1 = none).
+    pub time_scale: f64,
+    /// The planned polyline (distinct input points plus linear points).
+    pub path: Polyline,
+    /// For every input point, its index among the planned points.
+    pub input_to_planned: Vec<usize>,
+    /// Tool speed at every planned point from the look-ahead (before the global scale), mm/s.
+    pub lookahead_speeds: Vec<f64>,
+    pub rounds: Vec<RepairRound>,
+    /// Segments whose time a joint set in Eq. 15.
+    pub joint_bound_segments: usize,
+}
+
 /// A certified joint trajectory.
 #[derive(Debug, Clone)]
 pub struct Trajectory {
-    robot: Robot,
-    limits: Limits,
-    spline: QuinticSpline,
-    time_scale: f64,
-    path: Polyline,
-    input_to_planned: Vec<usize>,
-    lookahead_speeds: Vec<f64>,
+    parts: TrajectoryParts,
     /// Set by the planner; for a trajectory rebuilt from parts, computed on first use.
     certificate: OnceLock<Certificate>,
-    rounds: Vec<RepairRound>,
-    joint_bound_segments: usize,
 }
 
 fn distance_to_segment(p: &Point, a: &Point, b: &Point) -> f64 {
@@ -81,93 +94,55 @@ fn norm3(v: &[f64]) -> f64 {
 }
 
 impl Trajectory {
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        robot: Robot,
-        limits: Limits,
-        spline: QuinticSpline,
-        time_scale: f64,
-        path: Polyline,
-        input_to_planned: Vec<usize>,
-        lookahead_speeds: Vec<f64>,
-        certificate: Certificate,
-        rounds: Vec<RepairRound>,
-        joint_bound_segments: usize,
-    ) -> Self {
-        Trajectory {
-            robot,
-            limits,
-            spline,
-            time_scale,
-            path,
-            input_to_planned,
-            lookahead_speeds,
-            certificate: OnceLock::from(certificate),
-            rounds,
-            joint_bound_segments,
-        }
+    /// The planner's trajectory with its certificate.
+    pub fn certified(parts: TrajectoryParts, certificate: Certificate) -> Self {
+        Trajectory { parts, certificate: OnceLock::from(certificate) }
     }
 
     /// A trajectory from its stored parts (a pickle): the parts are checked for consistency
     /// now, and the certificate is never taken from the store but computed again from the
     /// spline, the robot and the limits on first use ([`Trajectory::certificate`]), so that
     /// loading many trajectories costs no certification until one is asked for.
-    #[allow(clippy::too_many_arguments)]
-    pub fn from_parts(
-        robot: Robot,
-        limits: Limits,
-        spline: QuinticSpline,
-        time_scale: f64,
-        path: Polyline,
-        input_to_planned: Vec<usize>,
-        lookahead_speeds: Vec<f64>,
-        rounds: Vec<RepairRound>,
-        joint_bound_segments: usize,
-    ) -> Result<Self> {
+    pub fn from_parts(parts: TrajectoryParts) -> Result<Self> {
+        let TrajectoryParts { robot, limits, spline, path, input_to_planned, lookahead_speeds, .. } = &parts;
         if path.n_points() != spline.breakpoints().len() || lookahead_speeds.len() != path.n_points() {
             return Err(PlanError::invalid("inconsistent trajectory parts: points, speeds and knots differ in count"));
         }
         if let Some(&bad) = input_to_planned.iter().find(|&&i| i >= path.n_points()) {
             return Err(PlanError::invalid(format!("inconsistent trajectory parts: planned index {bad} out of range")));
         }
-        check_certifiable(&spline, 1.0, &robot, &limits, &CertifyOptions::default())?;
-        Ok(Trajectory {
-            robot,
-            limits,
-            spline,
-            time_scale,
-            path,
-            input_to_planned,
-            lookahead_speeds,
-            certificate: OnceLock::new(),
-            rounds,
-            joint_bound_segments,
-        })
+        check_certifiable(spline, 1.0, robot, limits, &CertifyOptions::default())?;
+        Ok(Trajectory { parts, certificate: OnceLock::new() })
+    }
+
+    /// The stored parts.
+    pub fn parts(&self) -> &TrajectoryParts {
+        &self.parts
     }
 
     pub fn duration(&self) -> f64 {
-        self.spline.t_end()
+        self.parts.spline.t_end()
     }
     pub fn robot(&self) -> &Robot {
-        &self.robot
+        &self.parts.robot
     }
     pub fn limits(&self) -> &Limits {
-        &self.limits
+        &self.parts.limits
     }
     /// The joint splines, in final (scaled) time.
     pub fn spline(&self) -> &QuinticSpline {
-        &self.spline
+        &self.parts.spline
     }
     pub fn time_scale(&self) -> f64 {
-        self.time_scale
+        self.parts.time_scale
     }
     /// The planned polyline (distinct input points plus linear points).
     pub fn path(&self) -> &Polyline {
-        &self.path
+        &self.parts.path
     }
     /// Tool speed at every planned point from the look-ahead (before the global scale), mm/s.
     pub fn lookahead_speeds(&self) -> &[f64] {
-        &self.lookahead_speeds
+        &self.parts.lookahead_speeds
     }
     /// The certificate of the final trajectory (the planner's; for one rebuilt from parts,
     /// certified now if not yet, with the default options).
@@ -175,51 +150,51 @@ impl Trajectory {
         if let Some(c) = self.certificate.get() {
             return Ok(c);
         }
-        let c = certify(&self.spline, 1.0, &self.robot, &self.limits, &CertifyOptions::default())?;
+        let c = self.verify()?;
         Ok(self.certificate.get_or_init(|| c))
     }
     /// Certify the final trajectory again, from its spline, robot and limits (the default
     /// options): what Python's `Trajectory.verify()` reports.
     pub fn verify(&self) -> Result<Certificate> {
-        certify(&self.spline, 1.0, &self.robot, &self.limits, &CertifyOptions::default())
+        certify(&self.parts.spline, 1.0, &self.parts.robot, &self.parts.limits, &CertifyOptions::default())
     }
     pub fn rounds(&self) -> &[RepairRound] {
-        &self.rounds
+        &self.parts.rounds
     }
     pub fn joint_bound_segments(&self) -> usize {
-        self.joint_bound_segments
+        self.parts.joint_bound_segments
     }
     /// Time of every planned point, s.
     pub fn times(&self) -> &[f64] {
-        self.spline.breakpoints()
+        self.parts.spline.breakpoints()
     }
     /// Time of every input point, s (a merged duplicate gets its twin's).
     pub fn input_times(&self) -> Vec<f64> {
         let t = self.times();
-        self.input_to_planned.iter().map(|&i| t[i]).collect()
+        self.parts.input_to_planned.iter().map(|&i| t[i]).collect()
     }
     /// For every input point, its index among the planned points.
     pub fn input_to_planned(&self) -> &[usize] {
-        &self.input_to_planned
+        &self.parts.input_to_planned
     }
 
     /// Joint derivatives `0..=max_deriv` at `times` (clamped to `[0, duration]`): `max_deriv + 1`
     /// blocks, each row-major `len(times) × p`.
     pub fn joint_states(&self, times: &[f64], max_deriv: usize) -> Result<Vec<f64>> {
-        let mut out = vec![0.0; (max_deriv + 1) * times.len() * self.spline.columns()];
-        self.spline.eval_many_derivs(times, max_deriv, &mut out)?;
+        let mut out = vec![0.0; (max_deriv + 1) * times.len() * self.parts.spline.columns()];
+        self.parts.spline.eval_many_derivs(times, max_deriv, &mut out)?;
         Ok(out)
     }
 
     /// Tool position (mm), velocity (mm/s) and acceleration (mm/s²) at `times`.
     pub fn tool_states(&self, times: &[f64]) -> Result<(Vec<Point>, Vec<Point>, Vec<Point>)> {
-        let m = times.len() * self.spline.columns();
+        let m = times.len() * self.parts.spline.columns();
         let st = self.joint_states(times, 2)?;
         let (q, rest) = st.split_at(m);
         let (qd, qdd) = rest.split_at(m);
-        let pos = self.robot.fk_positions(q)?;
-        let vel = self.robot.tool_velocities(q, qd)?.into_iter().map(|v| [v[0], v[1], v[2]]).collect();
-        let acc = self.robot.tool_accelerations(q, qd, qdd)?.into_iter().map(|a| [a[0], a[1], a[2]]).collect();
+        let pos = self.parts.robot.fk_positions(q)?;
+        let vel = self.parts.robot.tool_velocities(q, qd)?.into_iter().map(|v| [v[0], v[1], v[2]]).collect();
+        let acc = self.parts.robot.tool_accelerations(q, qd, qdd)?.into_iter().map(|a| [a[0], a[1], a[2]]).collect();
         Ok((pos, vel, acc))
     }
 
@@ -232,10 +207,10 @@ impl Trajectory {
         let n = ((t_end * rate_hz).ceil() as usize).max(1);
         let times: Vec<f64> = (0..=n).map(|k| t_end * k as f64 / n as f64).collect();
         let dt = t_end / n as f64;
-        let a_max = self.limits.tool_a_max;
+        let a_max = self.parts.limits.tool_a_max;
         let (mut sum_a, mut above_half, mut above_08, mut peak_v, mut peak_a, mut dev) = (0.0, 0.0, 0.0, 0.0f64, 0.0f64, 0.0f64);
-        let bp = self.spline.breakpoints();
-        let pts = &self.path.points;
+        let bp = self.parts.spline.breakpoints();
+        let pts = &self.parts.path.points;
         // In chunks, so that memory stays small at any rate.
         for chunk in times.chunks(8192) {
             let (pos, vel, acc) = self.tool_states(chunk)?;
@@ -269,9 +244,9 @@ impl Trajectory {
             max_ratio: cert.max_ratio,
             worst: cert.worst,
             max_deviation_mm: dev,
-            repair_rounds: self.rounds.len().saturating_sub(1),
-            time_scale: self.time_scale,
-            joint_bound_segments: self.joint_bound_segments,
+            repair_rounds: self.parts.rounds.len().saturating_sub(1),
+            time_scale: self.parts.time_scale,
+            joint_bound_segments: self.parts.joint_bound_segments,
             rate_hz,
         };
         if !(report.mean_tool_acceleration.is_finite() && dev.is_finite()) {

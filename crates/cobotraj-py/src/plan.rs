@@ -9,7 +9,7 @@ use cobotraj_core::bspline::QuinticSpline;
 use cobotraj_core::certify::{Certificate, LimitKind, Limits, Peak, N_LIMIT_KINDS};
 use cobotraj_core::path::Polyline;
 use cobotraj_core::planner::plan as core_plan;
-use cobotraj_core::trajectory::{RepairRound, Report, Trajectory};
+use cobotraj_core::trajectory::{RepairRound, Report, Trajectory, TrajectoryParts};
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -205,7 +205,7 @@ pub fn trajectory_from_parts(
         let path = Polyline::new(&pts)?;
         let limits = Limits::new(&robot, joint_j_max.as_deref(), tool_limits.0, tool_limits.1, tool_limits.2);
         let rounds = rounds.into_iter().map(|(duration, worst_ratio, violations)| RepairRound { duration, worst_ratio, violations }).collect();
-        Trajectory::from_parts(robot, limits, spline, time_scale, path, input_to_planned, lookahead_speeds, rounds, joint_bound_segments)
+        Trajectory::from_parts(TrajectoryParts { robot, limits, spline, time_scale, path, input_to_planned, lookahead_speeds, rounds, joint_bound_segments })
     })?;
     Ok(TrajectoryCore { inner })
 }

@@ -63,6 +63,25 @@ pub struct Spline {
 }
 
 impl Spline {
+    /// The shape of `t` and the derivative `nu` (with `through`: derivatives `0..=nu`, in blocks)
+    /// of every column at its times, evaluated with the GIL released.
+    fn evaluate(&self, py: Python<'_>, t: &Bound<'_, PyAny>, nu: usize, through: bool) -> Result<(Vec<usize>, Vec<f64>)> {
+        let t = convert::real(t, "t")?;
+        let ts = c_order(&t);
+        let (ts, spline) = (&*ts, &self.inner);
+        let out = run(py, move || {
+            let blocks = if through { nu + 1 } else { 1 };
+            let mut out = vec![0.0; blocks * ts.len() * spline.columns()];
+            if through {
+                spline.eval_many_derivs(ts, nu, &mut out)?;
+            } else {
+                spline.eval_many(ts, nu, &mut out)?;
+            }
+            Ok(out)
+        })?;
+        Ok((t.shape().to_vec(), out))
+    }
+
     /// The shape of one evaluation at times of shape `tshape`: `tshape + (p,)`, or `tshape` for
     /// a 1-D spline.
     fn value_shape(&self, tshape: &[usize]) -> Vec<usize> {
@@ -155,16 +174,7 @@ impl Spline {
     #[pyo3(signature = (t, nu = None))]
     fn __call__<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>, nu: Option<&Bound<'py, PyAny>>) -> Result<Py<PyAny>> {
         let nu = nu.map_or(Ok(0), |nu| convert::index(nu, "nu", "a derivative order", DEGREE))?;
-        let t = convert::real(t, "t")?;
-        let tshape = t.shape().to_vec();
-        let ts = c_order(&t);
-        let ts = &*ts;
-        let spline = &self.inner;
-        let out = run(py, move || {
-            let mut out = vec![0.0; ts.len() * spline.columns()];
-            spline.eval_many(ts, nu, &mut out)?;
-            Ok(out)
-        })?;
+        let (tshape, out) = self.evaluate(py, t, nu, false)?;
         if tshape.is_empty() && self.vector {
             return Ok(out[0].into_py_any(py)?);
         }
@@ -180,16 +190,7 @@ impl Spline {
         max_nu: Option<&Bound<'py, PyAny>>,
     ) -> Result<Bound<'py, PyTuple>> {
         let max_nu = max_nu.map_or(Ok(3), |m| convert::index(m, "max_nu", "a derivative order", DEGREE))?;
-        let t = convert::real(t, "t")?;
-        let tshape = t.shape().to_vec();
-        let ts = c_order(&t);
-        let ts = &*ts;
-        let spline = &self.inner;
-        let out = run(py, move || {
-            let mut out = vec![0.0; (max_nu + 1) * ts.len() * spline.columns()];
-            spline.eval_many_derivs(ts, max_nu, &mut out)?;
-            Ok(out)
-        })?;
+        let (tshape, out) = self.evaluate(py, t, max_nu, true)?;
         if tshape.is_empty() && self.vector {
             return Ok(PyTuple::new(py, out)?);
         }
