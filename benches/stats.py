@@ -1,5 +1,5 @@
 """Timing helpers shared by the benchmark scripts: repeated runs after one warm-up, reported as
-median, interquartile range and worst (STYLE 11)."""
+median, interquartile range and worst, against a peer measured in the same run."""
 
 from __future__ import annotations
 

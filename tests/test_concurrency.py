@@ -2,7 +2,7 @@
 once give bitwise the serial results, errors raised in threads stay in their threads, and
 planning many paths (failures included) keeps the process's memory flat.
 
-COBOTRAJ_LEAK_PLANS sets how many plans the memory test makes (default 2000; the issue's
+COBOTRAJ_LEAK_PLANS sets how many plans the memory test makes (default 2000; the long run of
 10,000 is `COBOTRAJ_LEAK_PLANS=10000 pytest tests/test_concurrency.py -s`)."""
 
 from __future__ import annotations

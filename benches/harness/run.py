@@ -280,7 +280,7 @@ def md_grid(res: dict) -> list[str]:
            "with the limits as they are and once with every limit given to TOPP-RA scaled by "
            f"{grid_search.MARGIN:g}. Failing grids are timed once (grids the peer table already ran are "
            "reused, with its times), the passing one over repeated runs. × cobotraj = TOPP-RA time / "
-           "cobotraj plan() on the same shape (the issue's target: ≥ 1000).", "",
+           "cobotraj plan() on the same shape (the target: ≥ 1000).", "",
            "| shape | limits given | first passing grid | its time | × cobotraj plan() | duration (s) | search ended |",
            "|---|---|---|---|---|---|---|"]
     for s in res["grid_search"]:

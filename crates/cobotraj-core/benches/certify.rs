@@ -1,4 +1,4 @@
-//! Criterion bench of stage 6, the certification (DESIGN §6), on the reference scenario: the
+//! Criterion bench of stage 6, the certification (`docs/pages/certificate.md`), on the reference scenario: the
 //! paper arm's closed-form IK of the reference path, fitted at rest with the Cartesian plan's
 //! times, checked against the Tab. 5 joint limits and 200 mm/s, 100 mm/s².
 //!

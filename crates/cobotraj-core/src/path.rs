@@ -178,7 +178,7 @@ enum Primitive {
     Arc { centre: [f64; 2], r: f64, from_deg: f64, to_deg: f64 },
 }
 
-/// The reference closed path of DESIGN.md ("The reference scenario"): 686 points in the z = 0
+/// The reference closed path (`docs/pages/reference-path.md`): 686 points in the z = 0
 /// plane (mm), anticlockwise, the last equal to the first. Primitive `k` is split into `n_k`
 /// equal intervals and a point is taken at the start of each.
 pub fn reference_path() -> Vec<Point> {

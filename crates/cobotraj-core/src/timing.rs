@@ -8,7 +8,7 @@
 //! ```
 //! The paper times the joint points from its Cartesian look-ahead (Eq. 4 at every break point)
 //! and a per-joint look-ahead; read literally, the quintic fit through those times takes the
-//! tool to 2.6 a_m at sharp corners and line-to-arc joins (`docs/timing.md`). The numpy
+//! tool to 2.6 a_m at sharp corners and line-to-arc joins (`docs/pages/timing.md`). The numpy
 //! prototype in `docs/research/timing-prototype/` chose the rules below, which on the reference
 //! path give 17.78 s with every limit held and no refit. Their constants are in
 //! [`crate::tolerances`] (`CORNER_K`, `CORNER_FACTOR`, `REVERSAL_K`, `CURVATURE_SHARE`,
@@ -20,7 +20,7 @@
 //!    sharp corners; a point's curvature is the larger of its two segments'.
 //! 2. **Caps per point on v²**: `v_m²`; `share · a_m / kappa` (centripetal); for every joint
 //!    `(omega_j / |q'_j|)²` and `A_j / |q''_j|` with `q' = dq/ds`, `q'' = d²q/ds²` and
-//!    `A_j = 2/3 alpha_j` — the DESIGN's "joint limits as caps on the path speed".
+//!    `A_j = 2/3 alpha_j`: the joint limits as caps on the path speed.
 //! 3. **Corner cap** where the direction turns sharply (`K > CORNER_K`, Eq. 6):
 //!    `v_c² <= a_m l_in / (K · CORNER_FACTOR)`, Eq. 4 made `CORNER_FACTOR` times stricter,
 //!    since the spline rounds a 90° corner with a radius of only ~0.3 mm. Where the path turns
@@ -37,7 +37,7 @@
 //! 7. **Eq. 15 with Correction 2**: `dT_i = max(dT_cart,i, dT_1,i, ..., dT_p,i)`. Each joint's
 //!    time comes from the paper's per-joint look-ahead (Step 3: speeds `|q'_j| v`, lowered only,
 //!    `A_j`, lengths `|Δq_j|`); Step 1 (zero velocity) only where the joint really reverses at a
-//!    sharp corner, not at smooth extrema (`docs/timing.md`).
+//!    sharp corner, not at smooth extrema (`docs/pages/timing.md`).
 
 use crate::bspline::fit_quintic;
 use crate::error::{PlanError, Result};

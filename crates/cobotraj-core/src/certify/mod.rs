@@ -1,4 +1,4 @@
-//! Stage 6: certification (beyond the paper: construct, then verify; `docs/certificate.md`).
+//! Stage 6: certification (beyond the paper: construct, then verify; `docs/pages/certificate.md`).
 //!
 //! Interpolating splines overshoot between their data points, so nothing the fit produced is
 //! trusted: [`certify`] checks the time-scaled trajectory `q(t) = S(t / s)` against every limit
@@ -236,7 +236,7 @@ impl Certificate {
     }
 }
 
-/// Certify `q(t) = spline(t / time_scale)` on `robot` against `limits` (DESIGN §6).
+/// Certify `q(t) = spline(t / time_scale)` on `robot` against `limits` (module docs).
 ///
 /// Errors: [`PlanError::InvalidInput`] for a time scale that is not finite or below 1, a robot
 /// whose number of joints differs from the spline's columns, invalid limits or options, or a

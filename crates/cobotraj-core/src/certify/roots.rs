@@ -1,5 +1,5 @@
 //! Real roots of a low-degree polynomial on `[0, 1]`, for the exact joint extrema of
-//! [`super`] (DESIGN §6: "extrema from the roots of the next derivative").
+//! [`super`]: the extrema of each span come from the roots of the next derivative.
 //!
 //! Isolation by monotone pieces, no sampling: if `p'` changes sign only at the sorted points
 //! `x_1 < .. < x_m` of `(0, 1)`, then `p` is monotone on every piece `[0, x_1], .., [x_m, 1]` and

@@ -72,7 +72,7 @@ fn random_spline(rng: &mut Rng, n: usize) -> QuinticSpline {
     fit_quintic(&t, &q, &v0, &a0, &v1, &a1).unwrap()
 }
 
-/// The reference scenario of DESIGN.md: the paper arm's closed-form IK of the reference path,
+/// The reference scenario (`docs/pages/reference-path.md`): the paper arm's closed-form IK of the reference path,
 /// fitted at rest with the Cartesian plan's times (200 mm/s, 100 mm/s²).
 fn reference_spline() -> (QuinticSpline, Vec<Point>) {
     let pts = reference_path();
@@ -290,7 +290,7 @@ fn certify_tool_ratios_hold_at_10_khz() {
 }
 
 /// The paper read literally (Cartesian times, quintic fit) is not certified: the tool reaches
-/// about 2.6 a_m (DESIGN §6), and the worst violations sit at the sharp corners (330, 50) and
+/// about 2.6 a_m (`docs/pages/certificate.md`), and the worst violations sit at the sharp corners (330, 50) and
 /// (280, 50).
 #[test]
 fn certify_reference_path_violates_at_sharp_corners() {

@@ -1,4 +1,4 @@
-"""cobotraj timing + repair prototype (research only).  Run:  python benches/timing_prototype/final.py
+"""cobotraj timing + repair prototype (research only).  Run:  python docs/research/timing-prototype/final.py
 
 Pipeline (paper structure kept): Cartesian look-ahead (caps + two passes, A_a = 2/3 a_m) -> Tab. 2
 segment times -> IK -> per-joint 1-D look-ahead + Tab. 2 -> Eq. 15 (max incl. Cartesian) ->
