@@ -6,7 +6,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import cobotraj as ct
-from conftest import limits, merge_duplicates, polylines
+from helpers import limits, merge_duplicates, polylines
 
 RATE_HZ = 10_000.0
 

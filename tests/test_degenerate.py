@@ -1,5 +1,5 @@
-"""Degenerate geometry, handled on purpose (issue 7): each case plans a certified trajectory that
-the independent 10 kHz check of test_plan.py confirms, or raises the PlanningError subclass the
+"""Degenerate geometry, handled on purpose: each case plans a certified trajectory that
+the independent 10 kHz check of helpers.py confirms, or raises the PlanningError subclass the
 case calls for, naming the point. Units: mm, rad, s.
 
 `COBOTRAJ_DEGENERATE_MILLION=1` adds the 10⁶-point path (about 3 s and 0.5 GB).
@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import cobotraj as ct
-from test_plan import independent_check
+from helpers import independent_check
 
 ARM = ct.Robot.paper_arm(tool_length=60.0)
 # A 3-joint arm with its shoulder on the base axis (d1 = 300 mm, two 250 mm links): on the axis

@@ -7,7 +7,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import cobotraj as ct
-from conftest import limits, merge_duplicates, polylines
+from helpers import limits, merge_duplicates, polylines
 
 
 def corner_caps(pts: np.ndarray, v_max: float, a_max: float, l_step: float | None) -> np.ndarray:

@@ -14,31 +14,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import cobotraj as ct
+from helpers import independent_check
 
-RATE_HZ = 10_000.0
 ARM = ct.Robot.paper_arm(tool_length=60.0)
-
-
-def independent_check(traj: ct.Trajectory, robot: ct.Robot, v_max: float, a_max: float, rate: float = RATE_HZ, max_samples: int = 400_000):
-    """Largest ratio of every limit, sampled at `rate` (or as fine as max_samples allows)."""
-    T = traj.duration
-    n = int(min(max_samples, np.ceil(T * rate))) + 1
-    t = np.linspace(0.0, T, n)
-    dt = t[1] - t[0]
-    bs = traj.to_scipy()
-    q, qd, qdd = bs(t), bs(t, 1), bs(t, 2)
-    lo, hi = robot.joint_ranges.T
-    x = robot.fk(q)
-    v = np.linalg.norm(np.diff(x, axis=0), axis=1) / dt
-    a = np.linalg.norm(x[2:] - 2 * x[1:-1] + x[:-2], axis=1) / dt**2
-    return {
-        "range_over": float(np.max(np.maximum(q - hi, lo - q))),
-        "qd": float(np.max(np.abs(qd) / robot.v_max)),
-        "qdd": float(np.max(np.abs(qdd) / robot.a_max)),
-        "v": float(v.max() / v_max),
-        "a": float(a.max() / a_max),
-        "dt": dt,
-    }
 
 
 @pytest.fixture(scope="module")
@@ -53,7 +31,7 @@ def test_reference_path_holds_every_limit_at_10khz(reference):
     assert r["range_over"] <= 1e-12  # RANGE_SLACK_RAD: a point on a bound, fitted to rounding
     assert r["qd"] <= 1 + 1e-9 and r["qdd"] <= 1 + 1e-9
     assert r["v"] <= 1 + 1e-3 and r["a"] <= 1 + 1e-3, r
-    # The target of DESIGN: within 10 % of TOPP-RA's 16.2 s.
+    # The target: within 10 % of TOPP-RA's time-optimal 16.2 s.
     assert traj.duration <= 17.8
     # The tool passes through every input point, starts and ends at rest.
     np.testing.assert_allclose(ARM.fk(traj.q(traj.times)), path, atol=1e-6, rtol=0)

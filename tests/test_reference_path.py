@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import cobotraj as ct
-from conftest import SHARED_REFERENCE
+from helpers import SHARED_REFERENCE
 
 
 def test_shape_and_closure():

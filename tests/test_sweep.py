@@ -1,5 +1,5 @@
 """Never over a limit: a seeded random sweep of paths and limits, every returned trajectory
-checked by the independent 10 kHz checker of test_plan.py, every failure a PlanningError with
+checked by the independent 10 kHz checker (helpers.py), every failure a PlanningError with
 a message.
 
 COBOTRAJ_SWEEP_N paths (default 200) from case COBOTRAJ_SWEEP_START (default 0; a multiple of
@@ -23,8 +23,7 @@ from typing import Any
 import numpy as np
 
 import cobotraj as ct
-from conftest import DUPLICATE_MM
-from test_plan import independent_check
+from helpers import DUPLICATE_MM, independent_check
 
 ARM = ct.Robot.paper_arm(tool_length=60.0)
 # Paths in one plan_batch call share their limits.
