@@ -53,8 +53,21 @@ def test_json_is_the_report():
     traj = ct.plan(ct.reference_path(), ct.Robot.paper_arm(60.0), 150.0, 100.0)
     assert doc["report"]["duration_s"] == pytest.approx(traj.duration, rel=1e-12)
     assert doc["limits"]["v_max_mm_s"] == 150.0 and doc["verify_ok"] is True
-    assert doc["paper"]["duration_s"] == 26.8
+    # The paper's figures are for its limits (v_max 200 mm/s): no paper column at 150 mm/s.
+    assert "paper" not in doc
     assert max(doc["report"]["limit_ratios"].values()) <= 1.0 + 1e-9
+    doc = json.loads(run("plan", "--json").stdout)
+    assert doc["paper"]["duration_s"] == 26.8
+
+
+def test_paper_column_only_for_the_reference_path_on_the_paper_arm(tmp_path):
+    f = tmp_path / "square.csv"
+    f.write_text("\n".join(",".join(f"{v:.17g}" for v in p) for p in user_path()) + "\n")
+    for args in ((str(f),), ("--tool-length", "80"), ("--a-max", "120"), ("--j-max", "2000")):
+        out = run("plan", *args)
+        assert out.returncode == 0, out.stderr
+        header = next(line for line in out.stdout.splitlines() if "figure" in line)
+        assert "paper" not in header and "26.8" not in out.stdout and "~75%" not in out.stdout, (args, out.stdout)
 
 
 def test_user_csv_out_files_match_the_api(tmp_path):

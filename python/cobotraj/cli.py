@@ -1,7 +1,8 @@
 """The ``cobotraj`` command line.
 
 ``cobotraj plan [PATH.csv]`` plans a path (default: the reference path) end to end and prints its
-report beside the paper's figures; with ``--out DIR`` it writes the sampled trajectory
+report (beside the paper's figures where they apply: the reference path on the paper's arm at the
+paper's limits); with ``--out DIR`` it writes the sampled trajectory
 (``trajectory.csv``), ``report.json`` and the plots. ``cobotraj batch DIR_OR_GLOB --out DIR``
 plans many CSV files in parallel. ``cobotraj cartesian [PATH.csv]`` plans only stages 1-2
 (look-ahead and ACC/DEC profiles). Units: mm, rad, s.
@@ -33,6 +34,18 @@ from .trajectory import Trajectory, plan
 # motion runs at high efficiency for about 75% of the time.
 PAPER = {"duration_s": 26.8, "mean_tool_acceleration_mm_s2": 66.8, "time_above_0.5_a_max_s": 20.0, "time_above_0.8_a_max_s": 15.0}
 PAPER_SHARE = 0.75
+
+
+def paper_applies(args: argparse.Namespace) -> bool:
+    """The paper's figures are for its own path on its arm at its limits (Tabs. 3-5): they are
+    shown beside ours only for the reference path on the paper's arm with the 60 mm pen at
+    v_max 200 mm/s and a_max 100 mm/s², without a jerk limit."""
+    return (
+        getattr(args, "path", "") is None
+        and args.robot == "paper"
+        and args.tool_length in (None, 60.0)
+        and (args.v_max, args.a_max, args.j_max) == (200.0, 100.0, None)
+    )
 
 PLOT_HINT = "pip install 'cobotraj[plot]' (or: pip install matplotlib)"
 
@@ -192,16 +205,16 @@ def _jsonable(x: Any) -> Any:
 
 
 def report_document(traj: Trajectory, rep: dict[str, Any], name: str, n_points: int, robot_desc: str, args: argparse.Namespace) -> dict[str, Any]:
-    """What ``--json`` prints and ``report.json`` holds."""
-    return _jsonable(
-        {
-            "input": {"path": name, "points": n_points, "robot": robot_desc},
-            "limits": {"v_max_mm_s": args.v_max, "a_max_mm_s2": args.a_max, "j_max_mm_s3": args.j_max, "l_step_mm": args.l_step},
-            "report": rep,
-            "verify_ok": bool(traj.verify()["ok"]),
-            "paper": {**PAPER, "share_above_0.5_a_max": PAPER_SHARE},
-        }
-    )
+    """What ``--json`` prints and ``report.json`` holds (``paper``: only where it applies)."""
+    doc = {
+        "input": {"path": name, "points": n_points, "robot": robot_desc},
+        "limits": {"v_max_mm_s": args.v_max, "a_max_mm_s2": args.a_max, "j_max_mm_s3": args.j_max, "l_step_mm": args.l_step},
+        "report": rep,
+        "verify_ok": bool(traj.verify()["ok"]),
+    }
+    if paper_applies(args):
+        doc["paper"] = {**PAPER, "share_above_0.5_a_max": PAPER_SHARE}
+    return _jsonable(doc)
 
 
 FIGURES = (
@@ -268,7 +281,8 @@ def _cartesian(args: argparse.Namespace) -> int:
 def print_table(rep: dict[str, Any], name: str, n_points: int, robot_desc: str, args: argparse.Namespace) -> None:
     print(f"cobotraj plan: {name}, {n_points} points, {robot_desc}")
     print(f"  limits: v_max = {args.v_max:g} mm/s, a_max = {args.a_max:g} mm/s^2, joints of {'Tab. 5' if args.robot == 'paper' else 'the robot file'}")
-    print(f"  {'figure':<34}{'cobotraj':>12}{'paper':>12}")
+    paper = paper_applies(args)
+    print(f"  {'figure':<34}{'cobotraj':>12}" + (f"{'paper':>12}" if paper else ""))
     rows = [
         ("execution time (s)", "duration_s", "{:.3f}"),
         ("mean tool acceleration (mm/s^2)", "mean_tool_acceleration_mm_s2", "{:.1f}"),
@@ -276,11 +290,11 @@ def print_table(rep: dict[str, Any], name: str, n_points: int, robot_desc: str, 
         ("time above 0.8 a_max (s)", "time_above_0.8_a_max_s", "{:.2f}"),
     ]
     for label, key, fmt in rows:
-        paper = PAPER[key]
         prefix = "> " if key.startswith("time_above") else ""
-        print(f"  {label:<34}{fmt.format(rep[key]):>12}{prefix + format(paper, 'g'):>12}")
-    share = rep["time_above_0.5_a_max_s"] / rep["duration_s"]
-    print(f"  {'share of time above 0.5 a_max':<34}{share:>12.0%}{f'~{PAPER_SHARE:.0%}':>12}")
+        theirs = f"{prefix + format(PAPER[key], 'g'):>12}" if paper else ""
+        print(f"  {label:<34}{fmt.format(rep[key]):>12}{theirs}")
+    theirs = f"{f'~{PAPER_SHARE:.0%}':>12}" if paper else ""
+    print(f"  {'share of time above 0.5 a_max':<34}{rep['share_above_0.5_a_max']:>12.0%}{theirs}")
     print("  largest ratio of every limit (certified; <= 1 holds):")
     for lim, ratio in rep["limit_ratios"].items():
         where = rep["binding"][lim]
