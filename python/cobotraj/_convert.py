@@ -65,6 +65,8 @@ def as_count(value: Any, name: str, lo: int) -> int:
 
 def as_vector(value: Any, name: str, p: int, what: str = "one value per joint") -> list[float]:
     """``p`` real values (a scalar applies to all ``p``); values are checked in the core."""
+    if isinstance(value, float):
+        return [float(value)] * p
     arr = as_array(value, name)
     if arr.ndim == 0:
         return [float(arr)] * p

@@ -6,7 +6,7 @@
 use crate::errors::{invalid, Result};
 use cobotraj_core::path::Point;
 use numpy::ndarray::{Array2, ArrayD, ArrayViewD, IxDyn};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArray2, PyReadonlyArrayDyn};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyString};
@@ -17,6 +17,12 @@ use std::borrow::Cow;
 /// objects, datetimes, `None` and ragged lists are `InvalidInput` naming `name` (and the dtype).
 #[pyfunction]
 pub fn real_array<'py>(x: &Bound<'py, PyAny>, name: &str) -> Result<Bound<'py, PyArrayDyn<f64>>> {
+    // Already what the core takes (the common case): no numpy call at all.
+    if let Ok(a) = x.cast::<PyArrayDyn<f64>>() {
+        if a.is_c_contiguous() {
+            return Ok(a.clone());
+        }
+    }
     let py = x.py();
     let np = py.import("numpy")?;
     let arr = match np.call_method1("asarray", (x,)) {
