@@ -10,7 +10,6 @@ import numpy as np
 from . import _core
 from ._convert import as_count, as_float, as_method, as_optional_float, as_points
 from ._core import CartesianPlan, Profile
-from .errors import invalid
 
 __all__ = ["lookahead", "cartesian_plan", "reference_path", "spiral_path", "Profile", "CartesianPlan"]
 
@@ -99,8 +98,5 @@ def reference_path() -> np.ndarray:
 
 def spiral_path(n: int) -> np.ndarray:
     """A reproducible (n, 3) benchmark path (mm): a ten-turn Archimedean spiral in z = 0, centre
-    (330, 0), radius 60 to 140 mm. At most 10⁸ points (2.4 GB)."""
-    count = as_count(n, "n", 2)
-    if count > 10**8:
-        raise invalid(f"n must be at most 10**8 (the path would take {count * 24 / 1e9:.3g} GB), got {n!r}")
-    return _core.spiral_path(count)
+    (330, 0), radius 60 to 140 mm. 2 to 10⁸ points (2.4 GB)."""
+    return _core.spiral_path(as_count(n, "n", 2))

@@ -10,7 +10,7 @@ use std::hint::black_box;
 fn paths() -> Vec<(&'static str, Polyline)> {
     vec![
         ("reference_686", Polyline::new(&reference_path()).unwrap()),
-        ("spiral_100000", Polyline::new(&spiral(100_000)).unwrap()),
+        ("spiral_100000", Polyline::new(&spiral(100_000).unwrap()).unwrap()),
     ]
 }
 

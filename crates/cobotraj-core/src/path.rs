@@ -8,7 +8,7 @@
 
 use crate::checks::{Found, ProblemKind};
 use crate::error::Result;
-use crate::tolerances::{DUPLICATE_MM, MAX_COORD_MM, MAX_PLANNED_POINTS, MIN_L_STEP_MM};
+use crate::tolerances::{DUPLICATE_MM, MAX_COORD_MM, MAX_PLANNED_POINTS, MAX_SPIRAL_POINTS, MIN_L_STEP_MM};
 
 pub type Point = [f64; 3];
 
@@ -217,17 +217,23 @@ pub fn reference_path() -> Vec<Point> {
     out
 }
 
-/// A reproducible benchmark path of `n` points (n ≥ 2): an Archimedean spiral of ten turns in
-/// the z = 0 plane, centre (330, 0) mm, radius from 60 to 140 mm (inside the paper arm's reach).
-pub fn spiral(n: usize) -> Vec<Point> {
-    let n = n.max(2);
-    (0..n)
+/// A reproducible benchmark path of `n` points (2 ≤ n ≤ [`MAX_SPIRAL_POINTS`]): an Archimedean
+/// spiral of ten turns in the z = 0 plane, centre (330, 0) mm, radius from 60 to 140 mm (inside
+/// the paper arm's reach).
+pub fn spiral(n: usize) -> Result<Vec<Point>> {
+    if !(2..=MAX_SPIRAL_POINTS).contains(&n) {
+        return Err(crate::error::PlanError::invalid(format!(
+            "a spiral has 2 to {MAX_SPIRAL_POINTS} points (at most {:.3} GB), got {n}",
+            MAX_SPIRAL_POINTS as f64 * 24.0 / 1e9
+        )));
+    }
+    Ok((0..n)
         .map(|i| {
             let f = i as f64 / (n - 1) as f64;
             let (th, r) = (f * 10.0 * std::f64::consts::TAU, 60.0 + 80.0 * f);
             [330.0 + r * th.cos(), r * th.sin(), 0.0]
         })
-        .collect()
+        .collect())
 }
 
 #[cfg(test)]

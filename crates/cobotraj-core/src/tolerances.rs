@@ -211,6 +211,9 @@ pub const MAX_REPORT_SAMPLES: f64 = 1e8;
 /// `l_step` or [`MAX_PIECE_MM`]): about 10 GB of working memory.
 pub const MAX_PLANNED_POINTS: f64 = 1e7;
 
+/// Most points of a generated benchmark path (`path::spiral`): 2.4 GB of coordinates.
+pub const MAX_SPIRAL_POINTS: usize = 100_000_000;
+
 /// Most worker threads one `plan_batch` starts. Each costs a stack and a share of the cores,
 /// and planning is CPU-bound, so beyond the cores a thread only adds scheduling; a count past
 /// this one is a mistake (e.g. a path count passed as the thread count), not a request.

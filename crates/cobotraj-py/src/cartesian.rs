@@ -295,6 +295,6 @@ pub fn reference_path(py: Python<'_>) -> Bound<'_, PyArray2<f64>> {
 }
 
 #[pyfunction]
-pub fn spiral_path(py: Python<'_>, n: usize) -> Bound<'_, PyArray2<f64>> {
-    convert::rows3(py, path::spiral(n))
+pub fn spiral_path(py: Python<'_>, n: usize) -> Result<Bound<'_, PyArray2<f64>>> {
+    Ok(convert::rows3(py, path::spiral(n)?))
 }
