@@ -1,4 +1,4 @@
-"""The README's figures: plan the reference path on the paper's arm (v_m = 200 mm/s,
+"""The paper's figures for the reference path: plan the reference path on the paper's arm (v_m = 200 mm/s,
 a_m = 100 mm/s², pen 60 mm, Tab. 5 joint limits) and draw the paper's Figs. 6, 7, 8, 10 and 11
 into ``benches/results/`` as small PNGs, with the report table beside the paper's figures
 (``benches/results/reference_plan.txt``, what ``cobotraj plan`` prints).

@@ -67,8 +67,20 @@ def plan_batch(
     ----------
     paths : iterable of array_like, each shape (N_k, 3)
         The tool paths, mm (a (B, N, 3) array is B paths).
-    robot, v_max, a_max, j_max, joint_j_max, l_step, max_repair_rounds, allow_singular
-        As for :func:`cobotraj.plan`, the same for every path.
+    robot : Robot
+        The arm, the same for every path.
+    v_max, a_max : float
+        Tool speed (mm/s) and acceleration-norm (mm/s²) limits.
+    j_max : float, optional
+        Tool jerk-norm limit, mm/s³.
+    joint_j_max : float or array_like (p,), optional
+        Joint jerk limits, rad/s³.
+    l_step : float, optional
+        Linear points every ``l_step`` mm.
+    max_repair_rounds : int
+        Refits of the local repair before the global time scale (default 4).
+    allow_singular : bool
+        Plan through points near a singularity instead of failing them.
     threads : int, optional
         Worker threads, 1 to 1024 (default: one per available core; 1 plans serially).
     errors : {"raise", "return"}
@@ -78,8 +90,10 @@ def plan_batch(
 
     Returns
     -------
-    list of Trajectory (or PlanningError with ``errors="return"``), in the order of ``paths``.
-    Every error carries ``path_index`` (which path) besides ``index`` (which point).
+    list of Trajectory or PlanningError
+        In the order of ``paths``: a :class:`Trajectory` per path, or with ``errors="return"``
+        the failed path's exception. Every error carries ``path_index`` (which path) besides
+        ``index`` (which point).
     """
     if errors not in ("raise", "return"):
         raise invalid(f'errors must be "raise" or "return", got {errors!r}')

@@ -141,7 +141,7 @@ _ROBOT_KEYS = {"name", "convention", "dh", "joint_ranges", "v_max", "a_max", "j_
 
 def load_robot(spec: str, tool_length: float | None) -> tuple[Robot, str]:
     """The robot of ``--robot``: ``paper`` (the paper's arm with a pen of ``tool_length`` mm) or a
-    TOML file with a D-H table and limits (format in the README). Returns it and a description."""
+    TOML file with a D-H table and limits (format in ``docs/pages/cli.md``). Returns it and a description."""
     if spec == "paper":
         tl = 60.0 if tool_length is None else tool_length
         return Robot.paper_arm(tool_length=tl), f"paper arm (pen {tl:g} mm)"

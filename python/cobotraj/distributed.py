@@ -1,9 +1,9 @@
 """Planning a large collection of paths on a Dask cluster (``pip install 'cobotraj[dask]'``).
 
 The paths are cut into chunks; each chunk is one Dask task in which a worker runs
-:func:`cobotraj.plan_batch` (Rust, GIL released); the trajectories come back pickled (knots,
-control points, planned points, limits and the repair report: about 80 bytes per planned point,
-no sampled arrays). Unpickling on the client checks the parts but does not certify: each
+:func:`cobotraj.plan_batch` (Rust, GIL released); the trajectories come back pickled (the robot,
+knots, control points, planned points, limits and the repair rounds: about 80 bytes per planned
+point, no sampled arrays, no certificate). Unpickling on the client checks the parts but does not certify: each
 trajectory certifies itself again on its first ``report()`` (the certificate is never read from
 a pickle), so unpickling costs about 3 % of planning (0.076 ms against 2.6 ms for the reference
 path's trajectory: ``benches/results/distributed.md``). Units: mm, rad, s.

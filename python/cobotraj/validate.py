@@ -9,8 +9,9 @@ Two forms over the same checks:
 - :func:`problems` never raises for bad input: it returns every :class:`Problem` found, in the
   order of the checks (arguments, limits, points by index, the path as a whole, reach, then IK).
 
-The numeric envelope (coordinates, limits, durations, point counts) is documented in the README
-("Numeric envelope"); inside it, what passes these checks is planned or fails with a clear error.
+The numeric envelope (coordinates, limits, durations, point counts) is documented in
+``docs/pages/envelope.md``; inside it, what passes these checks is planned or fails with a clear
+error.
 """
 
 from __future__ import annotations
@@ -54,13 +55,33 @@ def problems(
 
     Parameters
     ----------
-    points, robot, v_max, a_max, j_max, joint_j_max, l_step, allow_singular
-        As for :func:`cobotraj.plan` (mm, mm/s, mm/s², mm/s³, rad/s³).
+    points : array_like, shape (N, 3)
+        The tool path, mm.
+    robot : Robot
+        The arm.
+    v_max, a_max : float
+        Tool speed (mm/s) and acceleration-norm (mm/s²) limits.
+    j_max : float, optional
+        Tool jerk-norm limit, mm/s³.
+    joint_j_max : float or array_like (p,), optional
+        Joint jerk limits, rad/s³.
+    l_step : float, optional
+        Linear points every ``l_step`` mm.
+    allow_singular : bool
+        Accept points near a singularity.
     ik : bool
         Also solve the inverse kinematics of every point (seeded from the previous solved one),
         listing every point that is unreachable, reachable only outside the joint ranges, or
         singular. Without it the reach test is a cheap bound (exact for the paper's arm).
 
+    Returns
+    -------
+    list of Problem
+        In the order of the checks: arguments, limits, points by index, the path as a whole,
+        reach, then IK.
+
+    Notes
+    -----
     An empty list means :func:`cobotraj.plan` will not reject the input up front; it can still
     fail later (e.g. the fitted spline leaving a joint range between two points).
     """

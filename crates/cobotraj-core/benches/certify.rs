@@ -1,8 +1,8 @@
-//! Criterion bench of stage 6, the certification (`docs/pages/certificate.md`), on the reference scenario: the
-//! paper arm's closed-form IK of the reference path, fitted at rest with the Cartesian plan's
-//! times, checked against the Tab. 5 joint limits and 200 mm/s, 100 mm/s².
+//! Criterion bench of stage 6, the certification (`docs/pages/certificate.md`), on the reference
+//! scenario: the paper arm's closed-form IK of the reference path, fitted at rest with the
+//! Cartesian plan's times, checked against the Tab. 5 joint limits and 200 mm/s, 100 mm/s².
 //!
-//! * `full`: the default options (tool samples at most 0.5 ms apart, at least 8 per span).
+//! * `full`: the default options (tool samples at most 1 ms apart, at least 24 per span).
 //! * `joint_exact`: the same with the tool sampling reduced to the two ends of every span
 //!   (`max_sample_dt = inf`, 2 per span), so that it times the exact joint pass plus one
 //!   kinematics call per breakpoint; `full - joint_exact` is the tool sampling.

@@ -32,21 +32,29 @@
 //! timing redoes the Cartesian look-ahead with the caps the fit needs, on the same passes
 //! ([`lookahead::passes_v2`]) and the same Tab. 2 durations ([`profile::segment_time`]).
 //!
-//! # The module graph (acyclic; each module imports only those below it)
+//! # The module graph
+//!
+//! Acyclic: each module imports only modules of the layers below its own. From the top:
 //!
 //! ```text
-//!  batch ─► planner ─► validate, repair, subdivide, timing, options, trajectory
-//!  repair ─► timing, certify, bspline, trajectory, checks
-//!  validate ─► options, kinematics, path, checks
-//!  subdivide ─► options, path
-//!  options ─► certify, kinematics
-//!  trajectory ─► certify, bspline, kinematics, path, checks
-//!  timing ─► lookahead, profile, bspline, kinematics, path
-//!  cartesian ─► lookahead, profile, path
-//!  certify ─► bspline, kinematics, checks
-//!  kinematics ─► path, checks
-//!  lookahead ─► path, checks          profile ─► checks          path ─► checks
-//!  bspline ─► error                   checks ─► error, tolerances
+//!  batch       ─► planner, options, trajectory, kinematics, path, error, tolerances
+//!  planner     ─► validate, repair, subdivide, timing, options, trajectory, certify,
+//!                 kinematics, lookahead, path, error
+//!  repair      ─► timing, certify, bspline, trajectory, kinematics, lookahead, checks, error,
+//!                 tolerances
+//!  validate    ─► options, kinematics, path, checks, error, tolerances
+//!  subdivide   ─► options, path, error, tolerances
+//!  options     ─► certify, kinematics, tolerances
+//!  trajectory  ─► certify, bspline, kinematics, path, checks, error
+//!  timing      ─► lookahead, profile, bspline, kinematics, path, error, tolerances
+//!  cartesian   ─► lookahead, profile, path, error, tolerances
+//!  certify     ─► bspline, kinematics, checks, error, tolerances
+//!  kinematics  ─► path, checks, error, tolerances
+//!  lookahead   ─► path, checks, error, tolerances
+//!  profile     ─► checks, error, tolerances
+//!  path        ─► checks, error, tolerances
+//!  bspline     ─► error
+//!  checks      ─► error, tolerances
 //!  error, tolerances: leaves
 //! ```
 
