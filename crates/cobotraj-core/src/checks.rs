@@ -1,8 +1,9 @@
-//! The scalar argument checks every stage shares: finite and positive values, limits inside the
-//! numeric envelope, and the envelope's bounds on durations and sample counts. A leaf: it needs
-//! only [`crate::error`] and [`crate::tolerances`], so that any type can check its own fields
-//! (a path its points, a robot its D-H table) without depending on the request scan above the
-//! stages ([`crate::validate`]).
+//! The checks every stage shares: scalar arguments (finite and positive values, limits inside
+//! the numeric envelope, the envelope's bounds on durations and sample counts) and the scan
+//! that collects problems ([`Found`], [`Problem`]) for "the first problem" and "every problem"
+//! alike. A leaf: it needs only [`crate::error`] and [`crate::tolerances`], so that any type can
+//! check its own fields (a path its points, a robot its joint limits) without depending on the
+//! request scan above the stages ([`crate::validate`]).
 
 use std::ops::RangeInclusive;
 
