@@ -39,7 +39,7 @@
 //!    `A_j`, lengths `|Δq_j|`); Step 1 (zero velocity) only where the joint really reverses at a
 //!    sharp corner, not at smooth extrema (`docs/pages/timing.md`).
 
-use crate::bspline::fit_quintic;
+use crate::bspline::fit_quintic_unchecked;
 use crate::error::{PlanError, Result};
 use crate::kinematics::JointLimits;
 use crate::lookahead::{passes_v2, two_pass_v2, CartesianLimits};
@@ -105,7 +105,7 @@ fn spline_curvature(path: &Polyline, samples: usize) -> Result<Vec<f64>> {
     }
     let flat: Vec<f64> = path.points.iter().flatten().copied().collect();
     let (u0, u1) = (path.units[0], path.units[n - 2]);
-    let spline = fit_quintic(&s, &flat, &u0, &[0.0; 3], &u1, &[0.0; 3])?;
+    let spline = fit_quintic_unchecked(&s, &flat, &u0, &[0.0; 3], &u1, &[0.0; 3])?;
     // Per segment (= span) the polynomials of the first and second derivative in local arc
     // length, from the derivatives 1..5 at the span's start (Horner at the samples instead of
     // de Boor's evaluation per sample; the same values to rounding). In chunks of segments, so
@@ -401,7 +401,7 @@ mod tests {
             s.push(s[i] + l);
         }
         let flat: Vec<f64> = path.points.iter().flatten().copied().collect();
-        let spline = fit_quintic(&s, &flat, &path.units[0], &[0.0; 3], &path.units[n - 2], &[0.0; 3]).unwrap();
+        let spline = fit_quintic_unchecked(&s, &flat, &path.units[0], &[0.0; 3], &path.units[n - 2], &[0.0; 3]).unwrap();
         let mut out = vec![0.0; 9];
         for i in 0..n - 1 {
             let mut worst: f64 = 0.0;

@@ -54,13 +54,23 @@ pub struct QuinticSpline {
 }
 
 /// Fit the quintic B-spline through `(t_i, q_i)` with the end velocities and accelerations of
-/// Eq. 22, column by column (the same result as scipy's `make_interp_spline(k=5, ...)`).
+/// Eq. 22, column by column (the same result as scipy's `make_interp_spline(k=5, ...)`), and
+/// refuse it if its derivatives overflow float64 ([`QuinticSpline::check_finite_derivatives`]).
 ///
 /// * `t`: the `n >= 2` times, strictly increasing, finite.
 /// * `q`: row-major `n x p` values (one column per joint).
 /// * `v0`, `a0`, `v1`, `a1`: length `p` each, the first and second derivatives at `t_0` and
 ///   `t_(n-1)` (zeros for a start and stop at rest).
-pub fn fit_quintic(
+pub fn fit_quintic(t: &[f64], q: &[f64], v0: &[f64], a0: &[f64], v1: &[f64], a1: &[f64]) -> Result<QuinticSpline> {
+    let spline = fit_quintic_unchecked(t, q, v0, a0, v1, a1)?;
+    spline.check_finite_derivatives()?;
+    Ok(spline)
+}
+
+/// [`fit_quintic`] without the derivative check: the planner's fits, through data inside the
+/// numeric envelope, whose every evaluated value the certificate checks anyway (a non-finite
+/// one is an error there). The check would cost half a fit again on long paths.
+pub(crate) fn fit_quintic_unchecked(
     t: &[f64],
     q: &[f64],
     v0: &[f64],
@@ -129,15 +139,14 @@ pub fn fit_quintic(
             ),
         ));
     }
-    let spline = QuinticSpline { knots, coeffs, columns: p };
-    spline.check_finite_derivatives()?;
-    Ok(spline)
+    Ok(QuinticSpline { knots, coeffs, columns: p })
 }
 
-/// [`fit_quintic`] with zero end velocities and accelerations (start and stop at rest).
+/// The planner's fit of the joints: zero end velocities and accelerations (start and stop at
+/// rest), without the derivative check of [`fit_quintic`] (see [`fit_quintic_unchecked`]).
 pub fn fit_quintic_at_rest(t: &[f64], q: &[f64], columns: usize) -> Result<QuinticSpline> {
     let zeros = vec![0.0; columns];
-    fit_quintic(t, q, &zeros, &zeros, &zeros, &zeros)
+    fit_quintic_unchecked(t, q, &zeros, &zeros, &zeros, &zeros)
 }
 
 /// The input checks of [`fit_quintic`]: sizes, finiteness, strictly increasing times.
@@ -427,22 +436,32 @@ impl QuinticSpline {
     /// evaluation uses, is finite. The `r`-th derivative is a convex combination of them on every
     /// span (Eq. 20), so this bounds it everywhere, at `O(n p)` cost (no evaluation).
     pub fn check_finite_derivatives(&self) -> Result<()> {
-        let (nt, p) = (self.n_control_points(), self.columns);
-        let mut d = self.coeffs.clone();
-        for r in 1..=K {
-            // d^(r)_j over d^(r-1), j descending so that d^(r-1)_(j-1) is still in place.
-            for j in (r..nt).rev() {
-                let f = (K - r + 1) as f64 / (self.knots[j + K - r + 1] - self.knots[j]);
-                for c in 0..p {
-                    let v = f * (d[j * p + c] - d[(j - 1) * p + c]);
-                    if !v.is_finite() {
-                        return Err(PlanError::invalid(format!(
-                            "the fitted spline's derivative {r} (column {c}) is not finite near t = {} s: the values or end conditions are too large for float64, or the times too close together",
-                            self.knots[j]
-                        )));
-                    }
-                    d[j * p + c] = v;
-                }
+        let (nt, p, t) = (self.n_control_points(), self.columns, &self.knots);
+        // One pass over the control points, j ascending: `last[c][r - 1]` is d^(r-1)_(j-1) of
+        // column c, so d^(r)_j = f_r(j) (d^(r-1)_j - d^(r-1)_(j-1)) with
+        // f_r(j) = (k - r + 1) / (t_(j+k-r+1) - t_j) needs no copy of the control points. A
+        // non-finite d^(r)_j makes d^(r+1)_j or d^(r+1)_(j+1) non-finite (f_r > 0), so it
+        // reaches level 5: only d^(5)_j (defined from j = 5 on) is tested; the control points
+        // themselves are finite.
+        let mut last = vec![[0.0f64; K]; p];
+        let mut finite = true;
+        for j in 0..nt {
+            // f[r - 1] = f_r(j), 0 where d^(r)_j is not defined (r > j).
+            let f: [f64; K] = std::array::from_fn(|i| if i < j { (K - i) as f64 / (t[j + K - i] - t[j]) } else { 0.0 });
+            for (l, &d0) in last.iter_mut().zip(&self.coeffs[j * p..(j + 1) * p]) {
+                let d1 = f[0] * (d0 - l[0]);
+                let d2 = f[1] * (d1 - l[1]);
+                let d3 = f[2] * (d2 - l[2]);
+                let d4 = f[3] * (d3 - l[3]);
+                let d5 = f[4] * (d4 - l[4]);
+                *l = [d0, d1, d2, d3, d4];
+                finite &= j < K || d5.is_finite();
+            }
+            if !finite {
+                return Err(PlanError::invalid(format!(
+                    "the fitted spline's derivatives are not finite near t = {} s: the values or end conditions are too large for float64, or the times too close together",
+                    t[j]
+                )));
             }
         }
         Ok(())

@@ -435,3 +435,25 @@ fn bad_inputs_are_errors() {
     assert!(s.eval_many_derivs(&[0.0], 6, &mut [0.0; 7]).is_err());
     assert!(s.eval_many_derivs(&[f64::NAN], 1, &mut [0.0; 2]).is_err());
 }
+
+#[test]
+fn a_fit_whose_derivatives_overflow_is_refused_and_a_normal_one_passes() {
+    // A second derivative of 1e300 at the end, 1 ms after the last but one time: the fourth and
+    // fifth derivatives are far beyond float64 (the Python fuzz finding F10).
+    let t = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 8.001];
+    let (q, z) = (vec![0.0; 27], [0.0; 3]);
+    let e = fit_quintic(&t, &q, &z, &z, &z, &[1e300, 0.0, 0.0]).unwrap_err();
+    assert!(matches!(e, PlanError::InvalidInput { .. }) && e.message().contains("not finite"), "{e}");
+    // The planner's fit does not check (its data are inside the envelope; the certificate
+    // checks every value it evaluates), so the same data fit, and their check fails.
+    let spline = fit_quintic_unchecked(&t, &q, &z, &z, &z, &[1e300, 0.0, 0.0]).unwrap();
+    assert!(spline.check_finite_derivatives().is_err());
+    // Every evaluation of a spline that passes is finite, at every derivative order.
+    let pb = problem(40, 3, 11);
+    let ok = fit(&pb);
+    ok.check_finite_derivatives().unwrap();
+    let times: Vec<f64> = (0..=400).map(|k| pb.t[0] + (pb.t[39] - pb.t[0]) * k as f64 / 400.0).collect();
+    let mut out = vec![0.0; 6 * times.len() * 3];
+    ok.eval_many_derivs(&times, 5, &mut out).unwrap();
+    assert!(out.iter().all(|v| v.is_finite()));
+}
