@@ -18,6 +18,7 @@ nav:
   - The paper: paper.md
   - Timing: timing.md
   - Certificate: certificate.md
+  - Path tolerance: tolerance.md
   - Reference path: reference-path.md
   - Envelope and errors: envelope.md
   - Reliability: reliability.md

@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import cobotraj as ct
-from helpers import independent_check
+from helpers import independent_check, workspace_paths
 
 ARM = ct.Robot.paper_arm(tool_length=60.0)
 
@@ -104,50 +104,6 @@ def test_unpickled_trajectory_certifies_itself_on_first_use(reference):
     assert not tampered.verify()["ok"]
     with pytest.raises(ct.InvalidInput, match="inconsistent trajectory parts"):
         fn(*parts[:7], parts[7][:-1], *parts[8:])
-
-
-@st.composite
-def workspace_paths(draw):
-    """Reachable polylines for the paper arm in the table plane: sharp and shallow corners,
-    arcs of fine segments, reversals, repeated points."""
-    n_prims = draw(st.integers(1, 5))
-    x, y = draw(st.floats(260, 400)), draw(st.floats(-100, 100))
-    heading = draw(st.floats(-np.pi, np.pi))
-    pts = [(x, y)]
-    for _ in range(n_prims):
-        kind = draw(st.sampled_from(["line", "arc", "corner", "reverse", "repeat"]))
-        if kind == "repeat":
-            pts.append(pts[-1])
-            continue
-        if kind == "corner":
-            heading += draw(st.sampled_from([-1, 1])) * draw(st.floats(0.3, 2.6))
-        if kind == "reverse":
-            heading += np.pi
-        if kind == "arc":
-            r = draw(st.floats(5, 80))
-            sweep = draw(st.floats(0.2, 3.0)) * draw(st.sampled_from([-1, 1]))
-            seg = draw(st.sampled_from([0.05, 0.3, 1.0, 2.0]))
-            m = max(2, int(abs(sweep) * r / seg))
-            cx, cy = pts[-1][0] - r * np.sin(heading) * np.sign(sweep), pts[-1][1] + r * np.cos(heading) * np.sign(sweep)
-            a0 = np.arctan2(pts[-1][1] - cy, pts[-1][0] - cx)
-            for k in range(1, m + 1):
-                a = a0 + sweep * k / m
-                pts.append((cx + r * np.cos(a), cy + r * np.sin(a)))
-            heading += sweep
-            continue
-        length = draw(st.floats(1.0, 80.0))
-        step = draw(st.sampled_from([0.5, 2.0, 10.0, length]))
-        m = max(1, int(length / step))
-        for k in range(1, m + 1):
-            pts.append((pts[-1][0] + step * np.cos(heading), pts[-1][1] + step * np.sin(heading)))
-    arr = np.array([(px, py, 0.0) for px, py in pts])
-    # Keep it in the reachable annulus in front of the arm (radius 230-470 mm, |angle| < 60°).
-    r = np.clip(np.hypot(arr[:, 0], arr[:, 1]), 230.0, 470.0)
-    phi = np.clip(np.arctan2(arr[:, 1], arr[:, 0]), -np.pi / 3, np.pi / 3)
-    arr[:, 0], arr[:, 1] = r * np.cos(phi), r * np.sin(phi)
-    if np.all(np.linalg.norm(np.diff(arr, axis=0), axis=1) < 1e-3):
-        arr = np.vstack([arr, arr[-1] + [5.0, 0.0, 0.0]])
-    return arr
 
 
 @settings(deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])

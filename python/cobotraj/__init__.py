@@ -29,9 +29,12 @@ from .errors import (
     UnreachablePoint,
 )
 
+from ._core import DEFAULT_TOLERANCE_MM
+
 __version__ = "0.1.0"
 
 __all__ = [
+    "DEFAULT_TOLERANCE_MM",
     "CartesianPlan",
     "Robot",
     "Trajectory",

@@ -101,6 +101,7 @@ def plan_arguments(
     j_max: Any = None,
     joint_j_max: Any = None,
     l_step: Any = None,
+    tolerance: Any = _core.DEFAULT_TOLERANCE_MM,
     max_repair_rounds: Any = _core.MAX_REPAIR_ROUNDS,
     allow_singular: Any = False,
     points: Any = _NO_POINTS,
@@ -111,7 +112,7 @@ def plan_arguments(
 
     ``points`` (mm) is converted to (N, 3) if given (``allow_empty``: an empty path is let
     through, for the core to report), else ``None`` comes back. Units: mm/s, mm/s², mm/s³ for the tool limits, rad/s³
-    for ``joint_j_max``, mm for ``l_step``.
+    for ``joint_j_max``, mm for ``l_step`` and ``tolerance``.
 
     Without ``found`` the first bad argument raises its :class:`InvalidInput`. With a list,
     every bad argument's message is appended to it (robot, points, then the order of the
@@ -142,7 +143,8 @@ def plan_arguments(
     jj = None
     if joint_j_max is not None and core is not None:
         jj = read(as_vector, joint_j_max, "joint_j_max", robot.dof)
+    tol = read(as_float, tolerance, "tolerance")
     rounds = read(as_count, max_repair_rounds, "max_repair_rounds", 0)
     if found is not None and len(found) > before:
         return None, None, None
-    return core, pts, _core.PlanOptions(vm, am, jm, jj, ls, rounds, as_flag(allow_singular, "allow_singular"))
+    return core, pts, _core.PlanOptions(vm, am, jm, jj, ls, tol, rounds, as_flag(allow_singular, "allow_singular"))

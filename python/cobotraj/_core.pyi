@@ -14,6 +14,7 @@ class InternalError(PlanningError): ...
 
 MAX_REPORT_SAMPLES: float
 MAX_REPAIR_ROUNDS: int
+DEFAULT_TOLERANCE_MM: float
 
 def real_array(x: object, name: str) -> npt.NDArray[np.float64]: ...
 
@@ -240,7 +241,7 @@ class TrajectoryCore:
     @property
     def rounds(self) -> list[tuple[float, float, int]]: ...
     @property
-    def tool_limits(self) -> tuple[float, float, float | None]: ...
+    def tool_limits(self) -> tuple[float, float, float | None, float | None]: ...
     @property
     def joint_bound_segments(self) -> int: ...
     @property
@@ -261,6 +262,7 @@ class PlanOptions:
         j_max: float | None,
         joint_j_max: list[float] | None,
         l_step: float | None,
+        tolerance: float,
         max_repair_rounds: int,
         allow_singular: bool,
     ) -> PlanOptions: ...
@@ -270,7 +272,7 @@ def trajectory_from_parts(
     robot: RobotCore,
     knots: list[float],
     control_points: npt.NDArray[np.float64],
-    tool_limits: tuple[float, float, float | None],
+    tool_limits: tuple[float, float, float | None, float | None],
     joint_j_max: list[float] | None,
     planned_points: npt.NDArray[np.float64],
     input_to_planned: list[int],

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _core
 from .cartesian import cartesian_plan, reference_path
 from .errors import PlanningError
 from .robot import Robot
@@ -208,7 +209,7 @@ def report_document(traj: Trajectory, rep: dict[str, Any], name: str, n_points: 
     """What ``--json`` prints and ``report.json`` holds (``paper``: only where it applies)."""
     doc = {
         "input": {"path": name, "points": n_points, "robot": robot_desc},
-        "limits": {"v_max_mm_s": args.v_max, "a_max_mm_s2": args.a_max, "j_max_mm_s3": args.j_max, "l_step_mm": args.l_step},
+        "limits": {"v_max_mm_s": args.v_max, "a_max_mm_s2": args.a_max, "j_max_mm_s3": args.j_max, "l_step_mm": args.l_step, "tolerance_mm": args.tolerance},
         "report": rep,
         "verify_ok": bool(traj.verify()["ok"]),
     }
@@ -300,12 +301,12 @@ def print_table(rep: dict[str, Any], name: str, n_points: int, robot_desc: str, 
         where = rep["binding"][lim]
         joint = "" if where["joint"] is None else f", joint q{where['joint'] + 1}"
         print(f"    {lim:<20}{ratio:9.4f}   at t = {where['time']:.3f} s (span {where['span']}{joint})")
-    print(f"  deviation from the polyline: {rep['max_deviation_mm']:.4f} mm")
+    print(f"  deviation from the polyline: {rep['max_deviation_mm']:.4f} mm sampled, certified <= {rep['limit_ratios']['path_deviation'] * args.tolerance:.4f} mm (tolerance {args.tolerance:g} mm)")
     print(f"  repair rounds: {rep['repair_rounds']}, global time scale: {rep['time_scale']:.6f}")
 
 
 def _limits(args: argparse.Namespace) -> dict[str, Any]:
-    return {"v_max": args.v_max, "a_max": args.a_max, "j_max": args.j_max, "l_step": args.l_step}
+    return {"v_max": args.v_max, "a_max": args.a_max, "j_max": args.j_max, "l_step": args.l_step, "tolerance": args.tolerance}
 
 
 def _plan(args: argparse.Namespace) -> int:
@@ -458,6 +459,7 @@ def _add_limits(p: argparse.ArgumentParser) -> None:
     p.add_argument("--a-max", type=float, default=100.0, help="tool acceleration limit, mm/s^2 (default 100)")
     p.add_argument("--j-max", type=float, default=None, help="tool jerk limit, mm/s^3 (default: none)")
     p.add_argument("--l-step", type=float, default=None, help="linear points every l_step mm (default: none)")
+    p.add_argument("--tolerance", type=float, default=_core.DEFAULT_TOLERANCE_MM, help="path tolerance: largest distance of the tool from the polyline, mm (default 0.1)")
     p.add_argument("--tool-length", type=float, default=None, help="pen length of the paper arm, mm (default 60)")
     p.add_argument("--robot", default="paper", help="'paper' (the paper's arm, default) or a TOML file with a D-H table and limits")
     p.add_argument("--rate", type=float, default=1000.0, help="sampling rate of the outputs and the report's figures, Hz (default 1000)")

@@ -48,7 +48,7 @@ def _samples(traj: Trajectory, rate_hz: float) -> np.ndarray:
 
 
 def _tool_limits(traj: Trajectory) -> tuple[float, float]:
-    v_m, a_m, _ = traj._core.tool_limits
+    v_m, a_m, _, _ = traj._core.tool_limits
     return float(v_m), float(a_m)
 
 

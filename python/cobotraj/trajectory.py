@@ -224,6 +224,7 @@ def plan(
     j_max: float | None = None,
     joint_j_max: Any = None,
     l_step: float | None = None,
+    tolerance: float = _core.DEFAULT_TOLERANCE_MM,
     max_repair_rounds: int = _core.MAX_REPAIR_ROUNDS,
     allow_singular: bool = False,
 ) -> Trajectory:
@@ -243,6 +244,12 @@ def plan(
         Joint jerk limits, rad/s³ (default: the robot's, if any).
     l_step : float, optional
         Subdivide longer segments into linear points every ``l_step`` mm.
+    tolerance : float
+        Path tolerance, mm (default 0.1, from 1e-4 to 1e3): the largest distance of the tool
+        from the polyline through ``points``, certified like the other limits
+        (``report()["limit_ratios"]["path_deviation"]``). It is kept by short pieces next to
+        the vertices, not by slowing down: a small tolerance makes the tool turn tightly at
+        every vertex, and slower there (docs/pages/tolerance.md).
     max_repair_rounds : int
         Refits of the local repair before the global time scale (default 4).
     allow_singular : bool
@@ -253,5 +260,5 @@ def plan(
     InvalidInput, UnreachablePoint, JointRangeError, SingularityError
         With ``index`` the input point's index.
     """
-    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, max_repair_rounds, allow_singular, points=points)
+    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, max_repair_rounds, allow_singular, points=points)
     return Trajectory._wrap(_core.plan(pts, core, options), robot)

@@ -48,6 +48,7 @@ def problems(
     j_max: float | None = None,
     joint_j_max: Any = None,
     l_step: float | None = None,
+    tolerance: float = _core.DEFAULT_TOLERANCE_MM,
     allow_singular: bool = False,
     ik: bool = True,
 ) -> list[Problem]:
@@ -67,6 +68,8 @@ def problems(
         Joint jerk limits, rad/s³.
     l_step : float, optional
         Linear points every ``l_step`` mm.
+    tolerance : float
+        Path tolerance, mm (default 0.1; from 1e-4 to 1e3).
     allow_singular : bool
         Accept points near a singularity.
     ik : bool
@@ -86,7 +89,7 @@ def problems(
     fail later (e.g. the fitted spline leaving a joint range between two points).
     """
     found: list[str] = []
-    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, allow_singular=allow_singular, points=points, allow_empty=True, found=found)
+    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, allow_singular=allow_singular, points=points, allow_empty=True, found=found)
     if found:
         return [Problem("argument", message, None) for message in found]
     return [Problem(k, m, i) for k, m, i in _core.problems(pts, core, options, as_flag(ik, "ik"))]
@@ -100,6 +103,7 @@ def validate(
     j_max: float | None = None,
     joint_j_max: Any = None,
     l_step: float | None = None,
+    tolerance: float = _core.DEFAULT_TOLERANCE_MM,
     allow_singular: bool = False,
     ik: bool = True,
 ) -> None:
@@ -111,5 +115,5 @@ def validate(
     InvalidInput, UnreachablePoint, JointRangeError, SingularityError
         With ``index`` the offending point (or element), or ``None``.
     """
-    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, allow_singular=allow_singular, points=points, allow_empty=True)
+    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, allow_singular=allow_singular, points=points, allow_empty=True)
     _core.validate(pts, core, options, as_flag(ik, "ik"))

@@ -34,7 +34,7 @@ fn reference() -> (QuinticSpline, Robot) {
 fn bench_certify(c: &mut Criterion) {
     let (spline, robot) = reference();
     let limits =
-        Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None };
+        Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None, corridor: None };
     let with_jerk = Limits { tool_j_max: Some(1000.0), ..limits.clone() };
     let full = CertifyOptions::default();
     let ends_only = CertifyOptions { max_sample_dt: f64::INFINITY, min_samples_per_span: 2, ..full };

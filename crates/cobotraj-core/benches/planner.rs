@@ -22,7 +22,7 @@ fn bench_plan(c: &mut Criterion) {
     let geom = Geometry::new(&poly, &q, &cart, robot.limits()).unwrap();
     let timing = geom.timing(&cart, robot.limits(), &geom.initial_state()).unwrap();
     let spline = fit_quintic_at_rest(&timing.times, &q, 4).unwrap();
-    let limits = Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None };
+    let limits = Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None, corridor: None };
 
     let mut g = c.benchmark_group("plan_reference_686");
     g.bench_function("plan", |b| b.iter(|| plan(black_box(&pts), &robot, &opts).unwrap()));
@@ -48,10 +48,10 @@ fn bench_plan(c: &mut Criterion) {
     let mut st = vec![0.0; 3 * times.len() * 4];
     sp.eval_many_derivs(&times, 2, &mut st).unwrap();
     let m = times.len();
-    let (mut vel, mut acc) = (vec![[0.0; 3]; m], vec![[0.0; 3]; m]);
+    let (mut pos, mut vel, mut acc) = (vec![[0.0; 3]; m], vec![[0.0; 3]; m], vec![[0.0; 3]; m]);
     g.bench_function("tool_motion_into_1779", |b| {
         b.iter(|| {
-            robot.tool_motion_into(black_box(&st[..4 * m]), &st[4 * m..8 * m], &st[8 * m..], &mut vel, &mut acc)
+            robot.tool_motion_into(black_box(&st[..4 * m]), &st[4 * m..8 * m], &st[8 * m..], &mut pos, &mut vel, &mut acc)
         })
     });
     g.finish();

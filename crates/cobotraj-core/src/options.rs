@@ -1,10 +1,10 @@
 //! What `plan` takes besides the points and the robot: the tool's limits, the joints' jerk
-//! limits, the subdivision step, the IK's options and the repair's budget. Plain fields
+//! limits, the subdivision step, the path tolerance, the IK's options and the repair's budget. Plain fields
 //! (`Option` where absent); [`crate::validate`] checks them before any maths.
 
 use crate::certify::Limits;
 use crate::kinematics::{IkOptions, Robot};
-use crate::tolerances::MAX_REPAIR_ROUNDS;
+use crate::tolerances::{DEFAULT_TOLERANCE_MM, MAX_REPAIR_ROUNDS};
 
 /// Everything `plan` takes besides the points and the robot. Units mm, rad, s.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,6 +19,8 @@ pub struct PlanOptions {
     pub joint_j_max: Option<Vec<f64>>,
     /// Subdivide segments longer than this (mm) into linear points before planning.
     pub l_step: Option<f64>,
+    /// Path tolerance (mm): the certified largest distance of the tool from the polyline.
+    pub tolerance: f64,
     pub ik: IkOptions,
     /// Refits of the local repair before the global time scale.
     pub max_repair_rounds: usize,
@@ -33,6 +35,7 @@ impl PlanOptions {
             j_max: None,
             joint_j_max: None,
             l_step: None,
+            tolerance: DEFAULT_TOLERANCE_MM,
             ik: IkOptions::default(),
             max_repair_rounds: MAX_REPAIR_ROUNDS,
         }

@@ -29,6 +29,15 @@ pub fn distance(a: &Point, b: &Point) -> f64 {
     ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
 }
 
+/// Distance (mm) of `p` from the segment `a`–`b`.
+pub fn distance_to_segment(p: &Point, a: &Point, b: &Point) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let ap = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
+    let len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+    let u = if len2 > 0.0 { ((ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    ((ap[0] - u * ab[0]).powi(2) + (ap[1] - u * ab[1]).powi(2) + (ap[2] - u * ab[2]).powi(2)).sqrt()
+}
+
 /// The turn `K = |u_out - u_in|` between two unit directions (Eq. 6: the paper's differences of
 /// direction cosines): 0 straight on, `sqrt(2)` at a right angle, 2 for a full reversal.
 pub fn turn(u_in: &Point, u_out: &Point) -> f64 {

@@ -9,11 +9,14 @@
 //!                                                      └──── where a limit broke ◄┘
 //!        ─► global time scale s ≥ 1 for what is left ─► Trajectory
 //! ```
+//! Outside it, a loop for the path tolerance: where the certified tool leaves it, the whole
+//! route runs again with shorter pieces next to the input points there (at most
+//! `MAX_TOLERANCE_ROUNDS` times; then `InvalidInput` naming the points).
 //! The paper's stand-alone Cartesian stage ([`crate::lookahead`], [`crate::profile`],
 //! [`crate::cartesian`]) is not on this route: the timing redoes its look-ahead with the caps
 //! the quintic fit needs, on the same passes and the same Tab. 2 durations.
 
-use crate::certify::{Certificate, LimitKind};
+use crate::certify::{Certificate, LimitKind, Peak};
 use crate::error::{PlanError, Result};
 use crate::kinematics::Robot;
 use crate::lookahead::CartesianLimits;
@@ -22,6 +25,7 @@ use crate::path::Point;
 use crate::repair::{fit_with_local_repair, global_time_scale};
 use crate::subdivide::PlannedPath;
 use crate::timing::Geometry;
+use crate::tolerances::{MAX_TOLERANCE_ROUNDS, TIGHTEN_SHARE};
 use crate::trajectory::{Trajectory, TrajectoryParts};
 use crate::validate::validate;
 
@@ -33,26 +37,55 @@ use crate::validate::validate;
 pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Trajectory> {
     validate(points, robot, opts)?;
     let cart = CartesianLimits::new(opts.v_max, opts.a_max)?;
-    let planned = PlannedPath::new(points, opts)?;
-    let q = joint_path(points, &planned, robot, opts)?;
-    let limits = opts.limits(robot);
-    let geom = Geometry::new(&planned.path, &q, &cart, &limits.joint)?;
-    let fitted = fit_with_local_repair(&geom, &q, robot, &cart, &limits, opts.max_repair_rounds, |cert| {
-        range_between_points(cert, &planned, &limits.joint)
-    })?;
-    let (spline, cert, scale) = global_time_scale(&fitted, robot, &limits)?;
-    let parts = TrajectoryParts {
-        robot: robot.clone(),
-        limits,
-        spline,
-        time_scale: scale,
-        path: planned.path,
-        input_to_planned: planned.input_to_planned,
-        lookahead_speeds: fitted.timing.speeds,
-        rounds: fitted.rounds,
-        joint_bound_segments: fitted.timing.joint_bound_segments,
-    };
-    Ok(Trajectory::certified(parts, cert))
+    // The path tolerance is met by the pieces' sizes, not by slowing down (`subdivide`): where
+    // the certificate finds the tool outside it, plan again with shorter pieces there.
+    let mut tighten = vec![1.0f64; points.len()];
+    for round in 0..=MAX_TOLERANCE_ROUNDS {
+        let planned = PlannedPath::new(points, opts, &tighten)?;
+        let q = joint_path(points, &planned, robot, opts)?;
+        let limits = opts.limits(robot).with_corridor(planned.path.points.clone(), opts.tolerance);
+        let geom = Geometry::new(&planned.path, &q, &cart, &limits.joint)?;
+        let fitted = fit_with_local_repair(&geom, &q, robot, &cart, &limits, opts.max_repair_rounds, |cert| {
+            range_between_points(cert, &planned, &limits.joint)
+        })?;
+        let (spline, cert, scale) = global_time_scale(&fitted, robot, &limits)?;
+        let outside: Vec<&Peak> = cert.violations.iter().filter(|pk| pk.kind == LimitKind::PathDeviation).collect();
+        if outside.is_empty() {
+            let parts = TrajectoryParts {
+                robot: robot.clone(),
+                limits,
+                spline,
+                time_scale: scale,
+                path: planned.path,
+                input_to_planned: planned.input_to_planned,
+                lookahead_speeds: fitted.timing.speeds,
+                rounds: fitted.rounds,
+                joint_bound_segments: fitted.timing.joint_bound_segments,
+            };
+            return Ok(Trajectory::certified(parts, cert));
+        }
+        if round == MAX_TOLERANCE_ROUNDS {
+            let worst = outside.iter().max_by(|a, b| a.ratio.total_cmp(&b.ratio)).expect("not empty");
+            let i = planned.input_at(worst.span);
+            return Err(PlanError::invalid_at(
+                i,
+                format!(
+                    "the path tolerance {} mm cannot be met between points {i} and {}: the tool passes {:.3e} mm from the path after {round} re-plans with shorter pieces",
+                    opts.tolerance,
+                    planned.input_after_span(worst.span),
+                    worst.ratio * opts.tolerance
+                ),
+            ));
+        }
+        // Deviation ~ piece size: shrink the pieces at both input points around each span.
+        for pk in outside {
+            let f = TIGHTEN_SHARE / pk.ratio;
+            for i in [planned.input_at(pk.span), planned.input_after_span(pk.span)] {
+                tighten[i] *= f;
+            }
+        }
+    }
+    unreachable!("the last tolerance round returns")
 }
 
 /// Stage 3 on the planned points (row-major `n × p`). A linear point that fails is reported at
@@ -140,6 +173,7 @@ mod tests {
         let pts = [[300.0, 0.0, 0.0], [400.0, 0.0, 0.0], [400.0, 50.0, 0.0]];
         let mut opts = PlanOptions::new(200.0, 100.0);
         opts.l_step = Some(5.0);
+        opts.tolerance = 1.0; // 5 mm pieces at the corner are within it
         let traj = plan(&pts, &robot, &opts).unwrap();
         assert_eq!(traj.path().n_points(), 20 + 10 + 1);
         assert_eq!(traj.input_to_planned(), &[0, 20, 30]);

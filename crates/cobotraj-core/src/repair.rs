@@ -67,7 +67,9 @@ pub fn fit_with_local_repair(
         let worst = cert.max_ratio.iter().copied().fold(0.0, f64::max);
         rounds.push(RepairRound { duration: spline.t_end(), worst_ratio: worst, violations: cert.violations.len() });
         check(&cert)?;
-        let to_repair: Vec<_> = cert.violations.iter().filter(|pk| pk.ratio > REPAIR_THRESHOLD).collect();
+        // The path deviation is the planner's (shorter pieces), not the timing's.
+        let to_repair: Vec<_> =
+            cert.violations.iter().filter(|pk| pk.ratio > REPAIR_THRESHOLD && pk.kind.time_order() > 0).collect();
         if to_repair.is_empty() || rounds.len() > max_rounds {
             return Ok(Fitted { spline, cert, timing, rounds });
         }
@@ -93,7 +95,7 @@ pub fn global_time_scale(fitted: &Fitted, robot: &Robot, limits: &Limits) -> Res
             .max(r(LimitKind::ToolAcceleration).sqrt())
             .max(r(LimitKind::JointJerk).cbrt())
             .max(r(LimitKind::ToolJerk).cbrt());
-        if cert.ok && needed <= 1.0 {
+        if timed_ok(&cert) && needed <= 1.0 {
             break;
         }
         let step = needed * (1.0 + SCALE_HEADROOM);
@@ -106,13 +108,19 @@ pub fn global_time_scale(fitted: &Fitted, robot: &Robot, limits: &Limits) -> Res
             certify(&spline, 1.0, robot, limits, &CertifyOptions::default())?
         };
     }
-    if !cert.ok {
+    if !timed_ok(&cert) {
         return Err(PlanError::internal(format!(
             "the trajectory failed certification after the global time scale {scale}: {:?}",
             cert.worst
         )));
     }
     Ok((spline, cert, scale))
+}
+
+/// No violation of a limit that time scaling changes (the joint range and the path deviation
+/// are where the tool goes, not how fast).
+fn timed_ok(cert: &Certificate) -> bool {
+    cert.violations.iter().all(|pk| pk.kind.time_order() == 0)
 }
 
 /// One round of the local repair (module docs): new caps and acceleration factors, for the tool
@@ -146,7 +154,7 @@ fn repair(st: &TimingState, speeds: &[f64], peaks: &[&Peak], a_max: f64) -> Timi
                 fv[k] = fv[k].min(f);
                 fa[k] = fa[k].min(f);
             }
-            LimitKind::JointRange => {}
+            LimitKind::JointRange | LimitKind::PathDeviation => {}
         }
     }
     let mut cap2 = st.cap2.clone();

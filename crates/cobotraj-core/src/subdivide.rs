@@ -5,8 +5,15 @@
 //!  input ──► merge duplicates ──► per point the piece size it wants:     ──► pieces per segment,
 //!  points    (Polyline)           min(neighbouring lengths, l_step),        graded from both ends
 //!                                 v_max²/(8 a_max) at the ends and at       (growth ≤ 1.5x), the
-//!                                 sharp corners, 0.05 mm at reversals       middle shared evenly
+//!                                 sharp corners, 0.05 mm at reversals,      middle shared evenly
+//!                                 and what the path tolerance allows
 //! ```
+//! **The path tolerance.** The fit rounds a vertex by about `ROUNDING_PER_MM_RAD · min(turn,
+//! ROUNDING_TURN_CAP_RAD) · h` for pieces of `h` mm next to it (turn in rad), whatever the
+//! speed: slowing down hardly changes where an interpolating spline goes, shorter pieces do.
+//! So the pieces next to every vertex are sized for the tolerance; where
+//! the certificate still finds the tool outside it, the planner plans again with the pieces
+//! there shortened (`tighten`, per input point).
 //! A quintic through sparse or uneven points rings: four points on 50 mm with a reversal once
 //! took the tool 128 mm off the path, a 60 mm segment beside 0.5 mm ones swung a joint 12 % of
 //! its range past its bound. The maps between input and planned points let every error name the
@@ -15,7 +22,10 @@
 use crate::error::{PlanError, Result};
 use crate::options::PlanOptions;
 use crate::path::{Point, Polyline};
-use crate::tolerances::{CORNER_K, DUPLICATE_MM, MAX_PIECE_MM, PIECE_COUNT_SLACK, REVERSAL_K, REVERSAL_PIECE_MM};
+use crate::tolerances::{
+    CORNER_K, DUPLICATE_MM, MAX_PIECE_MM, PIECE_COUNT_SLACK, REVERSAL_K, REVERSAL_PIECE_MM, ROUNDING_PER_MM_RAD,
+    ROUNDING_TURN_CAP_RAD,
+};
 
 /// The planned polyline and its maps to and from the input points.
 #[derive(Debug, Clone)]
@@ -30,9 +40,10 @@ pub struct PlannedPath {
 }
 
 impl PlannedPath {
-    /// Subdivide `points` (see the module docs) for the limits and `l_step` of `opts`.
-    pub fn new(points: &[Point], opts: &PlanOptions) -> Result<PlannedPath> {
-        let (path, input_to_planned) = planned_path(points, opts)?;
+    /// Subdivide `points` (see the module docs) for the limits, `l_step` and `tolerance` of
+    /// `opts`, with the tolerance's piece size times `tighten[i]` (≤ 1) next to input point `i`.
+    pub fn new(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result<PlannedPath> {
+        let (path, input_to_planned) = planned_path(points, opts, tighten)?;
         let mut planned_to_input = vec![0usize; path.n_points()];
         for (inp, &pl) in input_to_planned.iter().enumerate().rev() {
             planned_to_input[pl] = inp;
@@ -131,13 +142,19 @@ pub const PIECES_PER_SPEED_CHANGE: f64 = 8.0;
 /// neighbours, shrink to [`REVERSAL_PIECE_MM`] where the path turns back on itself and to
 /// `v_max² / (PIECES_PER_SPEED_CHANGE a_max)` where the speed changes hard; and for every input
 /// point the index of its planned point.
-fn planned_path(points: &[Point], opts: &PlanOptions) -> Result<(Polyline, Vec<usize>)> {
+fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result<(Polyline, Vec<usize>)> {
     let poly = Polyline::new(points)?;
     let (n, m) = (poly.n_points(), poly.n_segments());
+    // Per merged point the smallest factor of the input points merged into it.
+    let mut factor = vec![1.0f64; n];
+    for (i, &k) in poly.input_to_merged.iter().enumerate() {
+        factor[k] = factor[k].min(tighten.get(i).copied().unwrap_or(1.0));
+    }
     let hmax = opts.l_step.unwrap_or(MAX_PIECE_MM);
     let h_speed_change = opts.v_max * opts.v_max / (PIECES_PER_SPEED_CHANGE * opts.a_max);
     // Piece size wanted at every point: its neighbouring segments' length, small at reversals.
     let mut h_point = vec![0.0; n];
+    let mut h_tol = vec![f64::INFINITY; n];
     for i in 0..n {
         let l_in = if i > 0 { poly.lengths[i - 1] } else { f64::INFINITY };
         let l_out = if i < m { poly.lengths[i] } else { f64::INFINITY };
@@ -155,6 +172,13 @@ fn planned_path(points: &[Point], opts: &PlanOptions) -> Result<(Polyline, Vec<u
         if k >= REVERSAL_K && k.is_finite() {
             h = h.min(REVERSAL_PIECE_MM).min(l_in.min(l_out) / 4.0).max(floor);
         }
+        // The tolerance's piece size (module docs); at the ends, where the tool is at rest,
+        // only once the certificate asked for it.
+        let turn = if k.is_finite() { 2.0 * (0.5 * k).min(1.0).asin() } else if factor[i] < 1.0 { ROUNDING_TURN_CAP_RAD } else { 0.0 };
+        if turn > 0.0 {
+            h_tol[i] = (factor[i] * opts.tolerance / (ROUNDING_PER_MM_RAD * turn.min(ROUNDING_TURN_CAP_RAD))).max(floor);
+            h = h.min(h_tol[i]);
+        }
         h_point[i] = h;
     }
     let mut pts = Vec::with_capacity(n);
@@ -164,7 +188,10 @@ fn planned_path(points: &[Point], opts: &PlanOptions) -> Result<(Polyline, Vec<u
         merged_to_planned.push(pts.len());
         let (p0, u, l) = (poly.points[i], poly.units[i], poly.lengths[i]);
         at.clear();
-        pieces(l, h_point[i], h_point[i + 1], hmax.min(l), &mut at);
+        // Equal pieces (neighbours at least half as long) must also keep to the tolerance's size.
+        let t = h_tol[i].min(h_tol[i + 1]);
+        let seg_max = if t >= 0.5 * l { hmax.min(l).min(t) } else { hmax.min(l) };
+        pieces(l, h_point[i], h_point[i + 1], seg_max, &mut at);
         for &s in &at {
             pts.push([p0[0] + u[0] * s, p0[1] + u[1] * s, p0[2] + u[2] * s]);
         }

@@ -194,6 +194,29 @@ pub const MAX_ANGLE_RAD: f64 = 1e3;
 /// speeds, `a dl / K` and jerk ratios well inside f64.
 pub const LIMIT_RANGE: std::ops::RangeInclusive<f64> = 1e-3..=1e6;
 
+/// Default path tolerance (mm): the tool stays this close to the input polyline.
+pub const DEFAULT_TOLERANCE_MM: f64 = 0.1;
+
+/// The path tolerances a plan accepts (mm): below 0.1 µm the pieces next to a corner would be
+/// a few merge distances long.
+pub const TOLERANCE_RANGE: std::ops::RangeInclusive<f64> = 1e-4..=1e3;
+
+/// How far the quintic fit rounds a vertex, per mm of the pieces next to it and per rad of
+/// its turn (dimensionless): measured on Cartesian and joint fits through a single vertex,
+/// 0.09 at uniform speed; at a sharp corner, where the tool slows down, at most 0.05 per mm
+/// whatever the turn, hence the turn is counted up to [`ROUNDING_TURN_CAP_RAD`]. The pieces
+/// are sized for the whole tolerance: the model is an upper bound (the reference path's two
+/// right-angle corners, 2 mm pieces: 0.085 mm where it says 0.1), and the certificate decides.
+pub const ROUNDING_PER_MM_RAD: f64 = 0.1;
+pub const ROUNDING_TURN_CAP_RAD: f64 = 0.5;
+
+/// Where the certified deviation exceeds the tolerance by the ratio `r`, the next plan's pieces
+/// there are `TIGHTEN_SHARE / r` times as long.
+pub const TIGHTEN_SHARE: f64 = 0.8;
+
+/// Re-plans with shorter pieces where the certified deviation still exceeds the tolerance.
+pub const MAX_TOLERANCE_ROUNDS: usize = 3;
+
 /// Smallest `l_step` (mm): linear points closer than 1 µm add nothing but points.
 pub const MIN_L_STEP_MM: f64 = 1e-3;
 

@@ -10,7 +10,7 @@ use crate::certify::{certify, check_certifiable, Certificate, CertifyOptions, Li
 use crate::checks::{check_positive, check_sample_count};
 use crate::error::{PlanError, Result};
 use crate::kinematics::Robot;
-use crate::path::{Point, Polyline};
+use crate::path::{distance_to_segment, Point, Polyline};
 
 /// One fit of the repair loop.
 #[derive(Debug, Clone, PartialEq)]
@@ -79,14 +79,6 @@ pub struct Trajectory {
     parts: TrajectoryParts,
     /// Set by the planner; for a trajectory rebuilt from parts, computed on first use.
     certificate: OnceLock<Certificate>,
-}
-
-fn distance_to_segment(p: &Point, a: &Point, b: &Point) -> f64 {
-    let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-    let ap = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
-    let len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
-    let u = if len2 > 0.0 { ((ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / len2).clamp(0.0, 1.0) } else { 0.0 };
-    ((ap[0] - u * ab[0]).powi(2) + (ap[1] - u * ab[1]).powi(2) + (ap[2] - u * ab[2]).powi(2)).sqrt()
 }
 
 fn norm3(v: &[f64]) -> f64 {

@@ -28,7 +28,7 @@ use crate::error::Result;
 use crate::kinematics::Robot;
 use crate::options::PlanOptions;
 use crate::path::{count_planned_points, point_error, scan_points, Point};
-use crate::tolerances::{LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM};
+use crate::tolerances::{LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, TOLERANCE_RANGE};
 
 /// Every problem of planning `points` on `robot` with `opts`, without IK (see [`ik_problems`]).
 /// Empty: `planner::plan` will not reject the input before planning (it may still fail later,
@@ -90,6 +90,7 @@ fn scan_options(opts: &PlanOptions, dof: usize, found: &mut Found) -> bool {
     if let Some(l) = opts.l_step {
         found.limit(None, "l_step", l, "mm", &(MIN_L_STEP_MM..=f64::MAX));
     }
+    found.limit(None, "tolerance", opts.tolerance, "mm", &TOLERANCE_RANGE);
     let limits_ok = found.problems.len() == before;
     if let Some(jj) = &opts.joint_j_max {
         if jj.len() != dof {

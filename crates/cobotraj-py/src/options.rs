@@ -5,7 +5,7 @@ use cobotraj_core::options::PlanOptions as CoreOptions;
 use pyo3::prelude::*;
 
 /// The options of a plan (see `cobotraj.plan`): tool limits in mm/s, mm/s², mm/s³, joint jerk
-/// limits in rad/s³, `l_step` in mm; every argument is given (Python's `plan_arguments` holds
+/// limits in rad/s³, `l_step` and `tolerance` in mm; every argument is given (Python's `plan_arguments` holds
 /// the defaults). Values are checked by the core's request scan, not here.
 #[pyclass(frozen, module = "cobotraj._core", name = "PlanOptions")]
 pub struct PlanOptions {
@@ -15,12 +15,23 @@ pub struct PlanOptions {
 #[pymethods]
 impl PlanOptions {
     #[new]
-    #[pyo3(signature = (v_max, a_max, j_max, joint_j_max, l_step, max_repair_rounds, allow_singular))]
-    fn new(v_max: f64, a_max: f64, j_max: Option<f64>, joint_j_max: Option<Vec<f64>>, l_step: Option<f64>, max_repair_rounds: usize, allow_singular: bool) -> Self {
+    #[pyo3(signature = (v_max, a_max, j_max, joint_j_max, l_step, tolerance, max_repair_rounds, allow_singular))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        v_max: f64,
+        a_max: f64,
+        j_max: Option<f64>,
+        joint_j_max: Option<Vec<f64>>,
+        l_step: Option<f64>,
+        tolerance: f64,
+        max_repair_rounds: usize,
+        allow_singular: bool,
+    ) -> Self {
         let mut inner = CoreOptions::new(v_max, a_max);
         inner.j_max = j_max;
         inner.joint_j_max = joint_j_max;
         inner.l_step = l_step;
+        inner.tolerance = tolerance;
         inner.max_repair_rounds = max_repair_rounds;
         inner.ik.allow_singular = allow_singular;
         PlanOptions { inner }
@@ -29,8 +40,8 @@ impl PlanOptions {
     fn __repr__(&self) -> String {
         let o = &self.inner;
         format!(
-            "PlanOptions(v_max={}, a_max={}, j_max={:?}, joint_j_max={:?}, l_step={:?}, max_repair_rounds={}, allow_singular={})",
-            o.v_max, o.a_max, o.j_max, o.joint_j_max, o.l_step, o.max_repair_rounds, o.ik.allow_singular
+            "PlanOptions(v_max={}, a_max={}, j_max={:?}, joint_j_max={:?}, l_step={:?}, tolerance={}, max_repair_rounds={}, allow_singular={})",
+            o.v_max, o.a_max, o.j_max, o.joint_j_max, o.l_step, o.tolerance, o.max_repair_rounds, o.ik.allow_singular
         )
     }
 }

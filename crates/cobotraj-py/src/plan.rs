@@ -113,11 +113,12 @@ impl TrajectoryCore {
     fn rounds(&self) -> Vec<(f64, f64, usize)> {
         self.inner.rounds().iter().map(|r| (r.duration, r.worst_ratio, r.violations)).collect()
     }
-    /// Tool limits (v, a, j) and joint jerk limits it was certified against.
+    /// Tool speed, acceleration, jerk limits and the path tolerance it was certified against
+    /// (mm/s, mm/s², mm/s³, mm).
     #[getter]
-    fn tool_limits(&self) -> (f64, f64, Option<f64>) {
+    fn tool_limits(&self) -> (f64, f64, Option<f64>, Option<f64>) {
         let l = self.inner.limits();
-        (l.tool_v_max, l.tool_a_max, l.tool_j_max)
+        (l.tool_v_max, l.tool_a_max, l.tool_j_max, l.corridor.as_ref().map(|c| c.tolerance))
     }
     #[getter]
     fn joint_bound_segments(&self) -> usize {
@@ -188,7 +189,7 @@ pub fn trajectory_from_parts(
     robot: &RobotCore,
     knots: Vec<f64>,
     control_points: PyReadonlyArray2<'_, f64>,
-    tool_limits: (f64, f64, Option<f64>),
+    tool_limits: (f64, f64, Option<f64>, Option<f64>),
     joint_j_max: Option<Vec<f64>>,
     planned_points: PyReadonlyArray2<'_, f64>,
     input_to_planned: Vec<usize>,
@@ -203,7 +204,10 @@ pub fn trajectory_from_parts(
     let inner = run(py, move || {
         let spline = QuinticSpline::from_parts(knots, cps, cols)?;
         let path = Polyline::new(&pts)?;
-        let limits = Limits::new(&robot, joint_j_max.as_deref(), tool_limits.0, tool_limits.1, tool_limits.2);
+        let mut limits = Limits::new(&robot, joint_j_max.as_deref(), tool_limits.0, tool_limits.1, tool_limits.2);
+        if let Some(tol) = tool_limits.3 {
+            limits = limits.with_corridor(path.points.clone(), tol);
+        }
         let rounds = rounds.into_iter().map(|(duration, worst_ratio, violations)| RepairRound { duration, worst_ratio, violations }).collect();
         Trajectory::from_parts(TrajectoryParts { robot, limits, spline, time_scale, path, input_to_planned, lookahead_speeds, rounds, joint_bound_segments })
     })?;

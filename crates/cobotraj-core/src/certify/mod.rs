@@ -55,6 +55,8 @@ use crate::bspline::QuinticSpline;
 use crate::checks::check_non_negative;
 use crate::error::{PlanError, Result};
 use crate::kinematics::{JointLimits, Robot};
+use crate::path::{distance_to_segment, Point};
+use std::sync::Arc;
 use crate::tolerances::{MAX_SAMPLE_DT_S, MAX_TOOL_SAMPLES, MIN_SAMPLES_PER_SPAN, TOOL_MARGIN};
 use joint::joint_pass;
 use rayon::prelude::*;
@@ -73,10 +75,12 @@ pub enum LimitKind {
     ToolSpeed,
     ToolAcceleration,
     ToolJerk,
+    /// The tool's distance from the path polyline against the path tolerance.
+    PathDeviation,
 }
 
 /// Number of [`LimitKind`]s: the length of [`Certificate::max_ratio`] and [`Certificate::worst`].
-pub const N_LIMIT_KINDS: usize = 7;
+pub const N_LIMIT_KINDS: usize = 8;
 
 impl LimitKind {
     /// Every kind, in index order (`kind as usize`).
@@ -88,6 +92,7 @@ impl LimitKind {
         LimitKind::ToolSpeed,
         LimitKind::ToolAcceleration,
         LimitKind::ToolJerk,
+        LimitKind::PathDeviation,
     ];
 
     /// The snake-case name (`"joint_range"`, .. , `"tool_jerk"`), as reports and Python use it.
@@ -100,15 +105,17 @@ impl LimitKind {
             LimitKind::ToolSpeed => "tool_speed",
             LimitKind::ToolAcceleration => "tool_acceleration",
             LimitKind::ToolJerk => "tool_jerk",
+            LimitKind::PathDeviation => "path_deviation",
         }
     }
 
     /// The power of the time scale that divides this limit's ratio when the time axis is
-    /// stretched by `s` (`q(t/s)`): 0 for the range, 1 for speeds, 2 for accelerations, 3 for
-    /// jerks. For the tool too: `J q̇` scales as `1/s`, `J q̈ + J̇ q̇` as `1/s²`.
+    /// stretched by `s` (`q(t/s)`): 0 for the range and the path deviation (where the tool
+    /// goes), 1 for speeds, 2 for accelerations, 3 for jerks. For the tool too: `J q̇` scales as
+    /// `1/s`, `J q̈ + J̇ q̇` as `1/s²`.
     pub fn time_order(&self) -> i32 {
         match self {
-            LimitKind::JointRange => 0,
+            LimitKind::JointRange | LimitKind::PathDeviation => 0,
             LimitKind::JointVelocity | LimitKind::ToolSpeed => 1,
             LimitKind::JointAcceleration | LimitKind::ToolAcceleration => 2,
             LimitKind::JointJerk | LimitKind::ToolJerk => 3,
@@ -117,14 +124,38 @@ impl LimitKind {
 }
 
 /// Joint limits (range rad, velocity rad/s, acceleration rad/s², optional jerk rad/s³ from
-/// `joint.j_max`) and tool limits: speed mm/s, acceleration mm/s², optional jerk mm/s³. A tool
-/// limit of `f64::INFINITY` means none (its ratio is then 0).
+/// `joint.j_max`) and tool limits: speed mm/s, acceleration mm/s², optional jerk mm/s³, and
+/// optionally the corridor around the path the tool must stay in. A tool limit of
+/// `f64::INFINITY` means none (its ratio is then 0).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Limits {
     pub joint: JointLimits,
     pub tool_v_max: f64,
     pub tool_a_max: f64,
     pub tool_j_max: Option<f64>,
+    pub corridor: Option<Arc<Corridor>>,
+}
+
+/// The path tolerance: the tool stays within `tolerance` (mm) of the polyline through `points`
+/// (mm), whose segment `k` is followed by the spline's span `k`. A sample of span `k` is
+/// measured against segments `k - 1 ..= k + 1` only: the distance to a subset of the segments
+/// is never below the distance to the whole polyline, so the certified deviation bounds the
+/// true one from above.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Corridor {
+    pub points: Vec<Point>,
+    pub tolerance: f64,
+}
+
+impl Corridor {
+    /// The upper bound (above) of the distance (mm) of `x` from the polyline, for a sample of
+    /// span `span`.
+    #[inline]
+    pub fn deviation(&self, span: usize, x: &Point) -> f64 {
+        let last = self.points.len() - 2;
+        let (lo, hi) = (span.min(last).saturating_sub(1), (span + 1).min(last));
+        (lo..=hi).map(|k| distance_to_segment(x, &self.points[k], &self.points[k + 1])).fold(f64::INFINITY, f64::min)
+    }
 }
 
 impl Limits {
@@ -132,7 +163,12 @@ impl Limits {
     /// their jerk limits if given, and the tool's speed (mm/s), acceleration (mm/s²) and jerk
     /// (mm/s³) limits.
     pub fn new(robot: &Robot, joint_j_max: Option<&[f64]>, tool_v_max: f64, tool_a_max: f64, tool_j_max: Option<f64>) -> Limits {
-        Limits { joint: robot.limits().with_jerk(joint_j_max), tool_v_max, tool_a_max, tool_j_max }
+        Limits { joint: robot.limits().with_jerk(joint_j_max), tool_v_max, tool_a_max, tool_j_max, corridor: None }
+    }
+
+    /// These limits with the tool held within `tolerance` (mm) of the polyline `points`.
+    pub fn with_corridor(self, points: Vec<Point>, tolerance: f64) -> Limits {
+        Limits { corridor: Some(Arc::new(Corridor { points, tolerance })), ..self }
     }
 }
 
@@ -297,6 +333,18 @@ pub fn check_certifiable(
         ("tool_a_max", Some(limits.tool_a_max)),
         ("tool_j_max", limits.tool_j_max),
     ];
+    if let Some(c) = &limits.corridor {
+        if !(c.tolerance.is_finite() && c.tolerance > 0.0) {
+            return Err(PlanError::invalid(format!("the path tolerance must be a finite number > 0 (mm), got {}", c.tolerance)));
+        }
+        if c.points.len() != spline.n_spans() + 1 {
+            return Err(PlanError::invalid(format!(
+                "the corridor's polyline has {} points, the spline {} spans",
+                c.points.len(),
+                spline.n_spans()
+            )));
+        }
+    }
     for (name, value) in tool {
         if let Some(v) = value {
             if v.is_nan() || v <= 0.0 {

@@ -51,6 +51,7 @@ fn unit_limits(p: usize) -> Limits {
         tool_v_max: 1.0,
         tool_a_max: 1.0,
         tool_j_max: Some(1.0),
+        corridor: None,
     }
 }
 
@@ -60,6 +61,16 @@ fn ratio(c: &Certificate, kind: LimitKind) -> f64 {
 
 /// A random 4-column spline: `n` points, neighbouring time steps differing by up to a factor
 /// 10 (so that the fit rings), values and end derivatives of order 1.
+/// `limits` with a 1 mm corridor around the polyline of the tool's positions at the spline's
+/// breakpoints, shifted by 0.2 mm so that the deviation is never zero.
+fn with_corridor(limits: Limits, spline: &QuinticSpline) -> Limits {
+    let b = spline.breakpoints();
+    let mut q = vec![0.0; b.len() * spline.columns()];
+    spline.eval_many_derivs(b, 0, &mut q).unwrap();
+    let pts = arm().fk_positions(&q).unwrap().into_iter().map(|x| [x[0] + 0.2, x[1], x[2]]).collect();
+    limits.with_corridor(pts, 1.0)
+}
+
 fn random_spline(rng: &mut Rng, n: usize) -> QuinticSpline {
     let p = 4;
     let mut t = vec![0.0];
@@ -99,6 +110,7 @@ fn exact_maxima(spline: &QuinticSpline) -> Vec<Peak> {
         tool_v_max: f64::INFINITY,
         tool_a_max: f64::INFINITY,
         tool_j_max: None,
+        corridor: None,
     };
     let opts = CertifyOptions { max_sample_dt: f64::INFINITY, ..Default::default() };
     let c = certify(spline, 1.0, &arm(), &limits, &opts).unwrap();
@@ -202,7 +214,7 @@ fn certify_known_interior_extrema() {
 fn certify_time_scaling() {
     let mut rng = Rng(7);
     let spline = random_spline(&mut rng, 8);
-    let limits = unit_limits(4);
+    let limits = with_corridor(unit_limits(4), &spline);
     let opts =
         CertifyOptions { max_sample_dt: f64::INFINITY, min_samples_per_span: 64, ..Default::default() };
     let c1 = certify(&spline, 1.0, &arm(), &limits, &opts).unwrap();
@@ -297,7 +309,7 @@ fn certify_reference_path_violates_at_sharp_corners() {
     let (spline, pts) = reference_spline();
     let robot = arm();
     let limits =
-        Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None };
+        Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None, corridor: None };
     let c = certify(&spline, 1.0, &robot, &limits, &CertifyOptions::default()).unwrap();
     assert!(!c.ok);
     let acc = ratio(&c, LimitKind::ToolAcceleration);
@@ -457,7 +469,7 @@ fn certify_in_parts_matches_serial() {
     // Long enough for two parts; few samples per span so that the test stays quick.
     let mut rng = Rng(11);
     let spline = random_spline(&mut rng, 2 * PARALLEL_MIN_SPANS + 5);
-    let limits = unit_limits(4);
+    let limits = with_corridor(unit_limits(4), &spline);
     let opts = CertifyOptions { max_sample_dt: f64::INFINITY, min_samples_per_span: 3, ..Default::default() };
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();

@@ -1,6 +1,7 @@
 //! The sampled tool pass of the certificate: the tool's speed, acceleration and (if limited)
-//! jerk norms at dense samples of every span, with the parabolic peak between samples and the
-//! safety margin (see the module docs of [`super`]).
+//! jerk norms and (if a corridor is given) its distance from the path at dense samples of every
+//! span, with the parabolic peak between samples and the safety margin (see the module docs of
+//! [`super`]).
 
 use super::{intervals, CertifyOptions, LimitKind, Limits, Peak, Tally, INV_FACT};
 use crate::bspline::QuinticSpline;
@@ -131,8 +132,9 @@ pub(super) struct ToolPass<'a> {
     opts: &'a CertifyOptions,
     margin: f64,
     with_jerk: bool,
-    n_tracks: usize,
-    tracks: [Track; 3],
+    /// Which of the tracks (speed, acceleration, jerk, deviation) are certified.
+    active: [bool; 4],
+    tracks: [Track; 4],
     /// The span the samples fed so far belong to.
     current: usize,
     /// One past the last span sampled (the spline's, or a part's plus one).
@@ -145,6 +147,7 @@ pub(super) struct ToolPass<'a> {
     state: [Vec<f64>; 3],
     shifted: [Vec<f64>; 6],
     steps: Vec<f64>,
+    pos: Vec<[f64; 3]>,
     vel: Vec<[f64; 3]>,
     acc: Vec<[f64; 3]>,
     acc_plus: Vec<[f64; 3]>,
@@ -173,8 +176,8 @@ impl<'a> ToolPass<'a> {
             opts,
             margin: 1.0 + opts.tool_margin,
             with_jerk: limits.tool_j_max.is_some(),
-            n_tracks: if limits.tool_j_max.is_some() { 3 } else { 2 },
-            tracks: [Track::default(); 3],
+            active: [true, true, limits.tool_j_max.is_some(), limits.corridor.is_some()],
+            tracks: [Track::default(); 4],
             current: start,
             end,
             times: Vec::new(),
@@ -182,6 +185,7 @@ impl<'a> ToolPass<'a> {
             state: Default::default(),
             shifted: Default::default(),
             steps: Vec::new(),
+            pos: Vec::new(),
             vel: Vec::new(),
             acc: Vec::new(),
             acc_plus: Vec::new(),
@@ -265,17 +269,19 @@ impl<'a> ToolPass<'a> {
             return Ok(());
         }
         let (s, s2, s3) = (self.s, self.s * self.s, self.s * self.s * self.s);
+        self.pos.resize(m, [0.0; 3]);
         self.vel.resize(m, [0.0; 3]);
         self.acc.resize(m, [0.0; 3]);
         let [q, qd, qdd] = &self.state;
-        self.robot.tool_motion_into(q, qd, qdd, &mut self.vel, &mut self.acc);
+        self.robot.tool_motion_into(q, qd, qdd, &mut self.pos, &mut self.vel, &mut self.acc);
         if self.with_jerk {
             self.acc_plus.resize(m, [0.0; 3]);
             self.acc_minus.resize(m, [0.0; 3]);
-            self.scratch.resize(m, [0.0; 3]);
+            self.scratch.resize(2 * m, [0.0; 3]);
             let [qp, qdp, qddp, qm, qdm, qddm] = &self.shifted;
-            self.robot.tool_motion_into(qp, qdp, qddp, &mut self.scratch, &mut self.acc_plus);
-            self.robot.tool_motion_into(qm, qdm, qddm, &mut self.scratch, &mut self.acc_minus);
+            let (sp, sv) = self.scratch.split_at_mut(m);
+            self.robot.tool_motion_into(qp, qdp, qddp, sp, sv, &mut self.acc_plus);
+            self.robot.tool_motion_into(qm, qdm, qddm, sp, sv, &mut self.acc_minus);
         }
         for i in 0..m {
             let (vel, acc) = (self.vel[i], self.acc[i]);
@@ -294,7 +300,11 @@ impl<'a> ToolPass<'a> {
                 Sample { t, f: speed, ..Sample::default() },
                 Sample { t, f: a_norm, tangential, normal },
                 Sample::default(),
+                Sample::default(),
             ];
+            if let Some(c) = &self.limits.corridor {
+                samples[3] = Sample { t, f: c.deviation(self.tags[i], &self.pos[i]), ..Sample::default() };
+            }
             if self.with_jerk {
                 let (plus, minus) = (self.acc_plus[i], self.acc_minus[i]);
                 let inv = 1.0 / (2.0 * self.steps[i] * s3);
@@ -309,12 +319,12 @@ impl<'a> ToolPass<'a> {
             }
             // The first sample of a new span (or the final end) also ends the current one.
             let boundary = self.tags[i] != self.current;
-            let mut done = [None; 3];
-            for ((tr, &x), d) in self.tracks.iter_mut().zip(&samples).zip(&mut done).take(self.n_tracks) {
+            let mut done = [None; 4];
+            for (((tr, &x), d), _) in self.tracks.iter_mut().zip(&samples).zip(&mut done).zip(self.active).filter(|t| t.1) {
                 *d = tr.feed(x, boundary);
             }
             if done[0].is_some() {
-                finish_tool_span(self.current - 1, &done[..self.n_tracks], s, self.limits, self.margin, tally);
+                finish_tool_span(self.current - 1, &done, s, self.limits, self.margin, tally);
             }
             if boundary {
                 self.current = self.tags[i];
@@ -333,16 +343,16 @@ impl<'a> ToolPass<'a> {
     /// sample after the final end that never comes.
     pub(super) fn finish(mut self, tally: &mut Tally) -> Result<()> {
         self.flush(tally)?;
-        let last: [Option<Sample>; 3] = std::array::from_fn(|k| self.tracks[k].pending.take());
-        finish_tool_span(self.end - 1, &last[..self.n_tracks], self.s, self.limits, self.margin, tally);
+        let last: [Option<Sample>; 4] = std::array::from_fn(|k| self.tracks[k].pending.take());
+        finish_tool_span(self.end - 1, &last, self.s, self.limits, self.margin, tally);
         Ok(())
     }
 }
 
-/// Hand one span's tool maxima to the tally.
+/// Hand one span's tool maxima (`None` for a limit not certified) to the tally.
 fn finish_tool_span(
     span: usize,
-    maxima: &[Option<Sample>],
+    maxima: &[Option<Sample>; 4],
     s: f64,
     limits: &Limits,
     margin: f64,
@@ -352,6 +362,7 @@ fn finish_tool_span(
         (LimitKind::ToolSpeed, limits.tool_v_max),
         (LimitKind::ToolAcceleration, limits.tool_a_max),
         (LimitKind::ToolJerk, limits.tool_j_max.unwrap_or(f64::INFINITY)),
+        (LimitKind::PathDeviation, limits.corridor.as_ref().map_or(f64::INFINITY, |c| c.tolerance)),
     ];
     for (best, (kind, limit)) in maxima.iter().zip(kinds) {
         if let Some(best) = best {

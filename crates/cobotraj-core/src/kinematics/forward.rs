@@ -128,8 +128,9 @@ impl Robot {
             .collect())
     }
 
-    /// The tool point's linear velocity `J qd` (mm/s) and acceleration `J qdd + Jdot qd`
-    /// (mm/s²) of `N` joint states (`q`, `qd`, `qdd` flat `N × p`) into `vel[..N]`, `acc[..N]`:
+    /// The tool point's position (mm), linear velocity `J qd` (mm/s) and acceleration
+    /// `J qdd + Jdot qd` (mm/s²) of `N` joint states (`q`, `qd`, `qdd` flat `N × p`) into
+    /// `pos[..N]`, `vel[..N]`, `acc[..N]`:
     /// the linear rows of [`Self::tool_velocities`] and [`Self::tool_accelerations`] in one
     /// forward pass per state, for the certification's hot loop. For the paper's arm it is the
     /// closed form in cylindrical coordinates (no chain product; equal to the chain's to
@@ -137,19 +138,20 @@ impl Robot {
     ///
     /// Not validating: the values are not checked finite (a non-finite input gives non-finite
     /// output). Panics if the slice lengths disagree (`q`, `qd`, `qdd` must have `N p` values
-    /// with `N = vel.len() = acc.len()`).
+    /// with `N = pos.len() = vel.len() = acc.len()`).
     pub fn tool_motion_into(
         &self,
         q: &[f64],
         qd: &[f64],
         qdd: &[f64],
+        pos: &mut [[f64; 3]],
         vel: &mut [[f64; 3]],
         acc: &mut [[f64; 3]],
     ) {
         let n = self.dof();
         let m = vel.len();
         assert!(
-            acc.len() == m && q.len() == m * n && qd.len() == m * n && qdd.len() == m * n,
+            pos.len() == m && acc.len() == m && q.len() == m * n && qd.len() == m * n && qdd.len() == m * n,
             "tool_motion_into: {m} states need q, qd, qdd of {} values and acc of {m} rows, got {}, {}, {}, {}",
             m * n,
             q.len(),
@@ -158,15 +160,18 @@ impl Robot {
             acc.len()
         );
         let states = q.chunks_exact(n).zip(qd.chunks_exact(n)).zip(qdd.chunks_exact(n));
+        let outputs = pos.iter_mut().zip(vel.iter_mut()).zip(acc.iter_mut());
         match &self.closed_form {
             Some(arm) => {
-                for ((((qi, qdi), qddi), v), a) in states.zip(vel.iter_mut()).zip(acc.iter_mut()) {
-                    (*v, *a) = arm.tool_motion(qi, qdi, qddi);
+                for (((qi, qdi), qddi), ((x, v), a)) in states.zip(outputs) {
+                    (*x, *v, *a) = arm.tool_motion(qi, qdi, qddi);
                 }
             }
             None => {
-                for ((((qi, qdi), qddi), v), a) in states.zip(vel.iter_mut()).zip(acc.iter_mut()) {
-                    let (lv, la) = self.chain.forward(qi).linear_motion(qdi, qddi);
+                for (((qi, qdi), qddi), ((x, v), a)) in states.zip(outputs) {
+                    let st = self.chain.forward(qi);
+                    let (lv, la) = st.linear_motion(qdi, qddi);
+                    *x = st.tool.p.into();
                     *v = lv.into();
                     *a = la.into();
                 }

@@ -318,17 +318,18 @@ impl PaperArm {
     /// general `q4`, the pitch is not assumed held). In cylindrical components the velocity is
     /// `(R', R q1', Z')` and the acceleration `(R'' - R q1'^2, 2 R' q1' + R q1'', Z'')`.
     #[inline]
-    pub(crate) fn tool_motion(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> ([f64; 3], [f64; 3]) {
+    pub(crate) fn tool_motion(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> ([f64; 3], [f64; 3], [f64; 3]) {
         let len = [PAPER_A2_MM, PAPER_A3_MM, self.l4];
         let phi = [q[1] + FRAC_PI_2, q[1] + q[2], q[1] + q[2] + q[3] - FRAC_PI_2];
         let w = [qd[1], qd[1] + qd[2], qd[1] + qd[2] + qd[3]];
         let al = [qdd[1], qdd[1] + qdd[2], qdd[1] + qdd[2] + qdd[3]];
-        let (mut r, mut rd, mut rdd, mut zd, mut zdd) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let (mut r, mut rd, mut rdd, mut z, mut zd, mut zdd) = (0.0, 0.0, 0.0, PAPER_D1_MM, 0.0, 0.0);
         for k in 0..3 {
             let (s, c) = phi[k].sin_cos();
             let (lc, ls) = (len[k] * c, len[k] * s);
             let w2 = w[k] * w[k];
             r += lc;
+            z += ls;
             rd -= ls * w[k];
             zd += lc * w[k];
             rdd -= lc * w2 + ls * al[k];
@@ -339,6 +340,7 @@ impl PaperArm {
         let (ar, at) = (rdd - r * th_d * th_d, 2.0 * rd * th_d + r * th_dd);
         let (s1, c1) = q[0].sin_cos();
         (
+            [c1 * r, s1 * r, z],
             [c1 * vr - s1 * vt, s1 * vr + c1 * vt, zd],
             [c1 * ar - s1 * at, s1 * ar + c1 * at, zdd],
         )

@@ -794,9 +794,11 @@ fn tool_motion_into_matches_the_validating_batches_and_the_closed_form_the_chain
             qd.extend((0..n).map(|_| rng.uniform(-3.0, 3.0)));
             qdd.extend((0..n).map(|_| rng.uniform(-5.0, 5.0)));
         }
+        let mut pos = vec![[0.0; 3]; m];
         let mut vel = vec![[0.0; 3]; m];
         let mut acc = vec![[0.0; 3]; m];
-        robot.tool_motion_into(&q, &qd, &qdd, &mut vel, &mut acc);
+        robot.tool_motion_into(&q, &qd, &qdd, &mut pos, &mut vel, &mut acc);
+        let x = robot.fk_positions(&q).unwrap();
         let v6 = robot.tool_velocities(&q, &qd).unwrap();
         let a6 = robot.tool_accelerations(&q, &qd, &qdd).unwrap();
         for i in 0..m {
@@ -805,6 +807,7 @@ fn tool_motion_into_matches_the_validating_batches_and_the_closed_form_the_chain
             let vs = 1.0 + (0..3).map(|r| v6[i][r].abs()).fold(0.0, f64::max);
             let as_ = 1.0 + (0..3).map(|r| a6[i][r].abs()).fold(0.0, f64::max);
             for r in 0..3 {
+                assert!((pos[i][r] - x[i][r]).abs() <= 1e-9 * (1.0 + x[i][r].abs()), "pos {i} {r}: {} vs {}", pos[i][r], x[i][r]);
                 assert!((vel[i][r] - v6[i][r]).abs() <= 1e-9 * vs, "vel {i} {r}: {} vs {}", vel[i][r], v6[i][r]);
                 assert!((acc[i][r] - a6[i][r]).abs() <= 1e-9 * as_, "acc {i} {r}: {} vs {}", acc[i][r], a6[i][r]);
                 assert!((cv[r] - v6[i][r]).abs() <= 1e-9 * vs);
