@@ -94,6 +94,16 @@ def as_method(method: Any) -> str:
 _NO_POINTS = object()
 
 
+PROFILES = ("paper", "jerk_limited")
+
+
+def as_profile(x: Any) -> str:
+    """``"paper"`` or ``"jerk_limited"``, else :class:`InvalidInput`."""
+    if not isinstance(x, str) or x not in PROFILES:
+        raise invalid(f"profile must be 'paper' or 'jerk_limited', got {x!r}")
+    return x
+
+
 def plan_arguments(
     robot: Any,
     v_max: Any,
@@ -102,6 +112,7 @@ def plan_arguments(
     joint_j_max: Any = None,
     l_step: Any = None,
     tolerance: Any = _core.DEFAULT_TOLERANCE_MM,
+    profile: Any = "paper",
     max_repair_rounds: Any = _core.MAX_REPAIR_ROUNDS,
     allow_singular: Any = False,
     points: Any = _NO_POINTS,
@@ -144,7 +155,8 @@ def plan_arguments(
     if joint_j_max is not None and core is not None:
         jj = read(as_vector, joint_j_max, "joint_j_max", robot.dof)
     tol = read(as_float, tolerance, "tolerance")
+    prof = read(as_profile, profile)
     rounds = read(as_count, max_repair_rounds, "max_repair_rounds", 0)
     if found is not None and len(found) > before:
         return None, None, None
-    return core, pts, _core.PlanOptions(vm, am, jm, jj, ls, tol, rounds, as_flag(allow_singular, "allow_singular"))
+    return core, pts, _core.PlanOptions(vm, am, jm, jj, ls, tol, prof, rounds, as_flag(allow_singular, "allow_singular"))

@@ -263,6 +263,7 @@ class PlanOptions:
         joint_j_max: list[float] | None,
         l_step: float | None,
         tolerance: float,
+        profile: str,
         max_repair_rounds: int,
         allow_singular: bool,
     ) -> PlanOptions: ...

@@ -57,6 +57,7 @@ def plan_batch(
     joint_j_max: Any = None,
     l_step: float | None = None,
     tolerance: float = _core.DEFAULT_TOLERANCE_MM,
+    profile: str = "paper",
     max_repair_rounds: int = _core.MAX_REPAIR_ROUNDS,
     allow_singular: bool = False,
     threads: int | None = None,
@@ -81,6 +82,11 @@ def plan_batch(
     tolerance : float
         Path tolerance, mm (default 0.1): the tool stays within it of the polyline through
         ``points``, certified (``report()["limit_ratios"]["path_deviation"]``).
+    profile : {"paper", "jerk_limited"}
+        The shape of every speed change: ``"paper"`` (default) the paper's cubic ramps
+        (Tab. 1-2, average 2/3 ``a_max``); ``"jerk_limited"`` the seven-phase S-curve under
+        ``j_max`` (which it requires): trapezoidal acceleration up to the limits
+        (docs/pages/timing.md).
     max_repair_rounds : int
         Refits of the local repair before the global time scale (default 4).
     allow_singular : bool
@@ -101,7 +107,7 @@ def plan_batch(
     """
     if errors not in ("raise", "return"):
         raise invalid(f'errors must be "raise" or "return", got {errors!r}')
-    core, _, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, max_repair_rounds, allow_singular)
+    core, _, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, max_repair_rounds, allow_singular)
     n_threads = None if threads is None else as_count(threads, "threads", 1)
     out, good, where = read_paths(paths)
     for k, r in zip(where, _core.plan_batch(good, core, options, n_threads)):

@@ -40,12 +40,15 @@ PAPER_SHARE = 0.75
 def paper_applies(args: argparse.Namespace) -> bool:
     """The paper's figures are for its own path on its arm at its limits (Tabs. 3-5): they are
     shown beside ours only for the reference path on the paper's arm with the 60 mm pen at
-    v_max 200 mm/s and a_max 100 mm/s², without a jerk limit."""
+    v_max 200 mm/s and a_max 100 mm/s², without a jerk limit, the paper's profile and the
+    default tolerance."""
     return (
         getattr(args, "path", "") is None
         and args.robot == "paper"
         and args.tool_length in (None, 60.0)
         and (args.v_max, args.a_max, args.j_max) == (200.0, 100.0, None)
+        and getattr(args, "tolerance", _core.DEFAULT_TOLERANCE_MM) == _core.DEFAULT_TOLERANCE_MM
+        and getattr(args, "profile", "paper") == "paper"
     )
 
 PLOT_HINT = "pip install 'cobotraj[plot]' (or: pip install matplotlib)"
@@ -209,7 +212,7 @@ def report_document(traj: Trajectory, rep: dict[str, Any], name: str, n_points: 
     """What ``--json`` prints and ``report.json`` holds (``paper``: only where it applies)."""
     doc = {
         "input": {"path": name, "points": n_points, "robot": robot_desc},
-        "limits": {"v_max_mm_s": args.v_max, "a_max_mm_s2": args.a_max, "j_max_mm_s3": args.j_max, "l_step_mm": args.l_step, "tolerance_mm": args.tolerance},
+        "limits": {"v_max_mm_s": args.v_max, "a_max_mm_s2": args.a_max, "j_max_mm_s3": args.j_max, "l_step_mm": args.l_step, "tolerance_mm": args.tolerance, "profile": args.profile},
         "report": rep,
         "verify_ok": bool(traj.verify()["ok"]),
     }
@@ -306,7 +309,7 @@ def print_table(rep: dict[str, Any], name: str, n_points: int, robot_desc: str, 
 
 
 def _limits(args: argparse.Namespace) -> dict[str, Any]:
-    return {"v_max": args.v_max, "a_max": args.a_max, "j_max": args.j_max, "l_step": args.l_step, "tolerance": args.tolerance}
+    return {"v_max": args.v_max, "a_max": args.a_max, "j_max": args.j_max, "l_step": args.l_step, "tolerance": args.tolerance, "profile": args.profile}
 
 
 def _plan(args: argparse.Namespace) -> int:
@@ -460,6 +463,7 @@ def _add_limits(p: argparse.ArgumentParser) -> None:
     p.add_argument("--j-max", type=float, default=None, help="tool jerk limit, mm/s^3 (default: none)")
     p.add_argument("--l-step", type=float, default=None, help="linear points every l_step mm (default: none)")
     p.add_argument("--tolerance", type=float, default=_core.DEFAULT_TOLERANCE_MM, help="path tolerance: largest distance of the tool from the polyline, mm (default 0.1)")
+    p.add_argument("--profile", choices=("paper", "jerk_limited"), default="paper", help="speed changes: the paper's cubic ramps (default) or the jerk-limited S-curve (needs --j-max)")
     p.add_argument("--tool-length", type=float, default=None, help="pen length of the paper arm, mm (default 60)")
     p.add_argument("--robot", default="paper", help="'paper' (the paper's arm, default) or a TOML file with a D-H table and limits")
     p.add_argument("--rate", type=float, default=1000.0, help="sampling rate of the outputs and the report's figures, Hz (default 1000)")

@@ -225,6 +225,7 @@ def plan(
     joint_j_max: Any = None,
     l_step: float | None = None,
     tolerance: float = _core.DEFAULT_TOLERANCE_MM,
+    profile: str = "paper",
     max_repair_rounds: int = _core.MAX_REPAIR_ROUNDS,
     allow_singular: bool = False,
 ) -> Trajectory:
@@ -250,6 +251,11 @@ def plan(
         (``report()["limit_ratios"]["path_deviation"]``). It is kept by short pieces next to
         the vertices, not by slowing down: a small tolerance makes the tool turn tightly at
         every vertex, and slower there (docs/pages/tolerance.md).
+    profile : {"paper", "jerk_limited"}
+        The shape of every speed change: ``"paper"`` (default) the paper's cubic ramps
+        (Tab. 1-2, average 2/3 ``a_max``); ``"jerk_limited"`` the seven-phase S-curve under
+        ``j_max`` (which it requires): trapezoidal acceleration up to the limits
+        (docs/pages/timing.md).
     max_repair_rounds : int
         Refits of the local repair before the global time scale (default 4).
     allow_singular : bool
@@ -260,5 +266,5 @@ def plan(
     InvalidInput, UnreachablePoint, JointRangeError, SingularityError
         With ``index`` the input point's index.
     """
-    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, max_repair_rounds, allow_singular, points=points)
+    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, max_repair_rounds, allow_singular, points=points)
     return Trajectory._wrap(_core.plan(pts, core, options), robot)

@@ -49,6 +49,7 @@ def problems(
     joint_j_max: Any = None,
     l_step: float | None = None,
     tolerance: float = _core.DEFAULT_TOLERANCE_MM,
+    profile: str = "paper",
     allow_singular: bool = False,
     ik: bool = True,
 ) -> list[Problem]:
@@ -70,6 +71,11 @@ def problems(
         Linear points every ``l_step`` mm.
     tolerance : float
         Path tolerance, mm (default 0.1; from 1e-4 to 1e3).
+    profile : {"paper", "jerk_limited"}
+        The shape of every speed change: ``"paper"`` (default) the paper's cubic ramps
+        (Tab. 1-2, average 2/3 ``a_max``); ``"jerk_limited"`` the seven-phase S-curve under
+        ``j_max`` (which it requires): trapezoidal acceleration up to the limits
+        (docs/pages/timing.md).
     allow_singular : bool
         Accept points near a singularity.
     ik : bool
@@ -89,7 +95,7 @@ def problems(
     fail later (e.g. the fitted spline leaving a joint range between two points).
     """
     found: list[str] = []
-    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, allow_singular=allow_singular, points=points, allow_empty=True, found=found)
+    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, allow_singular=allow_singular, points=points, allow_empty=True, found=found)
     if found:
         return [Problem("argument", message, None) for message in found]
     return [Problem(k, m, i) for k, m, i in _core.problems(pts, core, options, as_flag(ik, "ik"))]
@@ -104,6 +110,7 @@ def validate(
     joint_j_max: Any = None,
     l_step: float | None = None,
     tolerance: float = _core.DEFAULT_TOLERANCE_MM,
+    profile: str = "paper",
     allow_singular: bool = False,
     ik: bool = True,
 ) -> None:
@@ -115,5 +122,5 @@ def validate(
     InvalidInput, UnreachablePoint, JointRangeError, SingularityError
         With ``index`` the offending point (or element), or ``None``.
     """
-    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, allow_singular=allow_singular, points=points, allow_empty=True)
+    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, allow_singular=allow_singular, points=points, allow_empty=True)
     _core.validate(pts, core, options, as_flag(ik, "ik"))

@@ -8,6 +8,7 @@ use cobotraj_core::lookahead::CartesianLimits;
 use cobotraj_core::path::{reference_path, Polyline};
 use cobotraj_core::options::PlanOptions;
 use cobotraj_core::planner::plan;
+use cobotraj_core::profile::ProfileKind;
 use cobotraj_core::timing::Geometry;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
@@ -19,7 +20,7 @@ fn bench_plan(c: &mut Criterion) {
     let cart = CartesianLimits::new(200.0, 100.0).unwrap();
     let poly = Polyline::new(&pts).unwrap();
     let q = robot.ik_path(&poly.points, None, &Default::default()).unwrap();
-    let geom = Geometry::new(&poly, &q, &cart, robot.limits()).unwrap();
+    let geom = Geometry::new(&poly, &q, &cart, robot.limits(), ProfileKind::Paper, None).unwrap();
     let timing = geom.timing(&cart, robot.limits(), &geom.initial_state()).unwrap();
     let spline = fit_quintic_at_rest(&timing.times, &q, 4).unwrap();
     let limits = Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None, corridor: None };

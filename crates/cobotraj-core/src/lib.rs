@@ -20,9 +20,9 @@
 //! | request scan | [`validate`] | every problem of the request before any maths |
 //! | subdivision | [`subdivide`] | the planned polyline: distinct points plus graded linear points |
 //! | stage 3 | [`kinematics`] | robot model, FK, Jacobians, IK along the path |
-//! | stage 4 | [`timing`] | caps on v², the two passes, Tab. 2 per segment, Eq. 15 with the Cartesian time |
+//! | stage 4 | [`timing`], [`jerk_filter`] | caps on v², the two passes, Tab. 2 per segment, Eq. 15 with the Cartesian time; for `jerk_limited` the moving-average filter that makes the S-curve |
 //! | stage 5 | [`bspline`] | quintic B-spline through `(t_i, q_i)`, one banded solve for all joints |
-//! | stage 6 | [`certify`], [`repair`] | every limit checked per span; local refits, then one global scale |
+//! | stage 6 | [`certify`], [`repair`] | every limit (and the path tolerance) checked per span; local refits, then one global scale |
 //! | result | [`trajectory`] | the certified spline, its evaluation, the report |
 //! | orchestrator | [`planner`], [`batch`] | `plan()` runs the steps above; `plan_batch` many paths on rayon |
 //!
@@ -39,16 +39,17 @@
 //! ```text
 //!  batch       ─► planner, options, trajectory, kinematics, path, error, tolerances
 //!  planner     ─► validate, repair, subdivide, timing, options, trajectory, certify,
-//!                 kinematics, lookahead, path, error
+//!                 kinematics, lookahead, path, error, tolerances
 //!  repair      ─► timing, certify, bspline, trajectory, kinematics, lookahead, checks, error,
 //!                 tolerances
-//!  validate    ─► options, kinematics, path, checks, error, tolerances
+//!  validate    ─► options, profile, kinematics, path, checks, error, tolerances
 //!  subdivide   ─► options, path, error, tolerances
-//!  options     ─► certify, kinematics, tolerances
+//!  options     ─► certify, kinematics, profile, tolerances
 //!  trajectory  ─► certify, bspline, kinematics, path, checks, error
-//!  timing      ─► lookahead, profile, bspline, kinematics, path, error, tolerances
+//!  timing      ─► jerk_filter, lookahead, profile, bspline, kinematics, path, error, tolerances
+//!  jerk_filter ─► profile, error
 //!  cartesian   ─► lookahead, profile, path, error, tolerances
-//!  certify     ─► bspline, kinematics, checks, error, tolerances
+//!  certify     ─► bspline, kinematics, path, checks, error, tolerances
 //!  kinematics  ─► path, checks, error, tolerances
 //!  lookahead   ─► path, checks, error, tolerances
 //!  profile     ─► checks, error, tolerances
@@ -64,6 +65,7 @@ pub mod cartesian;
 pub mod certify;
 pub mod checks;
 pub mod error;
+pub mod jerk_filter;
 pub mod kinematics;
 pub mod lookahead;
 pub mod options;

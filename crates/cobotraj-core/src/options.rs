@@ -1,9 +1,10 @@
 //! What `plan` takes besides the points and the robot: the tool's limits, the joints' jerk
-//! limits, the subdivision step, the path tolerance, the IK's options and the repair's budget. Plain fields
+//! limits, the subdivision step, the path tolerance, the profile, the IK's options and the repair's budget. Plain fields
 //! (`Option` where absent); [`crate::validate`] checks them before any maths.
 
 use crate::certify::Limits;
 use crate::kinematics::{IkOptions, Robot};
+use crate::profile::ProfileKind;
 use crate::tolerances::{DEFAULT_TOLERANCE_MM, MAX_REPAIR_ROUNDS};
 
 /// Everything `plan` takes besides the points and the robot. Units mm, rad, s.
@@ -21,6 +22,8 @@ pub struct PlanOptions {
     pub l_step: Option<f64>,
     /// Path tolerance (mm): the certified largest distance of the tool from the polyline.
     pub tolerance: f64,
+    /// The shape of the speed changes (`JerkLimited` needs `j_max`).
+    pub profile: ProfileKind,
     pub ik: IkOptions,
     /// Refits of the local repair before the global time scale.
     pub max_repair_rounds: usize,
@@ -36,6 +39,7 @@ impl PlanOptions {
             joint_j_max: None,
             l_step: None,
             tolerance: DEFAULT_TOLERANCE_MM,
+            profile: ProfileKind::Paper,
             ik: IkOptions::default(),
             max_repair_rounds: MAX_REPAIR_ROUNDS,
         }

@@ -44,7 +44,7 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
         let planned = PlannedPath::new(points, opts, &tighten)?;
         let q = joint_path(points, &planned, robot, opts)?;
         let limits = opts.limits(robot).with_corridor(planned.path.points.clone(), opts.tolerance);
-        let geom = Geometry::new(&planned.path, &q, &cart, &limits.joint)?;
+        let geom = Geometry::new(&planned.path, &q, &cart, &limits.joint, opts.profile, opts.j_max)?;
         let fitted = fit_with_local_repair(&geom, &q, robot, &cart, &limits, opts.max_repair_rounds, |cert| {
             range_between_points(cert, &planned, &limits.joint)
         })?;
@@ -154,6 +154,24 @@ mod tests {
         assert!(traj.certificate().unwrap().ok);
         assert!(d <= 17.8, "duration {d}");
         assert_eq!(traj.input_times().len(), 686);
+    }
+
+    #[test]
+    fn jerk_limited_is_certified_with_the_jerk_limit_and_needs_it() {
+        let robot = Robot::paper_arm(60.0).unwrap();
+        let mut opts = PlanOptions::new(200.0, 100.0);
+        opts.profile = crate::profile::ProfileKind::JerkLimited;
+        let e = plan(&reference_path(), &robot, &opts).unwrap_err();
+        assert!(e.message().contains("j_max"), "{e}");
+        opts.j_max = Some(2000.0);
+        let traj = plan(&reference_path(), &robot, &opts).unwrap();
+        let cert = traj.certificate().unwrap();
+        assert!(cert.ok && cert.max_ratio[LimitKind::ToolJerk as usize] > 0.9, "{:?}", cert.max_ratio);
+        // A straight line: the acceleration limit binds (the paper's cubic ramps reach 0.92).
+        let line = [[260.0, -120.0, 0.0], [260.0, 113.0, 0.0]];
+        let traj = plan(&line, &robot, &opts).unwrap();
+        let r = traj.certificate().unwrap().max_ratio;
+        assert!(r[LimitKind::ToolAcceleration as usize] >= 0.99, "{r:?}");
     }
 
     #[test]

@@ -34,6 +34,35 @@ use crate::checks::{check_non_negative, check_positive};
 use crate::error::{PlanError, Result};
 use crate::tolerances::REL_SLACK;
 
+/// The shape of every change of speed along the path (`PlanOptions::profile`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ProfileKind {
+    /// Tab. 1-2: cubic ramps of average acceleration `2/3 a_m` (Eq. 12) per segment.
+    #[default]
+    Paper,
+    /// Trapezoidal acceleration: the seven-phase S-curve under the tool jerk limit, as a
+    /// moving-average filter of the acceleration-limited law ([`crate::jerk_filter`]).
+    JerkLimited,
+}
+
+impl ProfileKind {
+    /// `"paper"` or `"jerk_limited"`, as Python and the CLI spell it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ProfileKind::Paper => "paper",
+            ProfileKind::JerkLimited => "jerk_limited",
+        }
+    }
+
+    pub fn parse(name: &str) -> Result<ProfileKind> {
+        match name {
+            "paper" => Ok(ProfileKind::Paper),
+            "jerk_limited" => Ok(ProfileKind::JerkLimited),
+            _ => Err(PlanError::invalid(format!("profile must be 'paper' or 'jerk_limited', got {name:?}"))),
+        }
+    }
+}
+
 /// Position, velocity, acceleration and jerk of one cubic ramp from `v0` to `v1` lasting `t`,
 /// at local time `tau ∈ [0, t]` (Eq. 11 shifted to start at 0).
 #[inline]

@@ -29,8 +29,8 @@ use crate::timing::{Geometry, Timing, TimingState};
 use crate::tolerances::{REPAIR_SHARE, REPAIR_THRESHOLD, RESCALE_WITHOUT_RESAMPLING, SCALE_HEADROOM};
 use crate::trajectory::RepairRound;
 
-/// The last fit of the local repair: the spline, its certificate, the timing it was fitted to,
-/// and every round.
+/// The best fit of the local repair (the shortest after the global time scale it still needs):
+/// the spline, its certificate, the timing it was fitted to, and every round.
 pub struct Fitted {
     pub spline: QuinticSpline,
     pub cert: Certificate,
@@ -39,7 +39,8 @@ pub struct Fitted {
 }
 
 /// Time, fit and certify the joint path `q` (row-major `n × p`) over the geometry `geom`,
-/// repairing locally up to `max_rounds` times. `check` sees every fit's certificate first and
+/// repairing locally up to `max_rounds` times; the fit that is shortest after the global time
+/// scale it still needs is returned (usually the last). `check` sees every fit's certificate first and
 /// may end the plan (a joint range broken between two points is not repaired by slowing down).
 #[allow(clippy::too_many_arguments)]
 pub fn fit_with_local_repair(
@@ -59,6 +60,8 @@ pub fn fit_with_local_repair(
     // this one by `Certificate::time_scaled`, without a second certification.
     let defaults = CertifyOptions::default();
     let dense = CertifyOptions { max_sample_dt: defaults.max_sample_dt / RESCALE_WITHOUT_RESAMPLING, ..defaults };
+    // The fit whose duration after the global time scale it still needs is the shortest.
+    let mut best: Option<(f64, QuinticSpline, Certificate, Timing)> = None;
     loop {
         let timing = geom.timing(cart, &limits.joint, &state)?;
         check_duration(timing.times[timing.times.len() - 1])?;
@@ -67,14 +70,34 @@ pub fn fit_with_local_repair(
         let worst = cert.max_ratio.iter().copied().fold(0.0, f64::max);
         rounds.push(RepairRound { duration: spline.t_end(), worst_ratio: worst, violations: cert.violations.len() });
         check(&cert)?;
+        let finally = spline.t_end() * needed_scale(&cert);
         // The path deviation is the planner's (shorter pieces), not the timing's.
         let to_repair: Vec<_> =
             cert.violations.iter().filter(|pk| pk.ratio > REPAIR_THRESHOLD && pk.kind.time_order() > 0).collect();
-        if to_repair.is_empty() || rounds.len() > max_rounds {
-            return Ok(Fitted { spline, cert, timing, rounds });
+        let next = (!to_repair.is_empty() && rounds.len() <= max_rounds)
+            .then(|| repair(&state, &timing.speeds, &to_repair, limits.tool_a_max));
+        // A refit can come out slower than scaling an earlier fit (a lowered cap makes a dip the
+        // next fit overshoots): keep the shortest.
+        if best.as_ref().is_none_or(|b| finally < b.0) {
+            best = Some((finally, spline, cert, timing));
         }
-        state = repair(&state, &timing.speeds, &to_repair, limits.tool_a_max);
+        match next {
+            Some(s) => state = s,
+            None => {
+                let (_, spline, cert, timing) = best.expect("the first fit is a candidate");
+                return Ok(Fitted { spline, cert, timing, rounds });
+            }
+        }
     }
+}
+
+/// The global time scale `s >= 1` a certificate asks for (velocity ratios divide by `s`,
+/// accelerations by `s²`, jerks by `s³`; the range and the deviation do not change).
+fn needed_scale(cert: &Certificate) -> f64 {
+    LimitKind::ALL.iter().fold(1.0f64, |s, k| match k.time_order() {
+        0 => s,
+        r => s.max(cert.max_ratio[*k as usize].powf(1.0 / r as f64)),
+    })
 }
 
 /// The global time scale for what the local repair left (velocity ~ 1/s, acceleration ~ 1/s²,
@@ -87,14 +110,7 @@ pub fn global_time_scale(fitted: &Fitted, robot: &Robot, limits: &Limits) -> Res
     let mut scale = 1.0f64;
     let (mut spline, mut cert) = (fitted.spline.clone(), fitted.cert.clone());
     for _ in 0..4 {
-        let r = |k: LimitKind| cert.max_ratio[k as usize];
-        let needed = 1.0f64
-            .max(r(LimitKind::JointVelocity))
-            .max(r(LimitKind::ToolSpeed))
-            .max(r(LimitKind::JointAcceleration).sqrt())
-            .max(r(LimitKind::ToolAcceleration).sqrt())
-            .max(r(LimitKind::JointJerk).cbrt())
-            .max(r(LimitKind::ToolJerk).cbrt());
+        let needed = needed_scale(&cert);
         if timed_ok(&cert) && needed <= 1.0 {
             break;
         }

@@ -42,12 +42,13 @@
 use crate::bspline::fit_quintic_unchecked;
 use crate::error::{PlanError, Result};
 use crate::kinematics::JointLimits;
+use crate::jerk_filter::Segment;
 use crate::lookahead::{passes_v2, two_pass_v2, CartesianLimits};
 use crate::path::Polyline;
-use crate::profile::segment_time;
+use crate::profile::{segment_time, ProfileKind};
 use crate::tolerances::{
     ACCEL_SHARE, ARC_SPEED_FLOOR, CORNER_FACTOR, CORNER_K, CURVATURE_SAMPLES, CURVATURE_SHARE, DQ_DS_FLOOR_RAD_MM,
-    MIN_SEGMENT_ACCEL_MM_S2, REVERSAL_K, ROUNDING_REL, STRAIGHT_KAPPA_PER_MM,
+    JERK_ACCEL_SHARE, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, REVERSAL_K, ROUNDING_REL, STRAIGHT_KAPPA_PER_MM,
 };
 use rayon::prelude::*;
 
@@ -58,6 +59,16 @@ pub struct Geometry {
     pub n: usize,
     pub p: usize,
     pub lengths: Vec<f64>,
+    /// Arc length of every point (mm).
+    pub s: Vec<f64>,
+    /// The profile's accelerations: the tool's average per ramp (mm/s²; `2/3 a_m` for the
+    /// paper's cubic ramps, `JERK_ACCEL_SHARE a_m` for the trapezoids), the joints' as a share
+    /// of `alpha_j`, and `mu`, the share of `a_m` that tangential and normal parts split.
+    pub tool_accel: f64,
+    pub joint_share: f64,
+    pub mu: f64,
+    /// `jerk_limited`: the width (s) of the moving-average filter, `2 A / (JERK_SHARE j_max)`.
+    pub tau: Option<f64>,
     pub corner: Vec<bool>,
     /// Largest curvature of the path spline on each segment (1/mm), 0 next to sharp corners.
     pub kappa: Vec<f64>,
@@ -162,12 +173,35 @@ fn spline_curvature(path: &Polyline, samples: usize) -> Result<Vec<f64>> {
 }
 
 impl Geometry {
-    /// Rules 1-3 for `path` with joint angles `q` (row-major `n × p`, one row per point).
-    pub fn new(path: &Polyline, q: &[f64], cart: &CartesianLimits, joint: &JointLimits) -> Result<Geometry> {
+    /// Rules 1-3 for `path` with joint angles `q` (row-major `n × p`, one row per point), for
+    /// the `profile` (`JerkLimited` needs the tool jerk limit `j_max`, mm/s³).
+    pub fn new(
+        path: &Polyline,
+        q: &[f64],
+        cart: &CartesianLimits,
+        joint: &JointLimits,
+        profile: ProfileKind,
+        j_max: Option<f64>,
+    ) -> Result<Geometry> {
         let n = path.n_points();
         let p = joint.v_max.len();
         if q.len() != n * p {
             return Err(PlanError::internal(format!("q has {} values, expected {n} x {p}", q.len())));
+        }
+        let (tool_accel, joint_share, mu, tau) = match (profile, j_max) {
+            (ProfileKind::Paper, _) => (cart.a_avg(), 2.0 / 3.0, ACCEL_SHARE, None),
+            (ProfileKind::JerkLimited, Some(j)) => {
+                let a = JERK_ACCEL_SHARE * cart.a_max;
+                (a, JERK_ACCEL_SHARE, JERK_ACCEL_SHARE, Some(2.0 * a / (JERK_SHARE * j)))
+            }
+            (ProfileKind::JerkLimited, None) => {
+                return Err(PlanError::invalid("profile 'jerk_limited' needs the tool jerk limit j_max (mm/s³)"))
+            }
+        };
+        let mut s = Vec::with_capacity(n);
+        s.push(0.0);
+        for (i, l) in path.lengths.iter().enumerate() {
+            s.push(s[i] + l);
         }
         let l = &path.lengths;
         // K at every point (Eq. 6) and the sharp corners.
@@ -218,17 +252,27 @@ impl Geometry {
                 _ => kappa[i - 1].max(kappa[i]),
             };
             let c = &mut cap2[i];
+            // jerk_limited: the normal jerk v³ dκ/ds within the jerk limit, with dκ/ds the
+            // change of the segments' curvature across the point.
+            if let (Some(j), true) = (j_max.filter(|_| profile == ProfileKind::JerkLimited), i > 0 && i < n - 1) {
+                let dk = (kappa[i] - kappa[i - 1]).abs() / (0.5 * (l[i - 1] + l[i]));
+                if dk > 0.0 {
+                    *c = c.min((JERK_SHARE * j / dk).powf(2.0 / 3.0));
+                }
+            }
             if kp > STRAIGHT_KAPPA_PER_MM {
                 *c = c.min(CURVATURE_SHARE * cart.a_max / kp);
             }
             if corner[i] {
-                *c = c.min(cart.a_max * l[i - 1] / (k[i] * CORNER_FACTOR));
+                // The faster ramps of jerk_limited reach the corner decelerating harder: the cap
+                // shrinks with their acceleration over the paper's 2/3 a_m.
+                *c = c.min(cart.a_max * l[i - 1] / (k[i] * CORNER_FACTOR) * (cart.a_avg() / tool_accel));
                 if k[i] >= REVERSAL_K {
                     *c = 0.0;
                 }
             }
             for j in 0..p {
-                let a_j = 2.0 / 3.0 * joint.a_max[j];
+                let a_j = joint_share * joint.a_max[j];
                 let (s1, s2) = (d1[i * p + j], d2[i * p + j]);
                 if s1 > 0.0 {
                     *c = c.min((joint.v_max[j] / s1).powi(2));
@@ -245,11 +289,27 @@ impl Geometry {
             for j in 0..p {
                 let a1 = d1[i * p + j].max(d1[(i + 1) * p + j]).max(DQ_DS_FLOOR_RAD_MM);
                 let a2 = d2[i * p + j].max(d2[(i + 1) * p + j]);
-                joint_b[i * p + j] = 2.0 / 3.0 * joint.a_max[j] / a1;
+                joint_b[i * p + j] = joint_share * joint.a_max[j] / a1;
                 joint_m[i * p + j] = a2 / a1;
             }
         }
-        Ok(Geometry { n, p, lengths: l.clone(), corner, kappa, dq, dq_ds: d1, joint_b, joint_m, cap2 })
+        Ok(Geometry {
+            n,
+            p,
+            lengths: l.clone(),
+            s,
+            tool_accel,
+            joint_share,
+            mu,
+            tau,
+            corner,
+            kappa,
+            dq,
+            dq_ds: d1,
+            joint_b,
+            joint_m,
+            cap2,
+        })
     }
 
     /// The state the repair starts from: the geometry's caps, unit acceleration factors.
@@ -258,10 +318,10 @@ impl Geometry {
     }
 
     /// Rule 5: the largest `x` (v² at the larger end of segment i) with `x - y <= 2 l A_i(x)`,
-    /// given `y` (v² at the other end) and the repair's acceleration factor `f`.
-    fn step(&self, cart: &CartesianLimits, mu: f64, y: f64, i: usize, f: f64) -> f64 {
-        let l = self.lengths[i];
-        let mut x = y + 2.0 * l * cart.a_avg() * f;
+    /// given `y` (v² at the other end), the repair's acceleration factor `f` and the length
+    /// `l` (mm) the ramp has (the segment's, less any holds).
+    fn step(&self, cart: &CartesianLimits, mu: f64, y: f64, i: usize, f: f64, l: f64) -> f64 {
+        let mut x = y + 2.0 * l * self.tool_accel * f;
         let kap = self.kappa[i];
         if kap > 0.0 {
             // (x - y)² <= 4 l² (a² - kappa² x²), the root of the quadratic in x.
@@ -278,21 +338,70 @@ impl Geometry {
         x
     }
 
-    /// Rules 4-7: the times of all points for the repair state `st`.
+    /// Rules 4-7: the times of all points for the repair state `st`. For `jerk_limited` the
+    /// caps are first spread over the filter's window, segments a joint slowed down (Eq. 15)
+    /// lower the caps at their ends to their mean speed (twice at most: the filter needs a
+    /// speed profile that agrees with the times), and the times are the filtered law's.
     pub fn timing(&self, cart: &CartesianLimits, joint: &JointLimits, st: &TimingState) -> Result<Timing> {
+        let Some(tau) = self.tau else {
+            let law = self.segments(cart, joint, &st.cap2, &st.accel_factor);
+            return Ok(Timing { times: cumulative(&law.dt)?, speeds: law.v, joint_bound_segments: law.joint_bound });
+        };
+        let mut cap2 = crate::jerk_filter::dilate_caps(&st.cap2, &self.s, tau);
+        let mut law = self.segments(cart, joint, &cap2, &st.accel_factor);
+        for _ in 0..2 {
+            let mut lowered = false;
+            for i in 0..self.n - 1 {
+                if law.bound[i] {
+                    let mean2 = (self.lengths[i] / law.dt[i]).powi(2);
+                    for k in [i, i + 1] {
+                        if cap2[k] > mean2 {
+                            cap2[k] = mean2;
+                            lowered = true;
+                        }
+                    }
+                }
+            }
+            if !lowered {
+                break;
+            }
+            law = self.segments(cart, joint, &cap2, &st.accel_factor);
+        }
+        let hold = &law.hold;
+        let segments: Vec<Segment> = (0..self.n - 1)
+            .map(|i| Segment { length: self.lengths[i], dt: law.dt[i], accel: law.accel[i], v_cap: law.v_cap[i], hold: [hold[i], hold[i + 1]] })
+            .collect();
+        let times = crate::jerk_filter::filtered_times(&segments, &law.v, tau)?;
+        check_times(&times)?;
+        Ok(Timing { times, speeds: law.v, joint_bound_segments: law.joint_bound })
+    }
+
+    /// Rules 4-7 for the caps `cap2`: the passes' speeds and every segment's duration and ramp
+    /// acceleration.
+    fn segments(&self, cart: &CartesianLimits, joint: &JointLimits, cap2: &[f64], accel_factor: &[f64]) -> SegmentLaw {
         let (n, p) = (self.n, self.p);
-        let mu = ACCEL_SHARE;
-        let mut v2 = st.cap2.clone();
+        let mu = self.mu;
+        // jerk_limited: a sharp corner's speed is a minimum the filter's average would exceed
+        // (its cap reaches less than a piece): the unfiltered law holds it for tau/2 on each
+        // side, and the ramps next to it have that much less room.
+        let hold: Vec<f64> = match self.tau {
+            Some(tau) => (0..n).map(|i| if self.corner[i] { 0.5 * tau * cap2[i].max(0.0).sqrt() } else { 0.0 }).collect(),
+            None => vec![0.0; n],
+        };
+        let room = |i: usize| self.lengths[i] - hold[i].min(self.lengths[i] / 3.0) - hold[i + 1].min(self.lengths[i] / 3.0);
+        let mut v2 = cap2.to_vec();
         v2[0] = 0.0;
         v2[n - 1] = 0.0;
-        passes_v2(&mut v2, |y, i| self.step(cart, mu, y, i, st.accel_factor[i]));
+        passes_v2(&mut v2, |y, i| self.step(cart, mu, y, i, accel_factor[i], room(i)));
         let v: Vec<f64> = v2.iter().map(|x| x.max(0.0).sqrt()).collect();
         // Cartesian segment times (rules 4 and 6).
         let mut dt = Vec::with_capacity(n - 1);
+        let mut accel = Vec::with_capacity(n - 1);
+        let mut v_cap = Vec::with_capacity(n - 1);
         for i in 0..n - 1 {
-            let (l, f) = (self.lengths[i], st.accel_factor[i]);
+            let (l, f) = (self.lengths[i], accel_factor[i]);
             let hi = v2[i].max(v2[i + 1]);
-            let mut a = cart.a_avg() * f;
+            let mut a = self.tool_accel * f;
             let budget = (cart.a_max * mu * f).powi(2) - (self.kappa[i] * hi).powi(2);
             a = a.min(budget.max(0.0).sqrt());
             for j in 0..p {
@@ -300,16 +409,18 @@ impl Geometry {
             }
             // Never below what the passes already used, nor zero.
             a = a.max((v2[i + 1] - v2[i]).abs() / (2.0 * l) * (1.0 + ROUNDING_REL)).max(MIN_SEGMENT_ACCEL_MM_S2);
-            let seg_cap = |i: usize| if self.corner[i] { f64::INFINITY } else { st.cap2[i] };
+            let seg_cap = |i: usize| if self.corner[i] { f64::INFINITY } else { cap2[i] };
             let vm = seg_cap(i).min(seg_cap(i + 1)).min(cart.v_max * cart.v_max).sqrt().max(v[i]).max(v[i + 1]);
             dt.push(segment_time(l, v[i], v[i + 1], vm, a));
+            accel.push(a);
+            v_cap.push(vm);
         }
         // Each joint's own look-ahead and Tab. 2 times (rule 7, paper Steps 1-3).
         let mut bound = vec![false; n - 1];
         let mut w2 = vec![0.0; n];
         let mut len = vec![0.0; n - 1];
         for j in 0..p {
-            let (omega, a_j) = (joint.v_max[j], 2.0 / 3.0 * joint.a_max[j]);
+            let (omega, a_j) = (joint.v_max[j], self.joint_share * joint.a_max[j]);
             for i in 0..n {
                 w2[i] = (self.dq_ds[i * p + j] * v[i]).min(omega).powi(2);
                 let reverses = i > 0 && i < n - 1 && self.corner[i] && self.dq[(i - 1) * p + j] * self.dq[i * p + j] < 0.0;
@@ -329,19 +440,47 @@ impl Geometry {
                 }
             }
         }
-        let mut times = Vec::with_capacity(n);
-        times.push(0.0);
-        for (i, d) in dt.iter().enumerate() {
-            let t = times[i] + d;
-            if !(t.is_finite() && t > times[i]) {
-                return Err(PlanError::internal(format!(
-                    "segment {i} got a non-positive or non-finite duration {d} s"
-                )));
-            }
-            times.push(t);
-        }
-        Ok(Timing { times, speeds: v, joint_bound_segments: bound.iter().filter(|&&b| b).count() })
+        let joint_bound = bound.iter().filter(|&&b| b).count();
+        SegmentLaw { v, dt, accel, v_cap, hold, bound, joint_bound }
     }
+}
+
+/// What [`Geometry::segments`] gives: speeds at the points (mm/s), segment durations (s) and
+/// ramp accelerations (mm/s²), speed caps (mm/s), how far each point's speed is held (mm), the
+/// segments Eq. 15 gave to a joint, and their number.
+struct SegmentLaw {
+    v: Vec<f64>,
+    dt: Vec<f64>,
+    accel: Vec<f64>,
+    v_cap: Vec<f64>,
+    hold: Vec<f64>,
+    bound: Vec<bool>,
+    joint_bound: usize,
+}
+
+/// The times of the points from the segment durations.
+fn cumulative(dt: &[f64]) -> Result<Vec<f64>> {
+    let mut times = Vec::with_capacity(dt.len() + 1);
+    times.push(0.0);
+    for (i, d) in dt.iter().enumerate() {
+        times.push(times[i] + d);
+    }
+    check_times(&times)?;
+    Ok(times)
+}
+
+/// Strictly increasing and finite, else an internal error naming the segment.
+fn check_times(times: &[f64]) -> Result<()> {
+    for i in 1..times.len() {
+        if !(times[i].is_finite() && times[i] > times[i - 1]) {
+            return Err(PlanError::internal(format!(
+                "segment {} got a non-positive or non-finite duration {} s",
+                i - 1,
+                times[i] - times[i - 1]
+            )));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -360,7 +499,7 @@ mod tests {
     #[test]
     fn reference_path_timing_matches_the_prototype() {
         let (poly, q, robot, cart) = reference();
-        let g = Geometry::new(&poly, &q, &cart, robot.limits()).unwrap();
+        let g = Geometry::new(&poly, &q, &cart, robot.limits(), ProfileKind::Paper, None).unwrap();
         assert_eq!(g.corner.iter().filter(|&&c| c).count(), 2, "two sharp 90° corners");
         let t = g.timing(&cart, robot.limits(), &g.initial_state()).unwrap();
         let total = *t.times.last().unwrap();
@@ -375,7 +514,7 @@ mod tests {
     #[test]
     fn lowering_caps_only_slows_down() {
         let (poly, q, robot, cart) = reference();
-        let g = Geometry::new(&poly, &q, &cart, robot.limits()).unwrap();
+        let g = Geometry::new(&poly, &q, &cart, robot.limits(), ProfileKind::Paper, None).unwrap();
         let base = g.timing(&cart, robot.limits(), &g.initial_state()).unwrap();
         let mut st = g.initial_state();
         for c in st.cap2[300..320].iter_mut() {

@@ -85,6 +85,17 @@ pub const CURVATURE_SHARE: f64 = 0.999;
 /// Share of `a_m` the tangential + normal budget of the timing's rule 4 allows (dimensionless).
 pub const ACCEL_SHARE: f64 = 0.995;
 
+/// `jerk_limited`: the share of the tool's and the joints' acceleration limits the
+/// trapezoidal ramps run at (their peak, which is also their average), and that tangential and
+/// normal parts split. The quintic through the filtered law overshoots it by up to ~2 % where
+/// the acceleration has kinks.
+pub const JERK_ACCEL_SHARE: f64 = 0.97;
+
+/// `jerk_limited`: the share of the tool jerk limit the filtered law keeps, tangentially (the
+/// filter's width) and normally (`v³ dκ/ds`). The quintic through the filtered law overshoots
+/// its jerk by ~11 % on a straight line; a wider filter costs only its width per stop.
+pub const JERK_SHARE: f64 = 0.85;
+
 /// Samples per segment (plus one) of the path spline's curvature (the timing's rule 1).
 pub const CURVATURE_SAMPLES: usize = 8;
 

@@ -28,6 +28,7 @@ use crate::error::Result;
 use crate::kinematics::Robot;
 use crate::options::PlanOptions;
 use crate::path::{count_planned_points, point_error, scan_points, Point};
+use crate::profile::ProfileKind;
 use crate::tolerances::{LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, TOLERANCE_RANGE};
 
 /// Every problem of planning `points` on `robot` with `opts`, without IK (see [`ik_problems`]).
@@ -91,6 +92,9 @@ fn scan_options(opts: &PlanOptions, dof: usize, found: &mut Found) -> bool {
         found.limit(None, "l_step", l, "mm", &(MIN_L_STEP_MM..=f64::MAX));
     }
     found.limit(None, "tolerance", opts.tolerance, "mm", &TOLERANCE_RANGE);
+    if opts.profile == ProfileKind::JerkLimited && opts.j_max.is_none() {
+        found.invalid(ProblemKind::Argument, None, "profile 'jerk_limited' needs the tool jerk limit j_max (mm/s³)".to_string());
+    }
     let limits_ok = found.problems.len() == before;
     if let Some(jj) = &opts.joint_j_max {
         if jj.len() != dof {

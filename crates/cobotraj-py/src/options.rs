@@ -1,7 +1,9 @@
 //! The one conversion of `plan`'s options: Python's `cobotraj._convert.plan_arguments` builds a
 //! `PlanOptions` once, and `plan`, `plan_batch`, `validate` and `problems` all take it.
 
+use crate::errors::Error;
 use cobotraj_core::options::PlanOptions as CoreOptions;
+use cobotraj_core::profile::ProfileKind;
 use pyo3::prelude::*;
 
 /// The options of a plan (see `cobotraj.plan`): tool limits in mm/s, mm/s², mm/s³, joint jerk
@@ -15,7 +17,7 @@ pub struct PlanOptions {
 #[pymethods]
 impl PlanOptions {
     #[new]
-    #[pyo3(signature = (v_max, a_max, j_max, joint_j_max, l_step, tolerance, max_repair_rounds, allow_singular))]
+    #[pyo3(signature = (v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, max_repair_rounds, allow_singular))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         v_max: f64,
@@ -24,24 +26,26 @@ impl PlanOptions {
         joint_j_max: Option<Vec<f64>>,
         l_step: Option<f64>,
         tolerance: f64,
+        profile: &str,
         max_repair_rounds: usize,
         allow_singular: bool,
-    ) -> Self {
+    ) -> PyResult<Self> {
         let mut inner = CoreOptions::new(v_max, a_max);
         inner.j_max = j_max;
         inner.joint_j_max = joint_j_max;
         inner.l_step = l_step;
         inner.tolerance = tolerance;
+        inner.profile = ProfileKind::parse(profile).map_err(Error::from)?;
         inner.max_repair_rounds = max_repair_rounds;
         inner.ik.allow_singular = allow_singular;
-        PlanOptions { inner }
+        Ok(PlanOptions { inner })
     }
 
     fn __repr__(&self) -> String {
         let o = &self.inner;
         format!(
-            "PlanOptions(v_max={}, a_max={}, j_max={:?}, joint_j_max={:?}, l_step={:?}, tolerance={}, max_repair_rounds={}, allow_singular={})",
-            o.v_max, o.a_max, o.j_max, o.joint_j_max, o.l_step, o.tolerance, o.max_repair_rounds, o.ik.allow_singular
+            "PlanOptions(v_max={}, a_max={}, j_max={:?}, joint_j_max={:?}, l_step={:?}, tolerance={}, profile={:?}, max_repair_rounds={}, allow_singular={})",
+            o.v_max, o.a_max, o.j_max, o.joint_j_max, o.l_step, o.tolerance, o.profile.name(), o.max_repair_rounds, o.ik.allow_singular
         )
     }
 }

@@ -6,7 +6,8 @@
 //! bytes ─► robot (paper arm closed form / paper arm numerical / 3-DOF chain)
 //!       ─► 0..8 points: workspace box, near the previous one (1e-9..10 mm), A→B→A, repeats,
 //!          special values (NaN, ±inf, ±0, 1e300, subnormals, envelope edges)
-//!       ─► v_max, a_max, j_max, joint_j_max, l_step: log-uniform 1e-4..1e7 or special values
+//!       ─► v_max, a_max, j_max, joint_j_max, l_step: log-uniform 1e-4..1e7 or special values;
+//!          tolerance (1e-4..1e3 mm or special), profile (paper / jerk_limited)
 //!       ─► plan ─► Ok: every number finite, certified again independently (finer tool samples,
 //!                      no margin), the tool through every input point
 //!                  Err: a message, an input index, never an internal error
@@ -169,6 +170,15 @@ pub fn decode(data: &[u8]) -> Case {
         _ => None,
     };
     opts.ik.allow_singular = b.u8() % 4 == 0;
+    // Read last, so that older cases (the regressions) decode as before: 0 is the default.
+    match b.u8() % 8 {
+        1 => opts.tolerance = b.log_uniform(-4.0, 3.0),
+        2 => opts.tolerance = b.special(),
+        _ => {}
+    }
+    if b.u8() % 3 == 1 {
+        opts.profile = cobotraj_core::profile::ProfileKind::JerkLimited;
+    }
     Case { points, robot, opts }
 }
 
