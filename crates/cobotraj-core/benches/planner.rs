@@ -29,7 +29,7 @@ fn bench_plan(c: &mut Criterion) {
     g.bench_function("plan", |b| b.iter(|| plan(black_box(&pts), &robot, &opts).unwrap()));
     g.bench_function("stage_ik", |b| b.iter(|| robot.ik_path(black_box(&poly.points), None, &Default::default()).unwrap()));
     g.bench_function("stage_geometry", |b| {
-        b.iter(|| Geometry::new(black_box(&poly), &q, &cart, robot.limits()).unwrap())
+        b.iter(|| Geometry::new(black_box(&poly), &q, &cart, robot.limits(), ProfileKind::Paper, None).unwrap())
     });
     g.bench_function("stage_timing", |b| {
         b.iter(|| geom.timing(&cart, robot.limits(), black_box(&geom.initial_state())).unwrap())

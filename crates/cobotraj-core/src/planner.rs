@@ -22,7 +22,7 @@ use crate::kinematics::Robot;
 use crate::lookahead::CartesianLimits;
 use crate::options::PlanOptions;
 use crate::path::Point;
-use crate::repair::{fit_with_local_repair, global_time_scale};
+use crate::repair::{fit_with_local_repair, global_time_scale, Check};
 use crate::subdivide::PlannedPath;
 use crate::timing::Geometry;
 use crate::tolerances::{MAX_TOLERANCE_ROUNDS, TIGHTEN_SHARE};
@@ -45,8 +45,12 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
         let q = joint_path(points, &planned, robot, opts)?;
         let limits = opts.limits(robot).with_corridor(planned.path.points.clone(), opts.tolerance);
         let geom = Geometry::new(&planned.path, &q, &cart, &limits.joint, opts.profile, opts.j_max)?;
-        let fitted = fit_with_local_repair(&geom, &q, robot, &cart, &limits, opts.max_repair_rounds, |cert| {
-            range_between_points(cert, &planned, &limits.joint)
+        // A fit outside the tolerance will be planned again with shorter pieces: no repair.
+        let last = round == MAX_TOLERANCE_ROUNDS;
+        let fitted = fit_with_local_repair(&geom, &q, robot, &cart, &limits, opts.max_repair_rounds, last, |cert| {
+            range_between_points(cert, &planned, &limits.joint)?;
+            let outside = cert.max_ratio[LimitKind::PathDeviation as usize] > 1.0;
+            Ok(if outside && !last { Check::Stop } else { Check::Repair })
         })?;
         let (spline, cert, scale) = global_time_scale(&fitted, robot, &limits)?;
         let outside: Vec<&Peak> = cert.violations.iter().filter(|pk| pk.kind == LimitKind::PathDeviation).collect();

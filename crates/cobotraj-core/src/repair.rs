@@ -38,10 +38,20 @@ pub struct Fitted {
     pub rounds: Vec<RepairRound>,
 }
 
+/// What the caller's check says of a fit: repair it, or take it as it is (the caller will not
+/// keep it: repairing would be wasted).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Check {
+    Repair,
+    Stop,
+}
+
 /// Time, fit and certify the joint path `q` (row-major `n × p`) over the geometry `geom`,
 /// repairing locally up to `max_rounds` times; the fit that is shortest after the global time
-/// scale it still needs is returned (usually the last). `check` sees every fit's certificate first and
-/// may end the plan (a joint range broken between two points is not repaired by slowing down).
+/// scale it still needs is returned (usually the last; with `must_place`, preferably one
+/// without a range or deviation violation, which no time scale removes). `check` sees every fit's certificate
+/// first: it may end the plan (a joint range broken between two points is not repaired by
+/// slowing down) or stop the repair ([`Check::Stop`]).
 #[allow(clippy::too_many_arguments)]
 pub fn fit_with_local_repair(
     geom: &Geometry,
@@ -50,7 +60,8 @@ pub fn fit_with_local_repair(
     cart: &CartesianLimits,
     limits: &Limits,
     max_rounds: usize,
-    check: impl Fn(&Certificate) -> Result<()>,
+    must_place: bool,
+    check: impl Fn(&Certificate) -> Result<Check>,
 ) -> Result<Fitted> {
     let p = robot.dof();
     let mut state = geom.initial_state();
@@ -60,8 +71,10 @@ pub fn fit_with_local_repair(
     // this one by `Certificate::time_scaled`, without a second certification.
     let defaults = CertifyOptions::default();
     let dense = CertifyOptions { max_sample_dt: defaults.max_sample_dt / RESCALE_WITHOUT_RESAMPLING, ..defaults };
-    // The fit whose duration after the global time scale it still needs is the shortest.
-    let mut best: Option<(f64, QuinticSpline, Certificate, Timing)> = None;
+    // The fit whose duration after the global time scale it still needs is the shortest; with
+    // `must_place` (no re-plan will follow), of those the scale can finish (no range or
+    // deviation violation) if there are any.
+    let mut best: Option<((bool, f64), QuinticSpline, Certificate, Timing)> = None;
     loop {
         let timing = geom.timing(cart, &limits.joint, &state)?;
         check_duration(timing.times[timing.times.len() - 1])?;
@@ -69,16 +82,16 @@ pub fn fit_with_local_repair(
         let cert = certify(&spline, 1.0, robot, limits, &dense)?;
         let worst = cert.max_ratio.iter().copied().fold(0.0, f64::max);
         rounds.push(RepairRound { duration: spline.t_end(), worst_ratio: worst, violations: cert.violations.len() });
-        check(&cert)?;
-        let finally = spline.t_end() * needed_scale(&cert);
+        let verdict = check(&cert)?;
+        let finally = (must_place && !placed_ok(&cert), spline.t_end() * needed_scale(&cert));
         // The path deviation is the planner's (shorter pieces), not the timing's.
         let to_repair: Vec<_> =
             cert.violations.iter().filter(|pk| pk.ratio > REPAIR_THRESHOLD && pk.kind.time_order() > 0).collect();
-        let next = (!to_repair.is_empty() && rounds.len() <= max_rounds)
+        let next = (verdict == Check::Repair && !to_repair.is_empty() && rounds.len() <= max_rounds)
             .then(|| repair(&state, &timing.speeds, &to_repair, limits.tool_a_max));
         // A refit can come out slower than scaling an earlier fit (a lowered cap makes a dip the
         // next fit overshoots): keep the shortest.
-        if best.as_ref().is_none_or(|b| finally < b.0) {
+        if best.as_ref().is_none_or(|b| finally.partial_cmp(&b.0) == Some(std::cmp::Ordering::Less)) {
             best = Some((finally, spline, cert, timing));
         }
         match next {
@@ -137,6 +150,12 @@ pub fn global_time_scale(fitted: &Fitted, robot: &Robot, limits: &Limits) -> Res
 /// are where the tool goes, not how fast).
 fn timed_ok(cert: &Certificate) -> bool {
     cert.violations.iter().all(|pk| pk.kind.time_order() == 0)
+}
+
+/// No violation of a limit that time scaling does not change: the joint range, the path
+/// deviation.
+fn placed_ok(cert: &Certificate) -> bool {
+    cert.violations.iter().all(|pk| pk.kind.time_order() > 0)
 }
 
 /// One round of the local repair (module docs): new caps and acceleration factors, for the tool

@@ -226,7 +226,7 @@ pub const ROUNDING_TURN_CAP_RAD: f64 = 0.5;
 pub const TIGHTEN_SHARE: f64 = 0.8;
 
 /// Re-plans with shorter pieces where the certified deviation still exceeds the tolerance.
-pub const MAX_TOLERANCE_ROUNDS: usize = 3;
+pub const MAX_TOLERANCE_ROUNDS: usize = 5;
 
 /// Smallest `l_step` (mm): linear points closer than 1 µm add nothing but points.
 pub const MIN_L_STEP_MM: f64 = 1e-3;
