@@ -114,22 +114,24 @@ pub fn check_l_step(l_step: f64, lengths: &[f64]) -> Result<()> {
     let mut found = Found::first();
     found.limit(None, "l_step", l_step, "mm", &(MIN_L_STEP_MM..=f64::MAX));
     if found.problems.is_empty() {
-        count_planned_points(&mut found, lengths, l_step);
+        count_planned_points(&mut found, lengths, l_step, 0.0);
     }
     found.into_result()
 }
 
 /// The points a path of segments `lengths` is cut into with pieces of at most `hmax` mm (the
-/// distinct points plus the linear ones) against [`MAX_PLANNED_POINTS`].
-pub fn count_planned_points(found: &mut Found, lengths: &[f64], hmax: f64) {
-    let planned = 1.0 + lengths.iter().map(|l| (l / hmax).ceil()).sum::<f64>();
+/// distinct points plus the linear ones), plus `extra_per_vertex` at every interior point (the
+/// path tolerance's shorter pieces), against [`MAX_PLANNED_POINTS`].
+pub fn count_planned_points(found: &mut Found, lengths: &[f64], hmax: f64, extra_per_vertex: f64) {
+    let vertices = lengths.len().saturating_sub(1) as f64;
+    let planned = 1.0 + lengths.iter().map(|l| (l / hmax).ceil()).sum::<f64>() + extra_per_vertex * vertices;
     if planned > MAX_PLANNED_POINTS {
         let total: f64 = lengths.iter().sum();
         found.invalid(
             ProblemKind::Envelope,
             None,
             format!(
-                "the path ({total:.6e} mm, pieces of at most {hmax} mm) would be planned through about {planned:.3e} points, more than the numeric envelope's {MAX_PLANNED_POINTS:e}; give a larger l_step"
+                "the path ({total:.6e} mm, pieces of at most {hmax} mm) would be planned through about {planned:.3e} points, more than the numeric envelope's {MAX_PLANNED_POINTS:e}; give a larger l_step or tolerance"
             ),
         );
     }

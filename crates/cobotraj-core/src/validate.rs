@@ -29,7 +29,9 @@ use crate::kinematics::Robot;
 use crate::options::PlanOptions;
 use crate::path::{count_planned_points, point_error, scan_points, Point};
 use crate::profile::ProfileKind;
-use crate::tolerances::{LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, TOLERANCE_RANGE};
+use crate::tolerances::{
+    LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, ROUNDING_PER_MM_RAD, ROUNDING_TURN_CAP_RAD, TOLERANCE_RANGE,
+};
 
 /// Every problem of planning `points` on `robot` with `opts`, without IK (see [`ik_problems`]).
 /// Empty: `planner::plan` will not reject the input before planning (it may still fail later,
@@ -129,7 +131,12 @@ fn scan_length(lengths: &[f64], opts: &PlanOptions, found: &mut Found) {
             ),
         );
     }
-    count_planned_points(found, lengths, opts.l_step.unwrap_or(MAX_PIECE_MM));
+    let hmax = opts.l_step.unwrap_or(MAX_PIECE_MM);
+    // The tolerance's pieces next to a vertex (`subdivide`), at their smallest (the sharpest
+    // turn), graded back to hmax by 1.5x per piece, on both sides.
+    let h_tol = opts.tolerance / (ROUNDING_PER_MM_RAD * ROUNDING_TURN_CAP_RAD);
+    let extra = if h_tol < hmax { 2.0 * ((hmax / h_tol).ln() / 1.5f64.ln()).ceil() } else { 0.0 };
+    count_planned_points(found, lengths, hmax, extra);
 }
 
 #[cfg(test)]
@@ -154,6 +161,20 @@ mod tests {
         assert!(problems(&reference_path(), &arm(), &opts).is_empty());
         assert!(validate(&reference_path(), &arm(), &opts).is_ok());
         assert!(ik_problems(&reference_path(), &arm(), &opts).is_empty());
+    }
+
+    #[test]
+    fn a_small_tolerance_counts_the_points_it_adds() {
+        // 400,000 points 2 mm apart on a zig-zag: 4e5 planned points at 0.1 mm; at 1e-4 mm up to
+        // 36 more next to every vertex, 1.5e7, beyond the envelope's 1e7.
+        let pts: Vec<Point> = (0..400_000).map(|i| [300.0 + 2.0 * (i % 2) as f64, 1e-3 * i as f64, 0.0]).collect();
+        let mut opts = PlanOptions::new(200.0, 100.0);
+        let count = |p: &[Problem]| p.iter().filter(|p| p.kind == ProblemKind::Envelope).count();
+        assert_eq!(count(&problems(&pts, &arm(), &opts)), 0);
+        opts.tolerance = 1e-4;
+        let p = problems(&pts, &arm(), &opts);
+        assert_eq!(count(&p), 1, "{p:?}");
+        assert!(p.iter().any(|p| p.message().contains("tolerance")));
     }
 
     #[test]
