@@ -149,8 +149,8 @@ fn push_ramps(out: &mut Vec<Piece>, u0: f64, s0: f64, l: f64, dt: f64, v0: f64, 
     }
 }
 
-/// `∫ (s(u) - target) du` over `[x0, x1]` inside piece `p` (ending at `end`), in positions
-/// relative to `target` so that long paths do not cancel.
+/// `∫ (s(u) - target) du` over `[x0, x1]` inside piece `p`, in positions relative to `target`
+/// so that long paths do not cancel.
 #[inline]
 fn piece_integral(p: &Piece, x0: f64, x1: f64, target: f64) -> f64 {
     let (a, b) = (x0 - p.u0, x1 - p.u0);

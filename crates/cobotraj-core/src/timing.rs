@@ -38,6 +38,11 @@
 //!    time comes from the paper's per-joint look-ahead (Step 3: speeds `|q'_j| v`, lowered only,
 //!    `A_j`, lengths `|Δq_j|`); Step 1 (zero velocity) only where the joint really reverses at a
 //!    sharp corner, not at smooth extrema (`docs/pages/timing.md`).
+//!
+//! The shares above (`2/3 a_m`, `2/3 alpha_j`, `ACCEL_SHARE`) are the paper's profile's. For
+//! `profile = jerk_limited` they are `JERK_ACCEL_SHARE` (ramps at their peak), the corner cap
+//! shrinks by the ramps' acceleration over `2/3 a_m`, a cap keeps the normal jerk, and the times
+//! come from [`crate::jerk_filter`]'s moving average of this law (`Geometry::timing`).
 
 use crate::bspline::fit_quintic_unchecked;
 use crate::error::{PlanError, Result};
