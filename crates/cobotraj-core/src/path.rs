@@ -38,6 +38,15 @@ pub fn distance_to_segment(p: &Point, a: &Point, b: &Point) -> f64 {
     ((ap[0] - u * ab[0]).powi(2) + (ap[1] - u * ab[1]).powi(2) + (ap[2] - u * ab[2]).powi(2)).sqrt()
 }
 
+/// Distance (mm) of `x` from the segments `span - 1 ..= span + 1` of the polyline `points` (the
+/// segments a spline span `span` through the points can be nearest to): an upper bound of its
+/// distance from the whole polyline.
+pub fn deviation_near(points: &[Point], span: usize, x: &Point) -> f64 {
+    let last = points.len() - 2;
+    let (lo, hi) = (span.min(last).saturating_sub(1), (span + 1).min(last));
+    (lo..=hi).map(|k| distance_to_segment(x, &points[k], &points[k + 1])).fold(f64::INFINITY, f64::min)
+}
+
 /// The turn `K = |u_out - u_in|` between two unit directions (Eq. 6: the paper's differences of
 /// direction cosines): 0 straight on, `sqrt(2)` at a right angle, 2 for a full reversal.
 pub fn turn(u_in: &Point, u_out: &Point) -> f64 {

@@ -91,7 +91,7 @@ pub fn fit_with_local_repair(
             .then(|| repair(&state, &timing.speeds, &to_repair, limits.tool_a_max));
         // A refit can come out slower than scaling an earlier fit (a lowered cap makes a dip the
         // next fit overshoots): keep the shortest.
-        if best.as_ref().is_none_or(|b| finally.partial_cmp(&b.0) == Some(std::cmp::Ordering::Less)) {
+        if best.as_ref().is_none_or(|b| finally < b.0) {
             best = Some((finally, spline, cert, timing));
         }
         match next {

@@ -93,6 +93,12 @@ impl PlannedPath {
     }
 }
 
+/// The longest pieces (mm) next to a vertex turning by `turn` (rad; `ROUNDING_TURN_CAP_RAD` is
+/// the sharpest the model counts) that keep the fit's rounding within `tolerance` (mm).
+pub fn tolerance_piece(tolerance: f64, turn: f64) -> f64 {
+    tolerance / (ROUNDING_PER_MM_RAD * turn.min(ROUNDING_TURN_CAP_RAD))
+}
+
 /// Positions (from 0, excluding `l`) of the pieces of a segment of length `l` whose pieces start
 /// at size `h0`, end at size `h1`, never exceed `hmax`, and grow by at most 1.5x from piece to
 /// piece: graded from both ends towards the middle, the middle gap shared out evenly.
@@ -176,7 +182,7 @@ fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result
         // only once the certificate asked for it.
         let turn = if k.is_finite() { 2.0 * (0.5 * k).min(1.0).asin() } else if factor[i] < 1.0 { ROUNDING_TURN_CAP_RAD } else { 0.0 };
         if turn > 0.0 {
-            h_tol[i] = (factor[i] * opts.tolerance / (ROUNDING_PER_MM_RAD * turn.min(ROUNDING_TURN_CAP_RAD))).max(floor);
+            h_tol[i] = tolerance_piece(factor[i] * opts.tolerance, turn).max(floor);
             h = h.min(h_tol[i]);
         }
         h_point[i] = h;

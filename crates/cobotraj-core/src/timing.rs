@@ -112,13 +112,8 @@ pub struct Timing {
 /// sampled `samples + 1` times per segment. End conditions: the unit tangents of the first and
 /// last segments and zero second derivative, so that the spline is parameterised by arc length
 /// at the ends too.
-fn spline_curvature(path: &Polyline, samples: usize) -> Result<Vec<f64>> {
+fn spline_curvature(path: &Polyline, s: &[f64], samples: usize) -> Result<Vec<f64>> {
     let n = path.n_points();
-    let mut s = Vec::with_capacity(n);
-    s.push(0.0);
-    for (i, l) in path.lengths.iter().enumerate() {
-        s.push(s[i] + l);
-    }
     let flat: Vec<f64> = path.points.iter().flatten().copied().collect();
     let (u0, u1) = (path.units[0], path.units[n - 2]);
     let spline = fit_quintic_unchecked(&s, &flat, &u0, &[0.0; 3], &u1, &[0.0; 3])?;
@@ -217,7 +212,7 @@ impl Geometry {
             corner[i] = k[i] > CORNER_K;
         }
         let near = |i: usize| corner[i] || (i > 0 && corner[i - 1]) || (i + 1 < n && corner[i + 1]);
-        let mut kappa = spline_curvature(path, CURVATURE_SAMPLES)?;
+        let mut kappa = spline_curvature(path, &s, CURVATURE_SAMPLES)?;
         for (i, kap) in kappa.iter_mut().enumerate() {
             if near(i) || near(i + 1) {
                 *kap = 0.0; // corners get rule 3 instead
@@ -377,7 +372,6 @@ impl Geometry {
             .map(|i| Segment { length: self.lengths[i], dt: law.dt[i], accel: law.accel[i], v_cap: law.v_cap[i], hold: [hold[i], hold[i + 1]] })
             .collect();
         let times = crate::jerk_filter::filtered_times(&segments, &law.v, tau)?;
-        check_times(&times)?;
         Ok(Timing { times, speeds: law.v, joint_bound_segments: law.joint_bound })
     }
 
@@ -391,9 +385,12 @@ impl Geometry {
         // side, and the ramps next to it have that much less room.
         let hold: Vec<f64> = match self.tau {
             Some(tau) => (0..n).map(|i| if self.corner[i] { 0.5 * tau * cap2[i].max(0.0).sqrt() } else { 0.0 }).collect(),
-            None => vec![0.0; n],
+            None => Vec::new(),
         };
-        let room = |i: usize| self.lengths[i] - hold[i].min(self.lengths[i] / 3.0) - hold[i + 1].min(self.lengths[i] / 3.0);
+        let room = |i: usize| match hold.is_empty() {
+            true => self.lengths[i],
+            false => self.lengths[i] - hold[i].min(self.lengths[i] / 3.0) - hold[i + 1].min(self.lengths[i] / 3.0),
+        };
         let mut v2 = cap2.to_vec();
         v2[0] = 0.0;
         v2[n - 1] = 0.0;
@@ -451,7 +448,8 @@ impl Geometry {
 }
 
 /// What [`Geometry::segments`] gives: speeds at the points (mm/s), segment durations (s) and
-/// ramp accelerations (mm/s²), speed caps (mm/s), how far each point's speed is held (mm), the
+/// ramp accelerations (mm/s²), speed caps (mm/s), how far each point's speed is held (mm; empty
+/// for the paper's profile), the
 /// segments Eq. 15 gave to a joint, and their number.
 struct SegmentLaw {
     v: Vec<f64>,
@@ -463,29 +461,19 @@ struct SegmentLaw {
     joint_bound: usize,
 }
 
-/// The times of the points from the segment durations.
+/// The times of the points from the segment durations: strictly increasing and finite, else an
+/// internal error naming the segment.
 fn cumulative(dt: &[f64]) -> Result<Vec<f64>> {
     let mut times = Vec::with_capacity(dt.len() + 1);
     times.push(0.0);
     for (i, d) in dt.iter().enumerate() {
-        times.push(times[i] + d);
-    }
-    check_times(&times)?;
-    Ok(times)
-}
-
-/// Strictly increasing and finite, else an internal error naming the segment.
-fn check_times(times: &[f64]) -> Result<()> {
-    for i in 1..times.len() {
-        if !(times[i].is_finite() && times[i] > times[i - 1]) {
-            return Err(PlanError::internal(format!(
-                "segment {} got a non-positive or non-finite duration {} s",
-                i - 1,
-                times[i] - times[i - 1]
-            )));
+        let t = times[i] + d;
+        if !(t.is_finite() && t > times[i]) {
+            return Err(PlanError::internal(format!("segment {i} got a non-positive or non-finite duration {d} s")));
         }
+        times.push(t);
     }
-    Ok(())
+    Ok(times)
 }
 
 #[cfg(test)]
@@ -538,12 +526,12 @@ mod tests {
     fn spline_curvature_matches_de_boor_sampling() {
         let path = Polyline::new(&crate::path::reference_path()).unwrap();
         let samples = 8;
-        let fast = spline_curvature(&path, samples).unwrap();
         let n = path.n_points();
         let mut s = vec![0.0];
         for (i, l) in path.lengths.iter().enumerate() {
             s.push(s[i] + l);
         }
+        let fast = spline_curvature(&path, &s, samples).unwrap();
         let flat: Vec<f64> = path.points.iter().flatten().copied().collect();
         let spline = fit_quintic_unchecked(&s, &flat, &path.units[0], &[0.0; 3], &path.units[n - 2], &[0.0; 3]).unwrap();
         let mut out = vec![0.0; 9];

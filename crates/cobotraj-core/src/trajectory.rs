@@ -10,7 +10,7 @@ use crate::certify::{certify, check_certifiable, Certificate, CertifyOptions, Li
 use crate::checks::{check_positive, check_sample_count};
 use crate::error::{PlanError, Result};
 use crate::kinematics::Robot;
-use crate::path::{distance_to_segment, Point, Polyline};
+use crate::path::{deviation_near, Point, Polyline};
 
 /// One fit of the repair loop.
 #[derive(Debug, Clone, PartialEq)]
@@ -218,10 +218,7 @@ impl Trajectory {
                 peak_v = peak_v.max(norm3(&vel[k]));
                 peak_a = peak_a.max(a);
                 let span = bp.partition_point(|&x| x <= t).clamp(1, bp.len() - 1) - 1;
-                let lo = span.saturating_sub(1);
-                let hi = (span + 1).min(pts.len() - 2);
-                let d = (lo..=hi).map(|s| distance_to_segment(&pos[k], &pts[s], &pts[s + 1])).fold(f64::INFINITY, f64::min);
-                dev = dev.max(d);
+                dev = dev.max(deviation_near(pts, span, &pos[k]));
             }
         }
         let report = Report {

@@ -29,8 +29,9 @@ use crate::kinematics::Robot;
 use crate::options::PlanOptions;
 use crate::path::{count_planned_points, point_error, scan_points, Point};
 use crate::profile::ProfileKind;
+use crate::subdivide::tolerance_piece;
 use crate::tolerances::{
-    LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, ROUNDING_PER_MM_RAD, ROUNDING_TURN_CAP_RAD, TOLERANCE_RANGE,
+    LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, ROUNDING_TURN_CAP_RAD, TOLERANCE_RANGE,
 };
 
 /// Every problem of planning `points` on `robot` with `opts`, without IK (see [`ik_problems`]).
@@ -134,7 +135,7 @@ fn scan_length(lengths: &[f64], opts: &PlanOptions, found: &mut Found) {
     let hmax = opts.l_step.unwrap_or(MAX_PIECE_MM);
     // The tolerance's pieces next to a vertex (`subdivide`), at their smallest (the sharpest
     // turn), graded back to hmax by 1.5x per piece, on both sides.
-    let h_tol = opts.tolerance / (ROUNDING_PER_MM_RAD * ROUNDING_TURN_CAP_RAD);
+    let h_tol = tolerance_piece(opts.tolerance, ROUNDING_TURN_CAP_RAD);
     let extra = if h_tol < hmax { 2.0 * ((hmax / h_tol).ln() / 1.5f64.ln()).ceil() } else { 0.0 };
     count_planned_points(found, lengths, hmax, extra);
 }

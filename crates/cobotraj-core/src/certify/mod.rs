@@ -55,7 +55,7 @@ use crate::bspline::QuinticSpline;
 use crate::checks::check_non_negative;
 use crate::error::{PlanError, Result};
 use crate::kinematics::{JointLimits, Robot};
-use crate::path::{distance_to_segment, Point};
+use crate::path::{deviation_near, Point};
 use std::sync::Arc;
 use crate::tolerances::{MAX_SAMPLE_DT_S, MAX_TOOL_SAMPLES, MIN_SAMPLES_PER_SPAN, TOOL_MARGIN};
 use joint::joint_pass;
@@ -152,9 +152,7 @@ impl Corridor {
     /// span `span`.
     #[inline]
     pub fn deviation(&self, span: usize, x: &Point) -> f64 {
-        let last = self.points.len() - 2;
-        let (lo, hi) = (span.min(last).saturating_sub(1), (span + 1).min(last));
-        (lo..=hi).map(|k| distance_to_segment(x, &self.points[k], &self.points[k + 1])).fold(f64::INFINITY, f64::min)
+        deviation_near(&self.points, span, x)
     }
 }
 
