@@ -42,7 +42,7 @@
 //!                 kinematics, lookahead, path, error, tolerances
 //!  repair      ─► timing, certify, bspline, trajectory, kinematics, lookahead, checks, error,
 //!                 tolerances
-//!  validate    ─► options, profile, kinematics, path, checks, error, tolerances
+//!  validate    ─► subdivide, options, profile, kinematics, path, checks, error, tolerances
 //!  subdivide   ─► options, path, error, tolerances
 //!  options     ─► certify, kinematics, profile, tolerances
 //!  trajectory  ─► certify, bspline, kinematics, path, checks, error
