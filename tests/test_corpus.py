@@ -57,13 +57,16 @@ def test_quick_path_is_clean_and_reachable(category, name, points):
 
 
 @pytest.mark.parametrize("category,name,points", QUICK, ids=[f"{c}/{n}" for c, n, _ in QUICK])
-def test_quick_path_plans_within_every_limit(category, name, points):
-    traj = ct.plan(points, ARM, 200.0, 100.0)
+@pytest.mark.parametrize("profile", ["paper", "jerk_limited"])
+def test_quick_path_plans_within_every_limit(category, name, points, profile):
+    traj = ct.plan(points, ARM, 200.0, 100.0, j_max=2000.0, profile=profile)
     r = independent_check(traj, ARM, 200.0, 100.0)
     assert r["range_over"] <= 1e-12, r
     assert r["qd"] <= 1 + 1e-9 and r["qdd"] <= 1 + 1e-9, r
     assert r["v"] <= 1 + 1e-3 and r["a"] <= 1 + 1e-3, r
     np.testing.assert_allclose(ARM.fk(traj.q(traj.times)), points, atol=1e-6, rtol=0)
+    # Some limit binds: by the independent check (joints exactly, tool at 10 kHz), not the report.
+    assert max(r["qd"], r["qdd"], r["v"], r["a"]) >= 0.99 or traj.report()["limit_ratios"]["tool_jerk"] >= 0.99, r
 
 
 def test_quick_is_a_deterministic_subset_of_the_corpus():

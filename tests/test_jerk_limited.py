@@ -50,7 +50,9 @@ def test_jerk_limited_holds_every_limit(name, points):
 def test_a_line_reaches_the_acceleration_limit_and_beats_the_paper_profile():
     jl = ct.plan(LINE, ARM, 200.0, 100.0, j_max=2000.0, profile="jerk_limited")
     paper = ct.plan(LINE, ARM, 200.0, 100.0)
-    assert jl.report()["limit_ratios"]["tool_acceleration"] >= 0.99
+    # Both bind (the global time scale compresses a fit that stays below every limit).
+    for traj in (jl, paper):
+        assert independent_check(traj, ARM, 200.0, 100.0)["a"] >= 0.99
     # Bang-bang at 100 mm/s² takes 2 sqrt(233 / 100) = 3.053 s; the filter adds 2 A / j_max.
     assert 3.05 < jl.duration < 3.05 * 1.06 < paper.duration, (jl.duration, paper.duration)
 

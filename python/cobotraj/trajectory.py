@@ -100,7 +100,8 @@ class Trajectory:
 
     @property
     def time_scale(self) -> float:
-        """The global time scale applied after the local repair (1: none)."""
+        """The global time scale applied after the local repair: above 1 it stretched what was
+        over a limit, below 1 it compressed a fit that no limit bound (1: none)."""
         return float(self._core.time_scale)
 
     @property

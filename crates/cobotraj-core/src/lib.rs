@@ -12,7 +12,7 @@
 //!                        points)                    Eq. 15     joint     sampled    │
 //!                                                     ▲                  tool       │
 //!                                                     └── repair: lower the caps ◄──┘
-//!         ─► repair: global time scale s ≥ 1 ─► trajectory (certificate, report)
+//!         ─► repair: global time scale s ─► trajectory (certificate, report)
 //! ```
 //!
 //! | step | module | what |

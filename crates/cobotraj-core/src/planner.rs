@@ -7,7 +7,7 @@
 //!           scan)       polyline)    planned point) joint look-ahead, Eq. 15)     │
 //!                                                      ▲     repair: lower caps   │
 //!                                                      └──── where a limit broke ◄┘
-//!        ─► global time scale s ≥ 1 for what is left ─► Trajectory
+//!        ─► global time scale s: stretch what is left, or compress to bind ─► Trajectory
 //! ```
 //! Outside it, a loop for the path tolerance: where the certified tool leaves it, the whole
 //! route runs again with shorter pieces next to the input points there (at most

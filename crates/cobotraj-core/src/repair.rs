@@ -1,11 +1,11 @@
 //! Stage 6's repair (beyond the paper): fit, certify, and where a limit breaks lower the timing's
 //! caps there and fit again; what is left after the last refit is removed by one global time
-//! scale, which always ends.
+//! scale, which always ends. A fit that no limit binds is compressed by it until one does.
 //!
 //! ```text
 //!  ┌► timing (stage 4) ─► quintic fit (stage 5) ─► certify ─┐   at most max_repair_rounds refits
 //!  └──────── lower caps and accelerations at the spans ◄────┘   of spans over REPAIR_THRESHOLD
-//!  ─► global time scale s ≥ 1 for the rest ─► certificate scaled with it (or certified again)
+//!  ─► global time scale s for the rest, or to bind ─► certificate scaled with it (or certified again)
 //! ```
 //! The local repair works per violating span k, on the v² caps of its two end points and on its
 //! average acceleration (rules from the timing prototype, `docs/research/timing-prototype/`),
@@ -104,22 +104,36 @@ pub fn fit_with_local_repair(
     }
 }
 
-/// The global time scale `s >= 1` a certificate asks for (velocity ratios divide by `s`,
-/// accelerations by `s²`, jerks by `s³`; the range and the deviation do not change).
+/// The global time scale `s` that puts the worst timed ratio of a certificate exactly at 1
+/// (velocity ratios divide by `s`, accelerations by `s²`, jerks by `s³`; the range and the
+/// deviation do not change): above 1 a stretch, below 1 a compression.
 fn needed_scale(cert: &Certificate) -> f64 {
-    LimitKind::ALL.iter().fold(1.0f64, |s, k| match k.time_order() {
+    LimitKind::ALL.iter().fold(0.0f64, |s, k| match k.time_order() {
         0 => s,
         r => s.max(cert.max_ratio[*k as usize].powf(1.0 / r as f64)),
     })
 }
 
 /// The global time scale for what the local repair left (velocity ~ 1/s, acceleration ~ 1/s²,
-/// jerk ~ 1/s³): the scaled spline, its certificate and the scale. Up to
+/// jerk ~ 1/s³), or, when nothing is over, the compression that makes the binding limit bind:
+/// the scaled spline, its certificate and the scale. Up to
 /// [`RESCALE_WITHOUT_RESAMPLING`] the certificate is scaled with the spline; beyond it the tool
 /// samples would end too far apart, so the scaled spline is certified again and, rarely,
 /// stretched once more.
 pub fn global_time_scale(fitted: &Fitted, robot: &Robot, limits: &Limits) -> Result<(QuinticSpline, Certificate, f64)> {
     let p = robot.dof();
+    let scaled = |s: f64| {
+        let knots: Vec<f64> = fitted.spline.knots().iter().map(|t| t * s).collect();
+        QuinticSpline::from_parts(knots, fitted.spline.control_points().to_vec(), p)
+    };
+    let needed = needed_scale(&fitted.cert);
+    if timed_ok(&fitted.cert) && needed > 0.0 && needed < 1.0 {
+        // Nothing over: the timing's shares and the fit left every limit below its bound, so
+        // compress until the binding one binds. Samples only come closer together and every
+        // ratio scales by `s^order`, so the scaled certificate is exact and none can pass 1.
+        let scale = needed * (1.0 + SCALE_HEADROOM);
+        return Ok((scaled(scale)?, fitted.cert.time_scaled(scale), scale));
+    }
     let mut scale = 1.0f64;
     let (mut spline, mut cert) = (fitted.spline.clone(), fitted.cert.clone());
     for _ in 0..4 {
@@ -129,8 +143,7 @@ pub fn global_time_scale(fitted: &Fitted, robot: &Robot, limits: &Limits) -> Res
         }
         let step = needed * (1.0 + SCALE_HEADROOM);
         scale *= step;
-        let knots: Vec<f64> = fitted.spline.knots().iter().map(|t| t * scale).collect();
-        spline = QuinticSpline::from_parts(knots, spline.control_points().to_vec(), p)?;
+        spline = scaled(scale)?;
         cert = if scale <= RESCALE_WITHOUT_RESAMPLING {
             fitted.cert.time_scaled(scale)
         } else {
