@@ -16,8 +16,13 @@
 //! - joint acceleration: both times `mu / ratio`; speeds: v² times `(mu / ratio)²`;
 //!   jerk: both times `(mu / ratio)^(2/3)` (jerk scales with v³ along a fixed path).
 //!
-//! Spans only a little over (ratio ≤ [`REPAIR_THRESHOLD`]) are left to the global scale, which
-//! divides velocities by s, accelerations by s², jerks by s³.
+//! A span repaired in the last round and still over came down by only a share `gamma` of what
+//! the rule predicted (a corner's peak depends on its neighbours' speeds too): its factors are
+//! the rule's raised to `1 / gamma` (`gamma >= REPAIR_MIN_GAIN`), a secant step on the span's
+//! own response.
+//!
+//! Violations only a little over (their own scale `ratio^(1/order)` ≤ [`REPAIR_THRESHOLD`]) are
+//! left to the global scale, which divides velocities by s, accelerations by s², jerks by s³.
 
 use crate::bspline::{fit_quintic_at_rest, QuinticSpline};
 use crate::certify::{certify, Certificate, CertifyOptions, LimitKind, Limits, Peak};
@@ -26,7 +31,7 @@ use crate::error::{PlanError, Result};
 use crate::kinematics::Robot;
 use crate::lookahead::CartesianLimits;
 use crate::timing::{Geometry, Timing, TimingState};
-use crate::tolerances::{REPAIR_SHARE, REPAIR_THRESHOLD, RESCALE_WITHOUT_RESAMPLING, SCALE_HEADROOM};
+use crate::tolerances::{REPAIR_MIN_GAIN, REPAIR_SHARE, REPAIR_THRESHOLD, RESCALE_WITHOUT_RESAMPLING, SCALE_HEADROOM};
 use crate::trajectory::RepairRound;
 
 /// The best fit of the local repair (the shortest after the global time scale it still needs):
@@ -75,6 +80,8 @@ pub fn fit_with_local_repair(
     // `must_place` (no re-plan will follow), of those the scale can finish (no range or
     // deviation violation) if there are any.
     let mut best: Option<((bool, f64), QuinticSpline, Certificate, Timing)> = None;
+    // The worst ratio of every span the last round repaired (0: not repaired).
+    let mut repaired = vec![0.0f64; geom.n - 1];
     loop {
         let timing = geom.timing(cart, &limits.joint, &state)?;
         check_duration(timing.times[timing.times.len() - 1])?;
@@ -86,9 +93,9 @@ pub fn fit_with_local_repair(
         let finally = (must_place && !placed_ok(&cert), spline.t_end() * needed_scale(&cert));
         // The path deviation is the planner's (shorter pieces), not the timing's.
         let to_repair: Vec<_> =
-            cert.violations.iter().filter(|pk| pk.ratio > REPAIR_THRESHOLD && pk.kind.time_order() > 0).collect();
+            cert.violations.iter().filter(|pk| pk.kind.time_order() > 0 && own_scale(pk) > REPAIR_THRESHOLD).collect();
         let next = (verdict == Check::Repair && !to_repair.is_empty() && rounds.len() <= max_rounds)
-            .then(|| repair(&state, &timing.speeds, &to_repair, limits.tool_a_max));
+            .then(|| repair(&state, &timing.speeds, &to_repair, limits.tool_a_max, &mut repaired));
         // A refit can come out slower than scaling an earlier fit (a lowered cap makes a dip the
         // next fit overshoots): keep the shortest.
         if best.as_ref().is_none_or(|b| finally < b.0) {
@@ -102,6 +109,11 @@ pub fn fit_with_local_repair(
             }
         }
     }
+}
+
+/// The global time scale that would bring this one violation to its limit (`ratio^(1/order)`).
+fn own_scale(pk: &Peak) -> f64 {
+    pk.ratio.powf(1.0 / pk.kind.time_order() as f64)
 }
 
 /// The global time scale `s` that puts the worst timed ratio of a certificate exactly at 1
@@ -173,13 +185,15 @@ fn placed_ok(cert: &Certificate) -> bool {
 
 /// One round of the local repair (module docs): new caps and acceleration factors, for the tool
 /// acceleration limit `a_max` (mm/s²).
-fn repair(st: &TimingState, speeds: &[f64], peaks: &[&Peak], a_max: f64) -> TimingState {
+fn repair(st: &TimingState, speeds: &[f64], peaks: &[&Peak], a_max: f64, repaired: &mut [f64]) -> TimingState {
     let n = speeds.len();
     let mu = REPAIR_SHARE;
     let mut fv = vec![1.0f64; n - 1];
     let mut fa = vec![1.0f64; n - 1];
+    let mut worst = vec![0.0f64; n - 1];
     for pk in peaks {
         let k = pk.span.min(n - 2);
+        worst[k] = worst[k].max(pk.ratio);
         match pk.kind {
             LimitKind::ToolAcceleration => {
                 let lim = mu * a_max;
@@ -205,6 +219,17 @@ fn repair(st: &TimingState, speeds: &[f64], peaks: &[&Peak], a_max: f64) -> Timi
             LimitKind::JointRange | LimitKind::PathDeviation => {}
         }
     }
+    // A span repaired last round and still over came down by the share `gamma` of what the
+    // rule predicted (from its ratio then to `mu`): the rule's factors raised to `1 / gamma`.
+    for k in 0..n - 1 {
+        let (before, now) = (repaired[k], worst[k]);
+        if before > now && now > 0.0 && before > mu {
+            let gamma = ((before / now).ln() / (before / mu).ln()).clamp(REPAIR_MIN_GAIN, 1.0);
+            fv[k] = fv[k].powf(1.0 / gamma);
+            fa[k] = fa[k].powf(1.0 / gamma);
+        }
+    }
+    repaired.copy_from_slice(&worst);
     let mut cap2 = st.cap2.clone();
     // The end points are at rest by the boundary conditions, not by a cap: leave them.
     for i in 1..n - 1 {

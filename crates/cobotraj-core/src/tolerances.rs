@@ -103,9 +103,19 @@ pub const CURVATURE_SAMPLES: usize = 8;
 /// that the refit does not land a hair above the limit again.
 pub const REPAIR_SHARE: f64 = 0.995;
 
-/// Spans whose worst ratio is at most this (dimensionless) are left to the global time scale:
-/// a refit costs a whole fit and certification, a scale of 1.002 costs 0.2 % of the duration.
-pub const REPAIR_THRESHOLD: f64 = 1.002;
+/// Violations that a global time scale of at most this (dimensionless; `ratio^(1/order)`: an
+/// acceleration 0.6 % over, a jerk 0.9 %) would remove are left to it: a refit costs a whole
+/// fit and certification, this scale 0.3 % of the duration. Measured on the corpus
+/// (jerk_limited, 0.5 mm): from a ratio threshold of 1.002 to this, paths without a refit went
+/// from 8 to 17 of 56 and the median duration did not change.
+pub const REPAIR_THRESHOLD: f64 = 1.003;
+
+/// The smallest share of its predicted reduction (dimensionless) that the repair assumes a
+/// span achieved: a span still over after its repair came down by the share `gamma` of what
+/// the rule predicted, so its next factors are the rule's raised to `1 / gamma`, at most
+/// `1 / REPAIR_MIN_GAIN`. Measured on the corpus (paper profile, 0.5 mm): paths with more than
+/// 2 refits went from 28 to 13 of 56, the median duration from 1.203 to 1.188 of TOPP-RA's.
+pub const REPAIR_MIN_GAIN: f64 = 0.2;
 
 /// Refits of the local repair before the global time scale when the caller does not say
 /// (`PlanOptions::max_repair_rounds`, Python's `max_repair_rounds`).
