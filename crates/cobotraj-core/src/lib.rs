@@ -11,7 +11,7 @@
 //!                        (linear      (stage 3)     passes,    fit per   joints,    │
 //!                        points)                    Eq. 15     joint     sampled    │
 //!                                                     ▲                  tool       │
-//!                                                     └── repair: lower the caps ◄──┘
+//!                                                     └── repair: stretch time ◄────┘
 //!         ─► repair: global time scale s ─► trajectory (certificate, report)
 //! ```
 //!

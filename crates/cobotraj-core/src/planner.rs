@@ -5,7 +5,7 @@
 //! points ─► validate ─► subdivide ─► kinematics ─► timing ─► bspline ─► certify ─┐
 //!          (request    (planned     (IK of every   (stage 4: Cartesian and        │
 //!           scan)       polyline)    planned point) joint look-ahead, Eq. 15)     │
-//!                                                      ▲     repair: lower caps   │
+//!                                                      ▲     repair: stretch time │
 //!                                                      └──── where a limit broke ◄┘
 //!        ─► global time scale s: stretch what is left, or compress to bind ─► Trajectory
 //! ```
@@ -25,7 +25,7 @@ use crate::path::Point;
 use crate::repair::{fit_with_local_repair, global_time_scale, Check};
 use crate::subdivide::PlannedPath;
 use crate::timing::Geometry;
-use crate::tolerances::{MAX_TOLERANCE_ROUNDS, TIGHTEN_SHARE};
+use crate::tolerances::{MAX_TOLERANCE_ROUNDS, TIGHTEN_NEIGHBOURS, TIGHTEN_SHARE};
 use crate::trajectory::{Trajectory, TrajectoryParts};
 use crate::validate::validate;
 
@@ -81,12 +81,18 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
                 ),
             ));
         }
-        // Deviation ~ piece size: shrink the pieces at both input points around each span.
+        // Deviation ~ piece size: shrink the pieces at the input points around each span, and
+        // at TIGHTEN_NEIGHBOURS more on each side: shorter pieces at two points alone make the
+        // fit ring into the next segments, and on a dense arc the violation only moves on.
+        let mut f = vec![1.0f64; points.len()];
         for pk in outside {
-            let f = TIGHTEN_SHARE / pk.ratio;
-            for i in [planned.input_at(pk.span), planned.input_after_span(pk.span)] {
-                tighten[i] *= f;
+            let (a, b) = (planned.input_at(pk.span), planned.input_after_span(pk.span));
+            for i in a.saturating_sub(TIGHTEN_NEIGHBOURS)..=(b + TIGHTEN_NEIGHBOURS).min(points.len() - 1) {
+                f[i] = f[i].min(TIGHTEN_SHARE / pk.ratio);
             }
+        }
+        for (t, f) in tighten.iter_mut().zip(f) {
+            *t *= f;
         }
     }
     unreachable!("the last tolerance round returns")

@@ -1,25 +1,21 @@
-//! Stage 6's repair (beyond the paper): fit, certify, and where a limit breaks lower the timing's
-//! caps there and fit again; what is left after the last refit is removed by one global time
+//! Stage 6's repair (beyond the paper): fit, certify, and where a limit breaks stretch the time
+//! locally there and fit again; what is left after the last refit is removed by one global time
 //! scale, which always ends. A fit that no limit binds is compressed by it until one does.
 //!
 //! ```text
 //!  ┌► timing (stage 4) ─► quintic fit (stage 5) ─► certify ─┐   at most max_repair_rounds refits
-//!  └──────── lower caps and accelerations at the spans ◄────┘   of spans over REPAIR_THRESHOLD
+//!  └──────── stretch the time around the violating spans ◄──┘   for violations over REPAIR_THRESHOLD
 //!  ─► global time scale s for the rest, or to bind ─► certificate scaled with it (or certified again)
 //! ```
-//! The local repair works per violating span k, on the v² caps of its two end points and on its
-//! average acceleration (rules from the timing prototype, `docs/research/timing-prototype/`),
-//! with `mu` = [`REPAIR_SHARE`]:
-//! - tool acceleration mostly normal (tangential part `a_t < 0.6 mu a_m`): v² times
-//!   `sqrt((mu a_m)² - a_t²) / a_N` (the normal part scales with v²); otherwise v² and the
-//!   segment's acceleration both times `mu a_m / |a|`;
-//! - joint acceleration: both times `mu / ratio`; speeds: v² times `(mu / ratio)²`;
-//!   jerk: both times `(mu / ratio)^(2/3)` (jerk scales with v³ along a fixed path).
-//!
-//! A span repaired in the last round and still over came down by only a share `gamma` of what
-//! the rule predicted (a corner's peak depends on its neighbours' speeds too): its factors are
-//! the rule's raised to `1 / gamma` (`gamma >= REPAIR_MIN_GAIN`), a secant step on the span's
-//! own response.
+//! The local time stretch works on the segments' durations, after the timing: a violation of
+//! order `r` (1 for speeds, 2 for accelerations, 3 for jerks) at ratio `x` on span k multiplies
+//! the duration of segment k by `sigma = (x / REPAIR_SHARE)^(1/r)` (a speed ratio `x` stretches
+//! by `x`, an acceleration by `sqrt(x)`, a jerk by `cbrt(x)`) and its neighbours' by
+//! `1 + (sigma - 1) w`, `w` a raised cosine that falls to 0 over [`STRETCH_SPANS`] segments on
+//! each side (with the jerk-limited profile over at least its filter width `tau` of time, which
+//! its speed changes take), so that the speed changes smoothly into and out of the stretch. Several
+//! violations take the larger factor per segment; a span still over in the next round is
+//! stretched again on top (the factors multiply).
 //!
 //! Violations only a little over (their own scale `ratio^(1/order)` ≤ [`REPAIR_THRESHOLD`]) are
 //! left to the global scale, which divides velocities by s, accelerations by s², jerks by s³.
@@ -30,8 +26,8 @@ use crate::checks::check_duration;
 use crate::error::{PlanError, Result};
 use crate::kinematics::Robot;
 use crate::lookahead::CartesianLimits;
-use crate::timing::{Geometry, Timing, TimingState};
-use crate::tolerances::{REPAIR_MIN_GAIN, REPAIR_SHARE, REPAIR_THRESHOLD, RESCALE_WITHOUT_RESAMPLING, SCALE_HEADROOM};
+use crate::timing::{Geometry, Timing};
+use crate::tolerances::{REPAIR_SHARE, REPAIR_THRESHOLD, RESCALE_WITHOUT_RESAMPLING, SCALE_HEADROOM, STRETCH_SPANS};
 use crate::trajectory::RepairRound;
 
 /// The best fit of the local repair (the shortest after the global time scale it still needs):
@@ -69,7 +65,9 @@ pub fn fit_with_local_repair(
     check: impl Fn(&Certificate) -> Result<Check>,
 ) -> Result<Fitted> {
     let p = robot.dof();
-    let mut state = geom.initial_state();
+    let timed = geom.timing(cart, &limits.joint)?;
+    // The factor on every segment's duration (the local time stretch).
+    let mut stretch = vec![1.0f64; geom.n - 1];
     let mut rounds = Vec::new();
     // Sampled a little denser than asked, so that a final time scale up to
     // RESCALE_WITHOUT_RESAMPLING keeps the requested spacing and its certificate follows from
@@ -80,10 +78,8 @@ pub fn fit_with_local_repair(
     // `must_place` (no re-plan will follow), of those the scale can finish (no range or
     // deviation violation) if there are any.
     let mut best: Option<((bool, f64), QuinticSpline, Certificate, Timing)> = None;
-    // The worst ratio of every span the last round repaired (0: not repaired).
-    let mut repaired = vec![0.0f64; geom.n - 1];
     loop {
-        let timing = geom.timing(cart, &limits.joint, &state)?;
+        let timing = stretched(&timed, &stretch);
         check_duration(timing.times[timing.times.len() - 1])?;
         let spline = fit_quintic_at_rest(&timing.times, q, p)?;
         let cert = certify(&spline, 1.0, robot, limits, &dense)?;
@@ -94,19 +90,20 @@ pub fn fit_with_local_repair(
         // The path deviation is the planner's (shorter pieces), not the timing's.
         let to_repair: Vec<_> =
             cert.violations.iter().filter(|pk| pk.kind.time_order() > 0 && own_scale(pk) > REPAIR_THRESHOLD).collect();
-        let next = (verdict == Check::Repair && !to_repair.is_empty() && rounds.len() <= max_rounds)
-            .then(|| repair(&state, &timing.speeds, &to_repair, limits.tool_a_max, &mut repaired));
-        // A refit can come out slower than scaling an earlier fit (a lowered cap makes a dip the
-        // next fit overshoots): keep the shortest.
-        if best.as_ref().is_none_or(|b| finally < b.0) {
+        // A refit can come out slower than scaling an earlier fit (a stretch changes the speed
+        // at its ends, which the next fit can overshoot): keep the shortest, and stop stretching
+        // once a refit is no better than the best so far (stretching on top of it diverges).
+        let improved = best.as_ref().is_none_or(|b| finally < b.0);
+        let again = improved && verdict == Check::Repair && !to_repair.is_empty() && rounds.len() <= max_rounds;
+        if again {
+            stretch_around(&mut stretch, &timing.times, geom.tau.unwrap_or(0.0), &to_repair);
+        }
+        if improved {
             best = Some((finally, spline, cert, timing));
         }
-        match next {
-            Some(s) => state = s,
-            None => {
-                let (_, spline, cert, timing) = best.expect("the first fit is a candidate");
-                return Ok(Fitted { spline, cert, timing, rounds });
-            }
+        if !again {
+            let (_, spline, cert, timing) = best.expect("the first fit is a candidate");
+            return Ok(Fitted { spline, cert, timing, rounds });
         }
     }
 }
@@ -183,61 +180,89 @@ fn placed_ok(cert: &Certificate) -> bool {
     cert.violations.iter().all(|pk| pk.kind.time_order() > 0)
 }
 
-/// One round of the local repair (module docs): new caps and acceleration factors, for the tool
-/// acceleration limit `a_max` (mm/s²).
-fn repair(st: &TimingState, speeds: &[f64], peaks: &[&Peak], a_max: f64, repaired: &mut [f64]) -> TimingState {
-    let n = speeds.len();
-    let mu = REPAIR_SHARE;
-    let mut fv = vec![1.0f64; n - 1];
-    let mut fa = vec![1.0f64; n - 1];
-    let mut worst = vec![0.0f64; n - 1];
+/// The timing with every segment's duration multiplied by its stretch factor.
+fn stretched(timing: &Timing, stretch: &[f64]) -> Timing {
+    let mut times = Vec::with_capacity(timing.times.len());
+    times.push(0.0);
+    for (k, w) in timing.times.windows(2).enumerate() {
+        times.push(times[k] + (w[1] - w[0]) * stretch[k]);
+    }
+    Timing { times, ..timing.clone() }
+}
+
+/// One round of the local repair (module docs): the stretch factors times this round's, each
+/// violation's `sigma` on its span, tapered by a raised cosine over `STRETCH_SPANS` segments on
+/// each side; with the jerk-limited profile over at least the filter's width `tau` (s) of time
+/// on each side (0: the paper profile), since its speed changes take that long.
+fn stretch_around(stretch: &mut [f64], times: &[f64], tau: f64, peaks: &[&Peak]) {
+    let m = stretch.len();
+    let mut round = vec![1.0f64; m];
+    let mid = |j: usize| 0.5 * (times[j] + times[j + 1]);
     for pk in peaks {
-        let k = pk.span.min(n - 2);
-        worst[k] = worst[k].max(pk.ratio);
-        match pk.kind {
-            LimitKind::ToolAcceleration => {
-                let lim = mu * a_max;
-                let (at, an) = (pk.tangential, pk.normal);
-                let total = (at * at + an * an).sqrt().max(f64::MIN_POSITIVE);
-                if at < 0.6 * lim && an > 0.0 {
-                    fv[k] = fv[k].min((lim * lim - at * at).max(0.0).sqrt() / an);
-                } else {
-                    fv[k] = fv[k].min(lim / total);
-                    fa[k] = fa[k].min(lim / total);
-                }
+        let sigma = (pk.ratio / REPAIR_SHARE).powf(1.0 / pk.kind.time_order() as f64);
+        let k = pk.span.min(m - 1);
+        // The taper's half-width: in segments, or in time for the jerk-limited profile.
+        let (lo, hi, h) = if tau > 0.0 {
+            let h = ((STRETCH_SPANS + 1) as f64 * (times[k + 1] - times[k])).max(tau);
+            let (mut lo, mut hi) = (k, k);
+            while lo > 0 && mid(k) - mid(lo - 1) < h {
+                lo -= 1;
             }
-            LimitKind::JointAcceleration => {
-                fv[k] = fv[k].min(mu / pk.ratio);
-                fa[k] = fa[k].min(mu / pk.ratio);
+            while hi + 1 < m && mid(hi + 1) - mid(k) < h {
+                hi += 1;
             }
-            LimitKind::ToolSpeed | LimitKind::JointVelocity => fv[k] = fv[k].min((mu / pk.ratio).powi(2)),
-            LimitKind::JointJerk | LimitKind::ToolJerk => {
-                let f = (mu / pk.ratio).powf(2.0 / 3.0);
-                fv[k] = fv[k].min(f);
-                fa[k] = fa[k].min(f);
-            }
-            LimitKind::JointRange | LimitKind::PathDeviation => {}
+            (lo, hi, h)
+        } else {
+            (k.saturating_sub(STRETCH_SPANS), (k + STRETCH_SPANS).min(m - 1), 0.0)
+        };
+        for j in lo..=hi {
+            let d = match h > 0.0 {
+                true => (mid(j) - mid(k)).abs() / h,
+                false => j.abs_diff(k) as f64 / (STRETCH_SPANS + 1) as f64,
+            };
+            let w = 0.5 * (1.0 + (std::f64::consts::PI * d).cos());
+            round[j] = round[j].max(1.0 + (sigma - 1.0) * w);
         }
     }
-    // A span repaired last round and still over came down by the share `gamma` of what the
-    // rule predicted (from its ratio then to `mu`): the rule's factors raised to `1 / gamma`.
-    for k in 0..n - 1 {
-        let (before, now) = (repaired[k], worst[k]);
-        if before > now && now > 0.0 && before > mu {
-            let gamma = ((before / now).ln() / (before / mu).ln()).clamp(REPAIR_MIN_GAIN, 1.0);
-            fv[k] = fv[k].powf(1.0 / gamma);
-            fa[k] = fa[k].powf(1.0 / gamma);
-        }
+    for (s, r) in stretch.iter_mut().zip(round) {
+        *s *= r;
     }
-    repaired.copy_from_slice(&worst);
-    let mut cap2 = st.cap2.clone();
-    // The end points are at rest by the boundary conditions, not by a cap: leave them.
-    for i in 1..n - 1 {
-        let f = fv[i - 1].min(fv[i]);
-        if f < 1.0 {
-            cap2[i] = cap2[i].min(speeds[i] * speeds[i] * f);
-        }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn peak(kind: LimitKind, span: usize, ratio: f64) -> Peak {
+        Peak { kind, joint: None, span, time: 0.0, ratio, tangential: 0.0, normal: 0.0 }
     }
-    let accel_factor = st.accel_factor.iter().zip(&fa).map(|(a, b)| a.min(*b)).collect();
-    TimingState { cap2, accel_factor }
+
+    #[test]
+    fn the_stretch_is_sized_by_the_order_and_tapers_to_one() {
+        let times: Vec<f64> = (0..=20).map(|i| i as f64 * 0.1).collect();
+        let mut s = vec![1.0; 20];
+        stretch_around(&mut s, &times, 0.0, &[&peak(LimitKind::ToolAcceleration, 10, 1.21)]);
+        let sigma = (1.21f64 / REPAIR_SHARE).sqrt();
+        assert!((s[10] - sigma).abs() < 1e-15, "{}", s[10]);
+        for d in 1..=STRETCH_SPANS {
+            assert!(s[10 - d] == s[10 + d] && 1.0 < s[10 + d] && s[10 + d] < s[10 + d - 1], "{s:?}");
+        }
+        assert!(s[10 - STRETCH_SPANS - 1] == 1.0 && s[10 + STRETCH_SPANS + 1] == 1.0);
+        // A second round multiplies; a jerk stretches by the cube root.
+        stretch_around(&mut s, &times, 0.0, &[&peak(LimitKind::ToolJerk, 10, 1.1)]);
+        assert!((s[10] - sigma * (1.1f64 / REPAIR_SHARE).cbrt()).abs() < 1e-14);
+        // With the jerk-limited filter's width (0.8 s) the taper spans that much time.
+        let mut w = vec![1.0; 20];
+        stretch_around(&mut w, &times, 0.8, &[&peak(LimitKind::JointVelocity, 10, 1.05)]);
+        assert!((w[10] - 1.05 / REPAIR_SHARE).abs() < 1e-15);
+        assert!(w[3] > 1.0 && w[17] > 1.0 && w[2] == 1.0 && w[18] == 1.0, "{w:?}");
+    }
+
+    #[test]
+    fn the_stretch_changes_only_durations() {
+        let t = Timing { times: vec![0.0, 1.0, 3.0, 6.0], speeds: vec![0.0, 2.0, 1.0, 0.0], joint_bound_segments: 1 };
+        let s = stretched(&t, &[1.0, 1.5, 2.0]);
+        assert_eq!(s.times, vec![0.0, 1.0, 4.0, 10.0]);
+        assert_eq!((s.speeds, s.joint_bound_segments), (t.speeds, 1));
+    }
 }

@@ -25,7 +25,9 @@
 //!    `v_c² <= a_m l_in / (K · CORNER_FACTOR)`, Eq. 4 made `CORNER_FACTOR` times stricter,
 //!    since the spline rounds a 90° corner with a radius of only ~0.3 mm. Where the path turns
 //!    back on itself (`K >= REVERSAL_K`, a turn of 170° or more) the tool stops: any speed there
-//!    would carry it past the point.
+//!    would carry it past the point. The paper profile stops from `PAPER_STOP_K` (106°) on: its
+//!    ramps reach the corner decelerating, and the fit turns that into a normal acceleration
+//!    spike at any small corner speed; a stop costs less than the refits and the global stretch.
 //! 4. **Per-segment average acceleration** `A_i = min(2/3 a_m, sqrt((mu a_m)² - (kappa_i v²)²),
 //!    min_j (A_j - |q''_j| v²) / |q'_j|)` with v² the larger end: tangential and normal parts
 //!    share `a_m`, and each joint's `q' a_t + q'' v²` stays within `A_j`.
@@ -53,7 +55,8 @@ use crate::path::Polyline;
 use crate::profile::{segment_time, ProfileKind};
 use crate::tolerances::{
     ACCEL_SHARE, ARC_SPEED_FLOOR, CORNER_FACTOR, CORNER_K, CURVATURE_SAMPLES, CURVATURE_SHARE, DQ_DS_FLOOR_RAD_MM,
-    JERK_ACCEL_SHARE, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, REVERSAL_K, ROUNDING_REL, STRAIGHT_KAPPA_PER_MM,
+    JERK_ACCEL_SHARE, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, PAPER_STOP_K, REVERSAL_K, ROUNDING_REL,
+    STRAIGHT_KAPPA_PER_MM,
 };
 use rayon::prelude::*;
 
@@ -87,14 +90,6 @@ pub struct Geometry {
     pub joint_m: Vec<f64>,
     /// The caps of rules 2 and 3 on v², per point (mm²/s²).
     pub cap2: Vec<f64>,
-}
-
-/// What the repair adjusts: caps on v² per point and a factor on the average acceleration per
-/// segment. Starts as the geometry's caps and ones.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TimingState {
-    pub cap2: Vec<f64>,
-    pub accel_factor: Vec<f64>,
 }
 
 /// The result of stage 4.
@@ -244,6 +239,10 @@ impl Geometry {
         }
         // Caps on v² (rules 2 and 3).
         let vm2 = cart.v_max * cart.v_max;
+        let stop_k = match profile {
+            ProfileKind::Paper => PAPER_STOP_K,
+            ProfileKind::JerkLimited => REVERSAL_K,
+        };
         let mut cap2 = vec![vm2; n];
         for i in 0..n {
             let kp = match i {
@@ -267,7 +266,7 @@ impl Geometry {
                 // The faster ramps of jerk_limited reach the corner decelerating harder: the cap
                 // shrinks with their acceleration over the paper's 2/3 a_m.
                 *c = c.min(cart.a_max * l[i - 1] / (k[i] * CORNER_FACTOR) * (cart.a_avg() / tool_accel));
-                if k[i] >= REVERSAL_K {
+                if k[i] >= stop_k {
                     *c = 0.0;
                 }
             }
@@ -312,20 +311,15 @@ impl Geometry {
         })
     }
 
-    /// The state the repair starts from: the geometry's caps, unit acceleration factors.
-    pub fn initial_state(&self) -> TimingState {
-        TimingState { cap2: self.cap2.clone(), accel_factor: vec![1.0; self.n - 1] }
-    }
-
     /// Rule 5: the largest `x` (v² at the larger end of segment i) with `x - y <= 2 l A_i(x)`,
-    /// given `y` (v² at the other end), the repair's acceleration factor `f` and the length
-    /// `l` (mm) the ramp has (the segment's, less any holds).
-    fn step(&self, cart: &CartesianLimits, mu: f64, y: f64, i: usize, f: f64, l: f64) -> f64 {
-        let mut x = y + 2.0 * l * self.tool_accel * f;
+    /// given `y` (v² at the other end) and the length `l` (mm) the ramp has (the segment's,
+    /// less any holds).
+    fn step(&self, cart: &CartesianLimits, mu: f64, y: f64, i: usize, l: f64) -> f64 {
+        let mut x = y + 2.0 * l * self.tool_accel;
         let kap = self.kappa[i];
         if kap > 0.0 {
             // (x - y)² <= 4 l² (a² - kappa² x²), the root of the quadratic in x.
-            let a = cart.a_max * mu * f;
+            let a = cart.a_max * mu;
             let c = 1.0 + 4.0 * l * l * kap * kap;
             let disc = (y * y - c * (y * y - 4.0 * l * l * a * a)).max(0.0);
             x = x.min((y + disc.sqrt()) / c);
@@ -333,22 +327,22 @@ impl Geometry {
         let p = self.p;
         for j in 0..p {
             let (b, m) = (self.joint_b[i * p + j], self.joint_m[i * p + j]);
-            x = x.min((y + 2.0 * l * b * f) / (1.0 + 2.0 * l * m));
+            x = x.min((y + 2.0 * l * b) / (1.0 + 2.0 * l * m));
         }
         x
     }
 
-    /// Rules 4-7: the times of all points for the repair state `st`. For `jerk_limited` the
-    /// caps are first spread over the filter's window, segments a joint slowed down (Eq. 15)
-    /// lower the caps at their ends to their mean speed (twice at most: the filter needs a
-    /// speed profile that agrees with the times), and the times are the filtered law's.
-    pub fn timing(&self, cart: &CartesianLimits, joint: &JointLimits, st: &TimingState) -> Result<Timing> {
+    /// Rules 4-7: the times of all points. For `jerk_limited` the caps are first spread over the
+    /// filter's window, segments a joint slowed down (Eq. 15) lower the caps at their ends to
+    /// their mean speed (twice at most: the filter needs a speed profile that agrees with the
+    /// times), and the times are the filtered law's.
+    pub fn timing(&self, cart: &CartesianLimits, joint: &JointLimits) -> Result<Timing> {
         let Some(tau) = self.tau else {
-            let law = self.segments(cart, joint, &st.cap2, &st.accel_factor);
+            let law = self.segments(cart, joint, &self.cap2);
             return Ok(Timing { times: cumulative(&law.dt)?, speeds: law.v, joint_bound_segments: law.joint_bound });
         };
-        let mut cap2 = crate::jerk_filter::dilate_caps(&st.cap2, &self.s, tau);
-        let mut law = self.segments(cart, joint, &cap2, &st.accel_factor);
+        let mut cap2 = crate::jerk_filter::dilate_caps(&self.cap2, &self.s, tau);
+        let mut law = self.segments(cart, joint, &cap2);
         for _ in 0..2 {
             let mut lowered = false;
             for i in 0..self.n - 1 {
@@ -365,7 +359,7 @@ impl Geometry {
             if !lowered {
                 break;
             }
-            law = self.segments(cart, joint, &cap2, &st.accel_factor);
+            law = self.segments(cart, joint, &cap2);
         }
         let hold = &law.hold;
         let segments: Vec<Segment> = (0..self.n - 1)
@@ -377,7 +371,7 @@ impl Geometry {
 
     /// Rules 4-7 for the caps `cap2`: the passes' speeds and every segment's duration and ramp
     /// acceleration.
-    fn segments(&self, cart: &CartesianLimits, joint: &JointLimits, cap2: &[f64], accel_factor: &[f64]) -> SegmentLaw {
+    fn segments(&self, cart: &CartesianLimits, joint: &JointLimits, cap2: &[f64]) -> SegmentLaw {
         let (n, p) = (self.n, self.p);
         let mu = self.mu;
         // jerk_limited: a sharp corner's speed is a minimum the filter's average would exceed
@@ -394,20 +388,20 @@ impl Geometry {
         let mut v2 = cap2.to_vec();
         v2[0] = 0.0;
         v2[n - 1] = 0.0;
-        passes_v2(&mut v2, |y, i| self.step(cart, mu, y, i, accel_factor[i], room(i)));
+        passes_v2(&mut v2, |y, i| self.step(cart, mu, y, i, room(i)));
         let v: Vec<f64> = v2.iter().map(|x| x.max(0.0).sqrt()).collect();
         // Cartesian segment times (rules 4 and 6).
         let mut dt = Vec::with_capacity(n - 1);
         let mut accel = Vec::with_capacity(n - 1);
         let mut v_cap = Vec::with_capacity(n - 1);
         for i in 0..n - 1 {
-            let (l, f) = (self.lengths[i], accel_factor[i]);
+            let l = self.lengths[i];
             let hi = v2[i].max(v2[i + 1]);
-            let mut a = self.tool_accel * f;
-            let budget = (cart.a_max * mu * f).powi(2) - (self.kappa[i] * hi).powi(2);
+            let mut a = self.tool_accel;
+            let budget = (cart.a_max * mu).powi(2) - (self.kappa[i] * hi).powi(2);
             a = a.min(budget.max(0.0).sqrt());
             for j in 0..p {
-                a = a.min(self.joint_b[i * p + j] * f - self.joint_m[i * p + j] * hi);
+                a = a.min(self.joint_b[i * p + j] - self.joint_m[i * p + j] * hi);
             }
             // Never below what the passes already used, nor zero.
             a = a.max((v2[i + 1] - v2[i]).abs() / (2.0 * l) * (1.0 + ROUNDING_REL)).max(MIN_SEGMENT_ACCEL_MM_S2);
@@ -494,7 +488,7 @@ mod tests {
         let (poly, q, robot, cart) = reference();
         let g = Geometry::new(&poly, &q, &cart, robot.limits(), ProfileKind::Paper, None).unwrap();
         assert_eq!(g.corner.iter().filter(|&&c| c).count(), 2, "two sharp 90° corners");
-        let t = g.timing(&cart, robot.limits(), &g.initial_state()).unwrap();
+        let t = g.timing(&cart, robot.limits()).unwrap();
         let total = *t.times.last().unwrap();
         // docs/research/timing-prototype/final.py, variant B: 17.7791 s.
         assert!((total - 17.7791).abs() < 0.01, "duration {total}");
@@ -508,13 +502,12 @@ mod tests {
     fn lowering_caps_only_slows_down() {
         let (poly, q, robot, cart) = reference();
         let g = Geometry::new(&poly, &q, &cart, robot.limits(), ProfileKind::Paper, None).unwrap();
-        let base = g.timing(&cart, robot.limits(), &g.initial_state()).unwrap();
-        let mut st = g.initial_state();
-        for c in st.cap2[300..320].iter_mut() {
+        let base = g.timing(&cart, robot.limits()).unwrap();
+        let mut lowered = g.clone();
+        for c in lowered.cap2[300..320].iter_mut() {
             *c *= 0.5;
         }
-        st.accel_factor[100] = 0.5;
-        let slower = g.timing(&cart, robot.limits(), &st).unwrap();
+        let slower = lowered.timing(&cart, robot.limits()).unwrap();
         for (a, b) in base.times.windows(2).zip(slower.times.windows(2)) {
             assert!(b[1] - b[0] >= (a[1] - a[0]) * (1.0 - 1e-12));
         }

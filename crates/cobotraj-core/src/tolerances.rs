@@ -79,6 +79,16 @@ pub const CORNER_FACTOR: f64 = 8.0;
 /// tool stops there, since any speed would carry it past the point.
 pub const REVERSAL_K: f64 = 1.992;
 
+/// With the paper profile the tool also stops at a corner with `K` at least this (a turn of
+/// 106°: `2 sin 53.1°`, dimensionless): the cubic ramp reaches the corner still decelerating,
+/// and the quintic turns that into a normal acceleration 10-30 % over the limit at any small
+/// corner speed. Measured on the corpus (0.5 mm): from stops at 170° only to this, the worst
+/// duration / TOPP-RA went from 1.316 to 1.248, the worst global scale from 1.127 to 1.008, the
+/// paths with more than 2 refits from 13 to 6 of 56; the reference path has no such corner.
+/// The jerk-limited profile, which holds the corner speed instead, stops at `REVERSAL_K` only
+/// (its dwell costs `tau` per stop: median 1.184 -> 1.209 when it stopped from 120°).
+pub const PAPER_STOP_K: f64 = 1.6;
+
 /// Share of `a_m` the centripetal cap of the timing's rule 2 allows (dimensionless).
 pub const CURVATURE_SHARE: f64 = 0.999;
 
@@ -110,12 +120,13 @@ pub const REPAIR_SHARE: f64 = 0.995;
 /// from 8 to 17 of 56 and the median duration did not change.
 pub const REPAIR_THRESHOLD: f64 = 1.003;
 
-/// The smallest share of its predicted reduction (dimensionless) that the repair assumes a
-/// span achieved: a span still over after its repair came down by the share `gamma` of what
-/// the rule predicted, so its next factors are the rule's raised to `1 / gamma`, at most
-/// `1 / REPAIR_MIN_GAIN`. Measured on the corpus (paper profile, 0.5 mm): paths with more than
-/// 2 refits went from 28 to 13 of 56, the median duration from 1.203 to 1.188 of TOPP-RA's.
-pub const REPAIR_MIN_GAIN: f64 = 0.2;
+/// Segments on each side of a violating span over which the repair's local time stretch falls
+/// back to 1 (a raised cosine; a count). Measured on the corpus (0.5 mm): with 4, no path
+/// needed more than 2 refits with the paper profile (with the former rule, lowering the caps
+/// and accelerations of the span, 13 of 56 did), median duration / TOPP-RA 1.177 -> 1.175 and
+/// jerk_limited 1.184 -> 1.168; 2, 3, 6 and 8 segments, or a plateau of 1-4 segments at the
+/// full factor, were as good or worse on one profile or the other.
+pub const STRETCH_SPANS: usize = 4;
 
 /// Refits of the local repair before the global time scale when the caller does not say
 /// (`PlanOptions::max_repair_rounds`, Python's `max_repair_rounds`).
@@ -224,16 +235,23 @@ pub const TOLERANCE_RANGE: std::ops::RangeInclusive<f64> = 1e-4..=1e3;
 
 /// How far the quintic fit rounds a vertex, per mm of the pieces next to it and per rad of
 /// its turn (dimensionless): measured on Cartesian and joint fits through a single vertex,
-/// 0.09 at uniform speed; at a sharp corner, where the tool slows down, at most 0.05 per mm
-/// whatever the turn, hence the turn is counted up to [`ROUNDING_TURN_CAP_RAD`]. The pieces
-/// are sized for the whole tolerance: the model is an upper bound (the reference path's two
-/// right-angle corners, 2 mm pieces: 0.085 mm where it says 0.1), and the certificate decides.
-pub const ROUNDING_PER_MM_RAD: f64 = 0.1;
-pub const ROUNDING_TURN_CAP_RAD: f64 = 0.5;
+/// 0.09 at uniform speed, and 0.22 on an arc of chords (their sagitta, 1/8, and the fit's bulge
+/// beyond the circle: an arc of radius 8 mm in 1 mm chords deviates 0.0275 mm); at a sharp
+/// corner, where the tool slows down, at most 0.05 per mm whatever the turn, hence the turn is
+/// counted up to [`ROUNDING_TURN_CAP_RAD`]. The pieces are sized for the whole tolerance: the
+/// model is an upper bound (the reference path's two right-angle corners, 2 mm pieces: 0.085 mm
+/// where it says 0.1), and the certificate decides.
+pub const ROUNDING_PER_MM_RAD: f64 = 0.25;
+pub const ROUNDING_TURN_CAP_RAD: f64 = 0.2;
 
 /// Where the certified deviation exceeds the tolerance by the ratio `r`, the next plan's pieces
 /// there are `TIGHTEN_SHARE / r` times as long.
 pub const TIGHTEN_SHARE: f64 = 0.8;
+
+/// Input points on each side of a span outside the tolerance whose pieces shrink with it (a
+/// count). With none, a hypothesis path (an arc of radius 8 mm in 1 mm chords, 0.018 mm) moved
+/// its violation two points along the arc per re-plan and failed after five; with 2 it plans.
+pub const TIGHTEN_NEIGHBOURS: usize = 2;
 
 /// Re-plans with shorter pieces where the certified deviation still exceeds the tolerance.
 pub const MAX_TOLERANCE_ROUNDS: usize = 5;
