@@ -234,7 +234,7 @@ mod tests {
     use super::*;
 
     fn peak(kind: LimitKind, span: usize, ratio: f64) -> Peak {
-        Peak { kind, joint: None, span, time: 0.0, ratio, tangential: 0.0, normal: 0.0 }
+        Peak { kind, joint: None, span, time: 0.0, ratio }
     }
 
     #[test]

@@ -191,10 +191,6 @@ pub const MIN_SAMPLES_PER_SPAN: usize = 24;
 /// error about `eps h / step` (1e-11), both far below any margin.
 pub const JERK_FD_REL: f64 = 1e-5;
 
-/// Below this tool speed (mm/s, scaled time) the direction of motion is undefined: the
-/// tangential part of the acceleration is reported as 0 and the normal part as all of it.
-pub const STOPPED_MM_S: f64 = 1e-9;
-
 /// Most tool samples one certification will take (about 100 s of kinematics); more means a
 /// `max_sample_dt` far too small for the duration (or an absurd time scale), reported as
 /// `PlanError::InvalidInput` rather than run.

@@ -133,8 +133,6 @@ pub(super) fn joint_pass(
                         span,
                         time: s * bj.t,
                         ratio: bj.ratio,
-                        tangential: 0.0,
-                        normal: 0.0,
                     });
                 }
             }

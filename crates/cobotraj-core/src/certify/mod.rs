@@ -228,10 +228,6 @@ pub struct Peak {
     /// `|value| / limit` (joint range: `|q - mid| / (half-width + RANGE_SLACK_RAD)`; tool limits times
     /// `1 + tool_margin`); ≤ 1 is within the limit.
     pub ratio: f64,
-    /// Tool acceleration only: `|a · v̂|` (mm/s²) at the worst sample; else 0.
-    pub tangential: f64,
-    /// Tool acceleration only: `|a - (a · v̂) v̂|` (mm/s²) at the worst sample; else 0.
-    pub normal: f64,
 }
 
 /// What [`certify`] found.
@@ -257,7 +253,7 @@ impl Certificate {
     pub fn time_scaled(&self, s: f64) -> Certificate {
         let scale = |p: &Peak| {
             let f = s.powi(p.kind.time_order());
-            Peak { time: p.time * s, ratio: p.ratio / f, tangential: p.tangential / (s * s), normal: p.normal / (s * s), ..*p }
+            Peak { time: p.time * s, ratio: p.ratio / f, ..*p }
         };
         let worst = std::array::from_fn(|k| self.worst[k].as_ref().map(scale));
         let violations: Vec<Peak> = self.violations.iter().map(scale).filter(|p| p.ratio > 1.0).collect();

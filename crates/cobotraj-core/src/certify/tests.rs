@@ -345,10 +345,6 @@ fn certify_reference_path_violates_at_sharp_corners() {
     }
     for v in &c.violations {
         assert!(v.ratio > 1.0 && v.ratio.is_finite());
-        if v.kind == LimitKind::ToolAcceleration {
-            let whole = (v.tangential.powi(2) + v.normal.powi(2)).sqrt() / 100.0 * 1.001;
-            assert!(whole <= v.ratio * (1.0 + 1e-12), "{v:?}");
-        }
     }
 }
 

@@ -7,20 +7,17 @@ use super::{intervals, CertifyOptions, LimitKind, Limits, Peak, Tally, INV_FACT}
 use crate::bspline::QuinticSpline;
 use crate::error::{PlanError, Result};
 use crate::kinematics::{Robot, MAX_DOF};
-use crate::tolerances::{JERK_FD_REL, STOPPED_MM_S};
+use crate::tolerances::JERK_FD_REL;
 
 /// Samples per chunk of the tool pass.
 const TOOL_CHUNK_SAMPLES: usize = 4096;
 
 
-/// One tool sample: spline time, value (scaled units) and, for the acceleration, its
-/// tangential and normal parts.
+/// One tool sample: spline time and value (scaled units).
 #[derive(Debug, Clone, Copy, Default)]
 struct Sample {
     t: f64,
     f: f64,
-    tangential: f64,
-    normal: f64,
 }
 
 /// The running maximum of one tool quantity along the stream of samples, with the parabolic
@@ -287,23 +284,15 @@ impl<'a> ToolPass<'a> {
             let (vel, acc) = (self.vel[i], self.acc[i]);
             let v = [vel[0] / s, vel[1] / s, vel[2] / s];
             let a = [acc[0] / s2, acc[1] / s2, acc[2] / s2];
-            let speed = norm(&v);
-            let a_norm = norm(&a);
-            let (tangential, normal) = if speed > STOPPED_MM_S {
-                let along = dot(&a, &v) / speed;
-                (along.abs(), (a_norm * a_norm - along * along).max(0.0).sqrt())
-            } else {
-                (0.0, a_norm)
-            };
             let t = self.times[i];
             let mut samples = [
-                Sample { t, f: speed, ..Sample::default() },
-                Sample { t, f: a_norm, tangential, normal },
+                Sample { t, f: norm(&v) },
+                Sample { t, f: norm(&a) },
                 Sample::default(),
                 Sample::default(),
             ];
             if let Some(c) = &self.limits.corridor {
-                samples[3] = Sample { t, f: c.deviation(self.tags[i], &self.pos[i]), ..Sample::default() };
+                samples[3] = Sample { t, f: c.deviation(self.tags[i], &self.pos[i]) };
             }
             if self.with_jerk {
                 let (plus, minus) = (self.acc_plus[i], self.acc_minus[i]);
@@ -372,8 +361,6 @@ fn finish_tool_span(
                 span,
                 time: s * best.t,
                 ratio: best.f / limit * margin,
-                tangential: best.tangential,
-                normal: best.normal,
             });
         }
     }
