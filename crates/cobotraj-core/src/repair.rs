@@ -187,7 +187,7 @@ fn stretched(timing: &Timing, stretch: &[f64]) -> Timing {
     for (k, w) in timing.times.windows(2).enumerate() {
         times.push(times[k] + (w[1] - w[0]) * stretch[k]);
     }
-    Timing { times, ..timing.clone() }
+    Timing { times, speeds: timing.speeds.clone(), joint_bound_segments: timing.joint_bound_segments }
 }
 
 /// One round of the local repair (module docs): the stretch factors times this round's, each
@@ -199,7 +199,7 @@ fn stretch_around(stretch: &mut [f64], times: &[f64], tau: f64, peaks: &[&Peak])
     let mut round = vec![1.0f64; m];
     let mid = |j: usize| 0.5 * (times[j] + times[j + 1]);
     for pk in peaks {
-        let sigma = (pk.ratio / REPAIR_SHARE).powf(1.0 / pk.kind.time_order() as f64);
+        let sigma = own_scale(pk) / REPAIR_SHARE.powf(1.0 / pk.kind.time_order() as f64);
         let k = pk.span.min(m - 1);
         // The taper's half-width: in segments, or in time for the jerk-limited profile.
         let (lo, hi, h) = if tau > 0.0 {
