@@ -42,9 +42,9 @@
 //!    sharp corner, not at smooth extrema (`docs/pages/timing.md`).
 //!
 //! The shares above (`2/3 a_m`, `2/3 alpha_j`, `ACCEL_SHARE`) are the paper's profile's. For
-//! `profile = jerk_limited` they are `JERK_ACCEL_SHARE` (ramps at their peak), the corner cap
-//! shrinks by the ramps' acceleration over `2/3 a_m`, a cap keeps the normal jerk, and the times
-//! come from [`crate::jerk_filter`]'s moving average of this law (`Geometry::timing`).
+//! `profile = jerk_limited` they are `JERK_ACCEL_SHARE` (ramps at their peak), the law passes a
+//! sharp corner slower by what the filter's average adds there, a cap keeps the normal jerk, and
+//! the times come from [`crate::jerk_filter`]'s moving average of this law (`Geometry::timing`).
 
 use crate::bspline::fit_quintic_unchecked;
 use crate::error::{PlanError, Result};
@@ -54,8 +54,8 @@ use crate::lookahead::{passes_v2, two_pass_v2, CartesianLimits};
 use crate::path::Polyline;
 use crate::profile::{segment_time, ProfileKind};
 use crate::tolerances::{
-    ACCEL_SHARE, ARC_SPEED_FLOOR, CORNER_FACTOR, CORNER_K, CURVATURE_SAMPLES, CURVATURE_SHARE, DQ_DS_FLOOR_RAD_MM,
-    JERK_ACCEL_SHARE, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, PAPER_STOP_K, REVERSAL_K, ROUNDING_REL,
+    ACCEL_SHARE, ARC_SPEED_FLOOR, CORNER_FACTOR, CORNER_K, CORNER_LOW_SHARE, CURVATURE_SAMPLES, CURVATURE_SHARE,
+    DQ_DS_FLOOR_RAD_MM, JERK_ACCEL_SHARE, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, PAPER_STOP_K, REVERSAL_K, ROUNDING_REL,
     STRAIGHT_KAPPA_PER_MM,
 };
 use rayon::prelude::*;
@@ -263,9 +263,7 @@ impl Geometry {
                 *c = c.min(CURVATURE_SHARE * cart.a_max / kp);
             }
             if corner[i] {
-                // The faster ramps of jerk_limited reach the corner decelerating harder: the cap
-                // shrinks with their acceleration over the paper's 2/3 a_m.
-                *c = c.min(cart.a_max * l[i - 1] / (k[i] * CORNER_FACTOR) * (cart.a_avg() / tool_accel));
+                *c = c.min(cart.a_max * l[i - 1] / (k[i] * CORNER_FACTOR));
                 if k[i] >= stop_k {
                     *c = 0.0;
                 }
@@ -375,12 +373,33 @@ impl Geometry {
         let (n, p) = (self.n, self.p);
         let mu = self.mu;
         // jerk_limited: a sharp corner's speed is a minimum the filter's average would exceed
-        // (its cap reaches less than a piece): the unfiltered law holds it for tau/2 on each
-        // side, and the ramps next to it have that much less room.
+        // (its cap reaches less than a piece). With ramps of at most `A` on both sides the
+        // average over the window exceeds the law's corner speed by at most `A tau / 4`: the
+        // law goes through the corner that much slower, but never below `CORNER_LOW_SHARE` of
+        // the cap; what is left it makes up by holding that speed for `h` on each side, the
+        // average then exceeding it by `A (tau/2 - h)² / tau` (`hold`, in mm; the ramps next
+        // to it have that much less room).
+        let mut corner_cap2 = Vec::new();
         let hold: Vec<f64> = match self.tau {
-            Some(tau) => (0..n).map(|i| if self.corner[i] { 0.5 * tau * cap2[i].max(0.0).sqrt() } else { 0.0 }).collect(),
+            Some(tau) => {
+                corner_cap2 = cap2.to_vec();
+                let a = self.tool_accel;
+                (0..n)
+                    .map(|i| {
+                        if !self.corner[i] {
+                            return 0.0;
+                        }
+                        let vc = cap2[i].max(0.0).sqrt();
+                        let v_low = (vc - 0.25 * a * tau).max(CORNER_LOW_SHARE * vc);
+                        corner_cap2[i] = v_low * v_low;
+                        let h = (0.5 * tau - ((vc - v_low) * tau / a).max(0.0).sqrt()).max(0.0);
+                        h * v_low
+                    })
+                    .collect()
+            }
             None => Vec::new(),
         };
+        let cap2 = if corner_cap2.is_empty() { cap2 } else { &corner_cap2[..] };
         let room = |i: usize| match hold.is_empty() {
             true => self.lengths[i],
             false => self.lengths[i] - hold[i].min(self.lengths[i] / 3.0) - hold[i + 1].min(self.lengths[i] / 3.0),

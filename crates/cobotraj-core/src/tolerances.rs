@@ -89,6 +89,16 @@ pub const REVERSAL_K: f64 = 1.992;
 /// (its dwell costs `tau` per stop: median 1.184 -> 1.209 when it stopped from 120°).
 pub const PAPER_STOP_K: f64 = 1.6;
 
+/// `jerk_limited`: the unfiltered law passes a sharp corner at its cap less `A tau / 4`, what
+/// the filter's average adds there, but not below this share of the cap (dimensionless); below
+/// it the law holds the corner speed, as long as the average needs. Holding for `tau/2` on each
+/// side at every sharp corner cost `tau` (0.11 s at `j_max = 20 a_max`) per corner: on the corpus
+/// (0.5 mm) this and the corner cap without the former shrink by `2/3 a_m / A` took the median
+/// duration / TOPP-RA from 1.166 to 1.133 and the worst from 1.399 to 1.340, no path slower
+/// by more than 0.1 %; with the former shrink, a share of 0.3 or 0.7 instead of 0.5 moved the
+/// median by at most 0.15 %.
+pub const CORNER_LOW_SHARE: f64 = 0.5;
+
 /// Share of `a_m` the centripetal cap of the timing's rule 2 allows (dimensionless).
 pub const CURVATURE_SHARE: f64 = 0.999;
 
