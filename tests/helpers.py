@@ -108,6 +108,15 @@ def workspace_paths(draw):
     return arr
 
 
+def assert_passes_input_points(traj: ct.Trajectory, robot: ct.Robot, points: np.ndarray, tolerance: float = ct.DEFAULT_TOLERANCE_MM) -> None:
+    """The tool is at the first and the last input point at the ends, and at every input point's
+    time within ``SMOOTH_SHARE * tolerance`` of it: the planned points are the input polyline
+    smoothed by at most that much (mm)."""
+    miss = np.linalg.norm(robot.fk(traj.q(traj.times)) - np.asarray(points, float), axis=1)
+    assert miss[0] <= 1e-6 and miss[-1] <= 1e-6, (miss[0], miss[-1])
+    assert miss.max() <= ct.SMOOTH_SHARE * tolerance + 1e-6, (miss.max(), int(miss.argmax()))
+
+
 def path_deviation(x: np.ndarray, points: np.ndarray, chunk: int = 4096) -> float:
     """Largest distance (mm) of the positions ``x`` (M, 3) from the polyline ``points`` (N, 3),
     over all of its segments (numpy only, in chunks of samples)."""

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import cobotraj as ct
-from helpers import independent_check
+from helpers import assert_passes_input_points, independent_check
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benches"))
 import corpus  # noqa: E402
@@ -64,7 +64,7 @@ def test_quick_path_plans_within_every_limit(category, name, points, profile):
     assert r["range_over"] <= 1e-12, r
     assert r["qd"] <= 1 + 1e-9 and r["qdd"] <= 1 + 1e-9, r
     assert r["v"] <= 1 + 1e-3 and r["a"] <= 1 + 1e-3, r
-    np.testing.assert_allclose(ARM.fk(traj.q(traj.times)), points, atol=1e-6, rtol=0)
+    assert_passes_input_points(traj, ARM, points)
     # Some limit binds: by the independent check (joints exactly, tool at 10 kHz), not the report.
     assert max(r["qd"], r["qdd"], r["v"], r["a"]) >= 0.99 or traj.report()["limit_ratios"]["tool_jerk"] >= 0.99, r
 

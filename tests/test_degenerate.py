@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import cobotraj as ct
-from helpers import independent_check
+from helpers import assert_passes_input_points, independent_check
 
 ARM = ct.Robot.paper_arm(tool_length=60.0)
 # A 3-joint arm with its shoulder on the base axis (d1 = 300 mm, two 250 mm links): on the axis
@@ -36,7 +36,7 @@ def planned(points, robot=ARM, v_max=200.0, a_max=100.0, **kw) -> ct.Trajectory:
     assert r["range_over"] <= 1e-12, r
     assert r["qd"] <= 1 + 1e-9 and r["qdd"] <= 1 + 1e-9, r
     assert r["v"] <= 1 + 1e-3 and r["a"] <= 1 + 1e-3, r
-    np.testing.assert_allclose(robot.fk(traj.q(traj.times)), points, atol=1e-6, rtol=0)
+    assert_passes_input_points(traj, robot, points, kw.get("tolerance", ct.DEFAULT_TOLERANCE_MM))
     for values in (traj.control_points, traj.knots, traj.times):
         assert np.isfinite(values).all()
     return traj
@@ -103,8 +103,14 @@ def test_path_shorter_than_the_merge_tolerance_is_rejected(length):
 def test_only_the_base_joint_moves():
     ang = np.linspace(-0.5, 0.5, 200)
     traj = planned(np.c_[300 * np.cos(ang), 300 * np.sin(ang), 0 * ang])
-    q = traj.q(np.linspace(0, traj.duration, 1001))
-    assert np.ptp(q[:, 1:], axis=0).max() < 1e-9  # joints 2-4 hold still
+    t = np.linspace(0, traj.duration, 1001)
+    # The smoothing moves the arc's points inwards (a smoothing spline shrinks an arc), by at
+    # most SMOOTH_SHARE of the tolerance: joints 2-4 only follow that change of radius, and the
+    # tool stays in the arc's plane.
+    x = ARM.fk(traj.q(t))
+    r = np.hypot(x[:, 0], x[:, 1])
+    assert np.abs(x[:, 2]).max() < 1e-6 and r.max() <= 300 + 1e-9 and r.min() >= 300 - ct.SMOOTH_SHARE * ct.DEFAULT_TOLERANCE_MM - 1e-9, (r.min(), r.max())
+    assert np.ptp(traj.q(t)[:, 1:], axis=0).max() < 1e-3
 
 
 def test_base_joint_holds_still_on_a_radial_line():

@@ -103,11 +103,11 @@ def test_bad_arguments_fail_before_submitting(client):
 
 
 def test_trajectory_pickle_is_compact(serial):
-    """What travels back from a worker: knots, control points, planned points and speeds, the
+    """What travels back from a worker: knots, control points, planned and corridor points and speeds, the
     limits and the report; nothing sampled."""
     t = serial[-1]
     blob = pickle.dumps(t)
-    parts = t.knots.nbytes + t.control_points.nbytes + t.planned_points.nbytes + t.lookahead_speeds.nbytes
+    parts = t.knots.nbytes + t.control_points.nbytes + t.planned_points.nbytes + t.corridor_points.nbytes + t.lookahead_speeds.nbytes
     assert len(blob) < 1.25 * parts
     assert len(pickle.dumps(ROBOT)) < 200
 

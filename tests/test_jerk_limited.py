@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import cobotraj as ct
-from helpers import independent_check, path_deviation, workspace_paths
+from helpers import assert_passes_input_points, independent_check, path_deviation, workspace_paths
 
 ARM = ct.Robot.paper_arm()
 LINE = np.array([[260.0, -120.0, 0.0], [260.0, 113.0, 0.0]])  # 233 mm
@@ -44,7 +44,7 @@ def test_jerk_limited_holds_every_limit(name, points):
     assert rep["limit_ratios"]["tool_jerk"] <= 1.0
     check(traj, 200.0, 100.0, 2000.0, points, ct.DEFAULT_TOLERANCE_MM)
     assert np.all(np.isfinite(traj.control_points))
-    np.testing.assert_allclose(ARM.fk(traj.q(traj.times)), points, atol=1e-6, rtol=0)
+    assert_passes_input_points(traj, ARM, points)
 
 
 def test_a_line_reaches_the_acceleration_limit_and_beats_the_paper_profile():

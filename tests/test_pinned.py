@@ -14,10 +14,10 @@ import numpy as np
 import cobotraj as ct
 
 # Planned on the paper arm (60 mm pen), v_max 200 mm/s, a_max 100 mm/s².
-DURATION_HEX = "0x1.1c844bca7e2bfp+4"  # 17.78229884241841 s
-TIME_SCALE_HEX = "0x1.000bcf3ea9cd2p+0"
-KNOTS_SHA256 = "b743551420c756170d5d5bb3e6ac6f69ed12a1f9b688ec68b5a6f99795c5f4f3"  # (696,)
-CONTROL_POINTS_SHA256 = "5c5c95e4e9e32357401ef380b4d33afd99388ffab98dbe683828de3dbcf1fe4c"  # (690, 4)
+DURATION_HEX = "0x1.173c2ffc3ded2p+4"  # 17.452194199867172 s
+TIME_SCALE_HEX = "0x1.ff51793167f65p-1"
+KNOTS_SHA256 = "9fca118eeef535879cc24089159c3859e792a22bdc09207b2ce364c934ef880b"  # (696,)
+CONTROL_POINTS_SHA256 = "9622ac7841f7becec02dd95603eba2e3ad56f2b42023aeec8d33f209a56e3ca5"  # (690, 4)
 
 
 def digest(a: np.ndarray) -> str:

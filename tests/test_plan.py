@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import cobotraj as ct
-from helpers import independent_check, workspace_paths
+from helpers import assert_passes_input_points, independent_check, workspace_paths
 
 ARM = ct.Robot.paper_arm(tool_length=60.0)
 
@@ -33,8 +33,9 @@ def test_reference_path_holds_every_limit_at_10khz(reference):
     assert r["v"] <= 1 + 1e-3 and r["a"] <= 1 + 1e-3, r
     # The target: within 10 % of TOPP-RA's time-optimal 16.2 s.
     assert traj.duration <= 17.8
-    # The tool passes through every input point, starts and ends at rest.
-    np.testing.assert_allclose(ARM.fk(traj.q(traj.times)), path, atol=1e-6, rtol=0)
+    # The tool passes every input point within the smoothing's share of the tolerance, starts
+    # and ends at rest.
+    assert_passes_input_points(traj, ARM, path)
     for f in (traj.qd, traj.qdd):
         np.testing.assert_allclose(f(np.array([0.0, traj.duration])), 0.0, atol=1e-9)
     rep = traj.report()
@@ -114,7 +115,7 @@ def test_random_paths_never_exceed_limits(pts, v_max, a_max):
     assert r["range_over"] <= 1e-12, r
     assert r["qd"] <= 1 + 1e-9 and r["qdd"] <= 1 + 1e-9, r
     assert r["v"] <= 1 + 1e-3 and r["a"] <= 1 + 1e-3, r
-    np.testing.assert_allclose(ARM.fk(traj.q(traj.times)), pts, atol=1e-6, rtol=0)
+    assert_passes_input_points(traj, ARM, pts)
     np.testing.assert_allclose(traj.qd(np.array([0.0, traj.duration])), 0.0, atol=1e-9)
     assert np.all(np.isfinite(traj.control_points))
 

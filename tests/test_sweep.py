@@ -137,7 +137,9 @@ def check(traj: ct.Trajectory, points: np.ndarray, kw: dict[str, Any]) -> tuple[
     if not np.all(np.isfinite(list(traj.report()["limit_ratios"].values()))):
         problems.append("non-finite report")
     miss = float(np.max(np.linalg.norm(ARM.fk(bs(traj.times)) - points, axis=1)))
-    if not miss <= DUPLICATE_MM + 1e-9:  # a merged point is up to DUPLICATE_MM from its twin
+    # A merged point is up to DUPLICATE_MM from its twin; the smoothing moves a planned point
+    # by at most SMOOTH_SHARE of the tolerance.
+    if not miss <= ct.SMOOTH_SHARE * kw.get("tolerance", ct.DEFAULT_TOLERANCE_MM) + DUPLICATE_MM + 1e-9:
         problems.append(f"misses an input point by {miss:.3g} mm")
     return ratios, problems
 

@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import cobotraj as ct
-from helpers import RATE_HZ, independent_check, path_deviation, workspace_paths
+from helpers import RATE_HZ, assert_passes_input_points, independent_check, path_deviation, workspace_paths
 
 ARM = ct.Robot.paper_arm()
 # A square with two right-angle corners and a five-point star (144° turns) in the workspace.
@@ -37,8 +37,8 @@ def test_corners_stay_within_the_tolerance(name, points, tolerance):
     assert dev <= certified * (1 + 2e-3) and certified <= dev * 1.05 + 1e-9, (certified, dev)
     r = independent_check(traj, ARM, 200.0, 100.0)
     assert r["qd"] <= 1 + 1e-9 and r["qdd"] <= 1 + 1e-9 and r["v"] <= 1 + 1e-3 and r["a"] <= 1 + 1e-3, r
-    # Every input point is still passed through.
-    np.testing.assert_allclose(ARM.fk(traj.q(traj.times)), points, atol=1e-6, rtol=0)
+    # Every input point is still passed, within the smoothing's share of the tolerance.
+    assert_passes_input_points(traj, ARM, points, tolerance)
 
 
 def test_a_small_tolerance_adds_points_at_the_vertices():

@@ -15,6 +15,7 @@ class InternalError(PlanningError): ...
 MAX_REPORT_SAMPLES: float
 MAX_REPAIR_ROUNDS: int
 DEFAULT_TOLERANCE_MM: float
+SMOOTH_SHARE: float
 
 def real_array(x: object, name: str) -> npt.NDArray[np.float64]: ...
 
@@ -229,6 +230,8 @@ class TrajectoryCore:
     @property
     def planned_points(self) -> npt.NDArray[np.float64]: ...
     @property
+    def corridor_points(self) -> npt.NDArray[np.float64]: ...
+    @property
     def lookahead_speeds(self) -> npt.NDArray[np.float64]: ...
     @property
     def input_to_planned(self) -> list[int]: ...
@@ -281,6 +284,7 @@ def trajectory_from_parts(
     time_scale: float,
     rounds: list[tuple[float, float, int]],
     joint_bound_segments: int,
+    corridor_points: npt.NDArray[np.float64],
 ) -> TrajectoryCore: ...
 def plan_batch(
     paths: list[npt.NDArray[np.float64]],

@@ -80,8 +80,16 @@ class Trajectory:
 
     @property
     def planned_points(self) -> np.ndarray:
-        """The planned polyline, (n, 3) mm."""
+        """The points the joint splines pass through, (n, 3) mm: the planned polyline (distinct
+        input points plus linear points) smoothed within half the path tolerance between its
+        sharp corners (``docs/pages/tolerance.md``)."""
         return self._core.planned_points
+
+    @property
+    def corridor_points(self) -> np.ndarray:
+        """The planned polyline before smoothing, on the input path, (n, 3) mm: what the path
+        tolerance is certified against."""
+        return self._core.corridor_points
 
     @property
     def lookahead_speeds(self) -> np.ndarray:
@@ -205,6 +213,7 @@ class Trajectory:
             c.time_scale,
             c.rounds,
             c.joint_bound_segments,
+            c.corridor_points,
         )
         return (_restore, parts)
 
@@ -212,8 +221,8 @@ class Trajectory:
         return f"<cobotraj.Trajectory: {self.dof} joints, {len(self.planned_times)} points, {self.duration:.4f} s>"
 
 
-def _restore(robot: Robot, knots, cps, tool_limits, jj, pts, i2p, speeds, scale, rounds, jb) -> Trajectory:
-    core = _core.trajectory_from_parts(robot._core, list(knots), cps, tool_limits, jj, pts, list(i2p), speeds, scale, rounds, jb)
+def _restore(robot: Robot, knots, cps, tool_limits, jj, pts, i2p, speeds, scale, rounds, jb, corridor) -> Trajectory:
+    core = _core.trajectory_from_parts(robot._core, list(knots), cps, tool_limits, jj, pts, list(i2p), speeds, scale, rounds, jb, corridor)
     return Trajectory._wrap(core, robot)
 
 

@@ -5,13 +5,13 @@
 //! # The route `plan()` takes
 //!
 //! ```text
-//!  points ─► validate ─► subdivide ─► kinematics ─► timing ─► bspline ─► certify ─┐
-//!            request     planned      IK of every   stage 4:   stage 5:  stage 6:   │
-//!            scan        polyline     planned point caps, the  quintic   exact      │
-//!                        (linear      (stage 3)     passes,    fit per   joints,    │
-//!                        points)                    Eq. 15     joint     sampled    │
-//!                                                     ▲                  tool       │
-//!                                                     └── repair: stretch time ◄────┘
+//!  points ─► validate ─► subdivide ─► smooth ─► kinematics ─► timing ─► bspline ─► certify ─┐
+//!            request     planned      within    IK of every   stage 4:   stage 5:  stage 6:   │
+//!            scan        polyline     half the  planned point caps, the  quintic   exact      │
+//!                        (linear      tolerance (stage 3)     passes,    fit per   joints,    │
+//!                        points)      (pinned                 Eq. 15     joint     sampled    │
+//!                                     corners)                  ▲                  tool       │
+//!                                                               └── repair: stretch time ◄────┘
 //!         ─► repair: global time scale s ─► trajectory (certificate, report)
 //! ```
 //!
@@ -19,6 +19,7 @@
 //! |---|---|---|
 //! | request scan | [`validate`] | every problem of the request before any maths |
 //! | subdivision | [`subdivide`] | the planned polyline: distinct points plus graded linear points |
+//! | smoothing | [`smooth`] | the planned points moved by at most half the path tolerance, sharp corners kept: the polyline the fit follows (the certificate's corridor stays the unsmoothed one) |
 //! | stage 3 | [`kinematics`] | robot model, FK, Jacobians, IK along the path |
 //! | stage 4 | [`timing`], [`jerk_filter`] | caps on v², the two passes, Tab. 2 per segment, Eq. 15 with the Cartesian time; for `jerk_limited` the moving-average filter that makes the S-curve |
 //! | stage 5 | [`bspline`] | quintic B-spline through `(t_i, q_i)`, one banded solve for all joints |
@@ -38,12 +39,13 @@
 //!
 //! ```text
 //!  batch       ─► planner, options, trajectory, kinematics, path, error, tolerances
-//!  planner     ─► validate, repair, subdivide, timing, options, trajectory, certify,
+//!  planner     ─► validate, repair, subdivide, smooth, timing, options, trajectory, certify,
 //!                 kinematics, lookahead, path, error, tolerances
 //!  repair      ─► timing, certify, bspline, trajectory, kinematics, lookahead, checks, error,
 //!                 tolerances
 //!  validate    ─► subdivide, options, profile, kinematics, path, checks, error, tolerances
 //!  subdivide   ─► options, path, error, tolerances
+//!  smooth      ─► bspline, path, error, tolerances
 //!  options     ─► certify, kinematics, profile, tolerances
 //!  trajectory  ─► certify, bspline, kinematics, path, checks, error
 //!  timing      ─► jerk_filter, lookahead, profile, bspline, kinematics, path, error, tolerances
@@ -73,6 +75,7 @@ pub mod path;
 pub mod planner;
 pub mod profile;
 pub mod repair;
+pub mod smooth;
 pub mod subdivide;
 pub mod timing;
 pub mod tolerances;

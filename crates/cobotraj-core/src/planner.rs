@@ -2,16 +2,18 @@
 //! one only runs them in order and maps what they report back to the caller's points.
 //!
 //! ```text
-//! points ─► validate ─► subdivide ─► kinematics ─► timing ─► bspline ─► certify ─┐
-//!          (request    (planned     (IK of every   (stage 4: Cartesian and        │
-//!           scan)       polyline)    planned point) joint look-ahead, Eq. 15)     │
-//!                                                      ▲     repair: stretch time │
-//!                                                      └──── where a limit broke ◄┘
+//! points ─► validate ─► subdivide ─► smooth ─► kinematics ─► timing ─► bspline ─► certify ─┐
+//!          (request    (planned     (within    (IK of every   (stage 4: Cartesian and        │
+//!           scan)       polyline)    half the   planned point) joint look-ahead, Eq. 15)     │
+//!                                    tolerance)                  ▲     repair: stretch time  │
+//!                                                                └──── where a limit broke ◄──┘
 //!        ─► global time scale s: stretch what is left, or compress to bind ─► Trajectory
 //! ```
 //! Outside it, a loop for the path tolerance: where the certified tool leaves it, the whole
-//! route runs again with shorter pieces next to the input points there (at most
-//! `MAX_TOLERANCE_ROUNDS` times; then `InvalidInput` naming the points).
+//! route runs again with shorter pieces next to the input points there, which the smoothing
+//! then also holds where they are (at most `MAX_TOLERANCE_ROUNDS` times; then `InvalidInput`
+//! naming the points). The tolerance is certified against the unsmoothed planned polyline; if
+//! a smoothed point is out of reach, the route takes the unsmoothed points.
 //! The paper's stand-alone Cartesian stage ([`crate::lookahead`], [`crate::profile`],
 //! [`crate::cartesian`]) is not on this route: the timing redoes its look-ahead with the caps
 //! the quintic fit needs, on the same passes and the same Tab. 2 durations.
@@ -21,11 +23,12 @@ use crate::error::{PlanError, Result};
 use crate::kinematics::Robot;
 use crate::lookahead::CartesianLimits;
 use crate::options::PlanOptions;
-use crate::path::Point;
+use crate::path::{Point, Polyline};
 use crate::repair::{fit_with_local_repair, global_time_scale, Check};
+use crate::smooth::smooth;
 use crate::subdivide::PlannedPath;
 use crate::timing::Geometry;
-use crate::tolerances::{MAX_TOLERANCE_ROUNDS, TIGHTEN_NEIGHBOURS, TIGHTEN_SHARE};
+use crate::tolerances::{MAX_TOLERANCE_ROUNDS, SMOOTH_PIN_K, SMOOTH_SHARE, TIGHTEN_NEIGHBOURS, TIGHTEN_SHARE};
 use crate::trajectory::{Trajectory, TrajectoryParts};
 use crate::validate::validate;
 
@@ -41,9 +44,17 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
     // the certificate finds the tool outside it, plan again with shorter pieces there.
     let mut tighten = vec![1.0f64; points.len()];
     for round in 0..=MAX_TOLERANCE_ROUNDS {
-        let planned = PlannedPath::new(points, opts, &tighten)?;
-        let q = joint_path(points, &planned, robot, opts)?;
-        let limits = opts.limits(robot).with_corridor(planned.path.points.clone(), opts.tolerance);
+        let on_path = PlannedPath::new(points, opts, &tighten)?;
+        // The fit follows the smoothed points if their IK succeeds; the corridor is the path.
+        let smoothed = smoothed(&on_path, points, &tighten, opts)?;
+        let (planned, q) = match smoothed.map(|sm| joint_path(points, &sm, robot, opts).map(|q| (sm, q))) {
+            Some(Ok(both)) => both,
+            _ => {
+                let q = joint_path(points, &on_path, robot, opts)?;
+                (on_path.clone(), q)
+            }
+        };
+        let limits = opts.limits(robot).with_corridor(on_path.path.points.clone(), opts.tolerance);
         let geom = Geometry::new(&planned.path, &q, &cart, &limits.joint, opts.profile, opts.j_max)?;
         // A fit outside the tolerance will be planned again with shorter pieces: no repair.
         let last = round == MAX_TOLERANCE_ROUNDS;
@@ -96,6 +107,30 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
         }
     }
     unreachable!("the last tolerance round returns")
+}
+
+/// The planned points smoothed within `SMOOTH_SHARE` of the tolerance ([`crate::smooth`]),
+/// the ends, the sharp corners (`K >= SMOOTH_PIN_K`) and the input points the tolerance loop
+/// has tightened held where they are; `None` if nothing moved, or if two points came closer than
+/// the merge distance (the maps to the input points would no longer hold).
+fn smoothed(on_path: &PlannedPath, points: &[Point], tighten: &[f64], opts: &PlanOptions) -> Result<Option<PlannedPath>> {
+    let path = &on_path.path;
+    let n = path.n_points();
+    let mut pinned: Vec<bool> = (0..n).map(|k| k == 0 || k == n - 1 || path.turn_at(k) >= SMOOTH_PIN_K).collect();
+    for (i, &t) in tighten.iter().enumerate().take(points.len()) {
+        if t < 1.0 {
+            pinned[on_path.input_to_planned[i]] = true;
+        }
+    }
+    let z = smooth(&path.points, &pinned, SMOOTH_SHARE * opts.tolerance)?;
+    if z == path.points {
+        return Ok(None);
+    }
+    let moved = Polyline::new(&z)?;
+    if moved.n_points() != n {
+        return Ok(None);
+    }
+    Ok(Some(PlannedPath { path: moved, ..on_path.clone() }))
 }
 
 /// Stage 3 on the planned points (row-major `n × p`). A linear point that fails is reported at

@@ -55,7 +55,7 @@ use crate::path::Polyline;
 use crate::profile::{segment_time, ProfileKind};
 use crate::tolerances::{
     ACCEL_SHARE, ARC_SPEED_FLOOR, CORNER_FACTOR, CORNER_K, CORNER_LOW_SHARE, CURVATURE_SAMPLES, CURVATURE_SHARE,
-    DQ_DS_FLOOR_RAD_MM, JERK_ACCEL_SHARE, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, PAPER_STOP_K, REVERSAL_K, ROUNDING_REL,
+    DQ_DS_FLOOR_RAD_MM, JERK_ACCEL_SHARE, JERK_CORNER_SPANS, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, PAPER_STOP_K, REVERSAL_K, ROUNDING_REL,
     STRAIGHT_KAPPA_PER_MM,
 };
 use rayon::prelude::*;
@@ -103,11 +103,12 @@ pub struct Timing {
     pub joint_bound_segments: usize,
 }
 
-/// The largest curvature (1/mm) of the path's quintic spline in arc length on every segment,
-/// sampled `samples + 1` times per segment. End conditions: the unit tangents of the first and
+/// The largest curvature (1/mm) and the largest `|S'''|` (1/mm², the third derivative: the
+/// jerk per (mm/s)³ at constant speed) of the path's quintic spline `S` in arc length on every
+/// segment, sampled `samples + 1` times per segment. End conditions: the unit tangents of the first and
 /// last segments and zero second derivative, so that the spline is parameterised by arc length
 /// at the ends too.
-fn spline_curvature(path: &Polyline, s: &[f64], samples: usize) -> Result<Vec<f64>> {
+fn spline_curvature(path: &Polyline, s: &[f64], samples: usize) -> Result<Vec<(f64, f64)>> {
     let n = path.n_points();
     let flat: Vec<f64> = path.points.iter().flatten().copied().collect();
     let (u0, u1) = (path.units[0], path.units[n - 2]);
@@ -121,7 +122,7 @@ fn spline_curvature(path: &Polyline, s: &[f64], samples: usize) -> Result<Vec<f6
     const PARALLEL_CHUNKS: usize = 64;
     let per = samples + 1;
     // `ends`: the derivative buffer, one per task, reused from chunk to chunk.
-    let chunk = |ends: &mut Vec<f64>, start: usize| -> Result<Vec<f64>> {
+    let chunk = |ends: &mut Vec<f64>, start: usize| -> Result<Vec<(f64, f64)>> {
         let end = (start + CHUNK).min(n - 1);
         let nb = end - start;
         let mut kappa = Vec::with_capacity(nb);
@@ -135,7 +136,8 @@ fn spline_curvature(path: &Polyline, s: &[f64], samples: usize) -> Result<Vec<f6
             });
             let d2: [[f64; 4]; 3] =
                 std::array::from_fn(|c| [d(2, c), d(3, c), d(4, c) * 0.5, d(5, c) * (1.0 / 6.0)]);
-            let mut worst: f64 = 0.0;
+            let d3: [[f64; 3]; 3] = std::array::from_fn(|c| [d(3, c), d(4, c), d(5, c) * 0.5]);
+            let (mut worst, mut worst3): (f64, f64) = (0.0, 0.0);
             for k in 0..per {
                 let tau = path.lengths[i] * k as f64 / samples as f64;
                 let d1: [f64; 3] = std::array::from_fn(|c| {
@@ -154,11 +156,16 @@ fn spline_curvature(path: &Polyline, s: &[f64], samples: usize) -> Result<Vec<f6
                 let speed = (d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]).sqrt().max(ARC_SPEED_FLOOR);
                 let c = (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]).sqrt();
                 worst = worst.max(c / (speed * speed * speed));
+                let d3: [f64; 3] = std::array::from_fn(|c| {
+                    let a = &d3[c];
+                    (a[2] * tau + a[1]) * tau + a[0]
+                });
+                worst3 = worst3.max((d3[0] * d3[0] + d3[1] * d3[1] + d3[2] * d3[2]).sqrt());
             }
-            if !worst.is_finite() {
+            if !(worst.is_finite() && worst3.is_finite()) {
                 return Err(PlanError::internal(format!("non-finite path curvature on segment {i}")));
             }
-            kappa.push(worst);
+            kappa.push((worst, worst3));
         }
         Ok(kappa)
     };
@@ -207,12 +214,17 @@ impl Geometry {
             corner[i] = k[i] > CORNER_K;
         }
         let near = |i: usize| corner[i] || (i > 0 && corner[i - 1]) || (i + 1 < n && corner[i + 1]);
-        let mut kappa = spline_curvature(path, &s, CURVATURE_SAMPLES)?;
-        for (i, kap) in kappa.iter_mut().enumerate() {
+        let mut curv = spline_curvature(path, &s, CURVATURE_SAMPLES)?;
+        for (i, c) in curv.iter_mut().enumerate() {
             if near(i) || near(i + 1) {
-                *kap = 0.0; // corners get rule 3 instead
+                *c = (0.0, 0.0); // corners get rule 3 instead
             }
         }
+        let kappa: Vec<f64> = curv.iter().map(|c| c.0).collect();
+        // |S'''| away from sharp corners only: the path spline rings for several segments
+        // after a corner, which the fit in time, slowed down there, does not.
+        let clear = |i: usize| !(i.saturating_sub(JERK_CORNER_SPANS)..=(i + 1 + JERK_CORNER_SPANS).min(n - 1)).any(|k| corner[k]);
+        let third: Vec<f64> = curv.iter().enumerate().map(|(i, c)| if clear(i) { c.1 } else { 0.0 }).collect();
         // Joint path derivatives: slopes Δq/l per segment; q' at a point is the mean of its two
         // slopes, q'' their difference over the mean length (0 at the ends and at corners).
         let mut dq = vec![0.0; (n - 1) * p];
@@ -252,11 +264,14 @@ impl Geometry {
             };
             let c = &mut cap2[i];
             // jerk_limited: the normal jerk v³ dκ/ds within the jerk limit, with dκ/ds the
-            // change of the segments' curvature across the point.
+            // change of the segments' curvature across the point, and the path's own
+            // `v³ |S'''|` (S in arc length: the jerk at constant speed) on both segments.
             if let (Some(j), true) = (j_max.filter(|_| profile == ProfileKind::JerkLimited), i > 0 && i < n - 1) {
                 let dk = (kappa[i] - kappa[i - 1]).abs() / (0.5 * (l[i - 1] + l[i]));
-                if dk > 0.0 {
-                    *c = c.min((JERK_SHARE * j / dk).powf(2.0 / 3.0));
+                for d in [dk, third[i].max(third[i - 1])] {
+                    if d > 0.0 {
+                        *c = c.min((JERK_SHARE * j / d).powf(2.0 / 3.0));
+                    }
                 }
             }
             if kp > STRAIGHT_KAPPA_PER_MM {
@@ -543,7 +558,7 @@ mod tests {
         for (i, l) in path.lengths.iter().enumerate() {
             s.push(s[i] + l);
         }
-        let fast = spline_curvature(&path, &s, samples).unwrap();
+        let fast: Vec<f64> = spline_curvature(&path, &s, samples).unwrap().into_iter().map(|c| c.0).collect();
         let flat: Vec<f64> = path.points.iter().flatten().copied().collect();
         let spline = fit_quintic_unchecked(&s, &flat, &path.units[0], &[0.0; 3], &path.units[n - 2], &[0.0; 3]).unwrap();
         let mut out = vec![0.0; 9];

@@ -64,6 +64,38 @@ pub const DQ_DS_FLOOR_RAD_MM: f64 = 1e-12;
 /// tight curve at full speed, and a profile needs a positive one.
 pub const MIN_SEGMENT_ACCEL_MM_S2: f64 = 1e-9;
 
+// ── Smoothing within the tolerance ──────────────────────────────────────────────────────────
+
+/// Share of the path tolerance the smoothing of the planned points may use (dimensionless): a
+/// point moves by at most this times `tolerance`; the rest is the fit's, between the points.
+pub const SMOOTH_SHARE: f64 = 0.5;
+
+/// A planned point whose direction turns by at least this (`K`, Eq. 6: a turn of 60°,
+/// `2 sin 30°`, dimensionless) is not smoothed: cut within the smoothing's budget such a
+/// corner becomes a hairpin crawled through, slower than the timing's corner rule passes it
+/// (a 160° corner of a drawing stroke cost 0.47 s smoothed, 0.03 s pinned). Measured on the
+/// corpus (0.5 mm), median duration / TOPP-RA, paper / jerk_limited: pinned from 30° on
+/// 1.121 / -, from 45° 1.083 / 1.044, from 60° 1.073 / 1.044, from 90° 1.073 / -; pinning
+/// also the legs of each corner (at 45°), 1.078 for jerk_limited.
+pub const SMOOTH_PIN_K: f64 = 1.0;
+
+/// The bisection on the smoothing length stops when its bracket is narrower than this ratio
+/// (dimensionless): the budget is then used to within about 20 %.
+pub const SMOOTH_LENGTH_RATIO: f64 = 1.05;
+
+/// Most bisection steps on the smoothing length per piece (a count): from a hundredth of the
+/// shortest segment to the piece's length, 1e6 mm wide, the bracket needs 9 to reach
+/// `SMOOTH_LENGTH_RATIO`.
+pub const SMOOTH_BISECTIONS: usize = 16;
+
+/// After the bisection, the smoothing length is raised by this factor (dimensionless) at most
+/// `SMOOTH_LONGER_STEPS` times, the points that would move too far held harder each time, up to
+/// `SMOOTH_REWEIGHTS` times per length (counts): one length for a whole piece is what its most
+/// demanding point allows, and a jagged sketch kept kinks of 5-9° elsewhere.
+pub const SMOOTH_LONGER_FACTOR: f64 = 2.0;
+pub const SMOOTH_LONGER_STEPS: usize = 4;
+pub const SMOOTH_REWEIGHTS: usize = 4;
+
 // ── The timing rules (stage 4) and the repair ───────────────────────────────────────────────
 
 /// A point whose unit direction changes by more than this (`K`, Eq. 6; 90° is 1.414) is a sharp
@@ -115,6 +147,14 @@ pub const JERK_ACCEL_SHARE: f64 = 0.97;
 /// filter's width) and normally (`v³ dκ/ds`). The quintic through the filtered law overshoots
 /// its jerk by ~11 % on a straight line; a wider filter costs only its width per stop.
 pub const JERK_SHARE: f64 = 0.85;
+
+/// `jerk_limited`: the cap `v³ |S'''| <= JERK_SHARE j_max` (S the path spline in arc length)
+/// leaves out the segments within this many of a sharp corner (a count): the path spline rings
+/// there for several segments, which the fit in time, slowed down at the corner, does not. On
+/// the corpus (0.5 mm, smoothed points) with 1 segment the worst duration / TOPP-RA was 1.49
+/// (stars and strokes slowed next to their corners), with 3 1.31, with 6 1.22, with 8 1.17,
+/// and without the cap 4 jagged sketches needed 3-4 refits and one a global scale of 1.35.
+pub const JERK_CORNER_SPANS: usize = 8;
 
 /// Samples per segment (plus one) of the path spline's curvature (the timing's rule 1).
 pub const CURVATURE_SAMPLES: usize = 8;
@@ -210,6 +250,13 @@ pub const MAX_TOOL_SAMPLES: f64 = 1e9;
 /// exact joint extrema stops: a few ulps of 1. The value of the antiderivative at the root is
 /// what matters, and it is stationary there, so the root's error enters it squared.
 pub const ROOT_TOL_X: f64 = 4.0 * f64::EPSILON;
+
+/// Relative headroom of the compression that makes the binding limit bind (dimensionless): the
+/// compressed certificate is the fit's scaled, whose tool samples then lie elsewhere than a new
+/// certification's (`Trajectory::verify`), and the two peak estimates differ by a few 1e-5. With
+/// `SCALE_HEADROOM` alone a UR5 circle compressed to a certified 0.999998 read 1.0000 over in
+/// `verify()`; at 5e-4 the binding ratio lands at 0.9995 (speed) to 0.9985 (jerk).
+pub const COMPRESS_HEADROOM: f64 = 5e-4;
 
 /// Relative headroom of each global time-scale step (dimensionless): the scale that would put
 /// the worst ratio exactly at 1 is stretched by `1 + SCALE_HEADROOM` so that rounding cannot

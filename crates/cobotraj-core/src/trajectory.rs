@@ -202,7 +202,8 @@ impl Trajectory {
         let a_max = self.parts.limits.tool_a_max;
         let (mut sum_a, mut above_half, mut above_08, mut peak_v, mut peak_a, mut dev) = (0.0, 0.0, 0.0, 0.0f64, 0.0f64, 0.0f64);
         let bp = self.parts.spline.breakpoints();
-        let pts = &self.parts.path.points;
+        // The deviation from the path: the corridor's polyline (the planned points before smoothing).
+        let pts = self.parts.limits.corridor.as_ref().map_or(&self.parts.path.points, |c| &c.points);
         // In chunks, so that memory stays small at any rate.
         for chunk in times.chunks(8192) {
             let (pos, vel, acc) = self.tool_states(chunk)?;

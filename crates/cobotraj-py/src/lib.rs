@@ -12,7 +12,7 @@ mod robot;
 mod spline;
 mod validate;
 
-use cobotraj_core::tolerances::{DEFAULT_TOLERANCE_MM, MAX_REPAIR_ROUNDS, MAX_REPORT_SAMPLES};
+use cobotraj_core::tolerances::{DEFAULT_TOLERANCE_MM, MAX_REPAIR_ROUNDS, MAX_REPORT_SAMPLES, SMOOTH_SHARE};
 use pyo3::prelude::*;
 
 #[pymodule]
@@ -22,6 +22,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_REPORT_SAMPLES", MAX_REPORT_SAMPLES)?;
     m.add("MAX_REPAIR_ROUNDS", MAX_REPAIR_ROUNDS)?;
     m.add("DEFAULT_TOLERANCE_MM", DEFAULT_TOLERANCE_MM)?;
+    m.add("SMOOTH_SHARE", SMOOTH_SHARE)?;
     m.add_function(wrap_pyfunction!(convert::real_array, m)?)?;
     m.add_function(wrap_pyfunction!(cartesian::lookahead, m)?)?;
     m.add_function(wrap_pyfunction!(cartesian::cartesian_plan, m)?)?;

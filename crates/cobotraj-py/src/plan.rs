@@ -7,6 +7,7 @@ use crate::options::PlanOptions;
 use crate::robot::RobotCore;
 use cobotraj_core::bspline::QuinticSpline;
 use cobotraj_core::certify::{Certificate, LimitKind, Limits, Peak, N_LIMIT_KINDS};
+use cobotraj_core::error::PlanError;
 use cobotraj_core::path::Polyline;
 use cobotraj_core::planner::plan as core_plan;
 use cobotraj_core::trajectory::{RepairRound, Report, Trajectory, TrajectoryParts};
@@ -87,6 +88,13 @@ impl TrajectoryCore {
     #[getter]
     fn planned_points<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         convert::rows3(py, self.inner.path().points.clone())
+    }
+    /// The planned points on the input polyline, before smoothing: the corridor the path
+    /// tolerance is certified against (mm).
+    #[getter]
+    fn corridor_points<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let pts = self.inner.limits().corridor.as_ref().map_or(&self.inner.path().points, |c| &c.points);
+        convert::rows3(py, pts.clone())
     }
     #[getter]
     fn lookahead_speeds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
@@ -182,7 +190,7 @@ pub fn plan(py: Python<'_>, points: PyReadonlyArray2<'_, f64>, robot: &RobotCore
 /// Rebuild a trajectory from its pickled parts. The parts are checked now; the certificate is
 /// not in the pickle (a tampered one cannot carry a false one) but computed again on first use.
 #[pyfunction]
-#[pyo3(signature = (robot, knots, control_points, tool_limits, joint_j_max, planned_points, input_to_planned, lookahead_speeds, time_scale, rounds, joint_bound_segments))]
+#[pyo3(signature = (robot, knots, control_points, tool_limits, joint_j_max, planned_points, input_to_planned, lookahead_speeds, time_scale, rounds, joint_bound_segments, corridor_points))]
 #[allow(clippy::too_many_arguments)]
 pub fn trajectory_from_parts(
     py: Python<'_>,
@@ -197,16 +205,21 @@ pub fn trajectory_from_parts(
     time_scale: f64,
     rounds: Vec<(f64, f64, usize)>,
     joint_bound_segments: usize,
+    corridor_points: PyReadonlyArray2<'_, f64>,
 ) -> Result<TrajectoryCore> {
     let (cps, cols) = convert::flat(&control_points);
     let pts = convert::points(&planned_points)?;
+    let corridor = convert::points(&corridor_points)?;
     let robot = robot.inner.clone();
     let inner = run(py, move || {
         let spline = QuinticSpline::from_parts(knots, cps, cols)?;
         let path = Polyline::new(&pts)?;
         let mut limits = Limits::new(&robot, joint_j_max.as_deref(), tool_limits.0, tool_limits.1, tool_limits.2);
         if let Some(tol) = tool_limits.3 {
-            limits = limits.with_corridor(path.points.clone(), tol);
+            if corridor.len() != path.n_points() {
+                return Err(PlanError::invalid("inconsistent trajectory parts: corridor and planned points differ in count"));
+            }
+            limits = limits.with_corridor(corridor, tol);
         }
         let rounds = rounds.into_iter().map(|(duration, worst_ratio, violations)| RepairRound { duration, worst_ratio, violations }).collect();
         Trajectory::from_parts(TrajectoryParts { robot, limits, spline, time_scale, path, input_to_planned, lookahead_speeds, rounds, joint_bound_segments })

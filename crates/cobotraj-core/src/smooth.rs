@@ -1,0 +1,224 @@
+//! The planned polyline smoothed within a share of the path tolerance (beyond the paper): the
+//! points between sharp corners move by at most `budget` mm, so that the fit no longer follows
+//! every kink of a chorded curve.
+//!
+//! ```text
+//!  planned points y ─► pieces between pinned points ─► per piece the smoothest z with ─► z
+//!  (on the input     (the ends, sharp corners,         max |z_k - y_k| <= budget
+//!   polyline)         points the caller pins)          (a smoothing spline, its length bisected)
+//! ```
+//! A glyph, a sketch or a drawn curve arrives as chords 1-3 mm long that turn by 10-40° at every
+//! point. Interpolated, every turn is a kink of the path: the curvature and its change there
+//! bound the speed (the tool jerk `v³ dκ/ds` above all), although the tolerance allows the tool
+//! to cut each kink. Within a piece, `z` minimises
+//! `Σ w_k |z_k - y_k|² + λ Σ w_k |D²z_k|²`, with `D²` the second divided difference in arc
+//! length and `w_k` the mean length of the segments at point `k` (the discrete cubic smoothing
+//! spline, `∫ |z''|²` as the penalty); `λ = ℓ⁴`, and the smoothing length `ℓ` is the largest the
+//! bisection finds that keeps every point within `budget` of where it was. Where that is,
+//! the point stays within `budget` of the input polyline too (it started on it).
+//! A straight run is left as it is (its second differences are zero), and the sharp corners are
+//! pinned: cut within a fraction of a millimetre, a corner of 60° or more becomes a hairpin the
+//! tool must crawl through, while the timing's corner rule passes it in a short dip.
+
+use crate::bspline::banded::BandMatrix;
+use crate::error::Result;
+use crate::path::{distance, Point};
+use crate::tolerances::{SMOOTH_BISECTIONS, SMOOTH_LENGTH_RATIO, SMOOTH_LONGER_FACTOR, SMOOTH_LONGER_STEPS, SMOOTH_REWEIGHTS};
+
+/// The points `y` (mm) smoothed (module docs): `pinned[k]` keeps point `k` where it is (the
+/// first and last are always kept); every other point moves by at most `budget` mm.
+pub fn smooth(y: &[Point], pinned: &[bool], budget: f64) -> Result<Vec<Point>> {
+    let n = y.len();
+    let mut z = y.to_vec();
+    if n < 3 || budget <= 0.0 {
+        return Ok(z);
+    }
+    let mut start = 0;
+    for k in 1..n {
+        if k == n - 1 || pinned[k] {
+            if k - start >= 2 {
+                let piece = smooth_piece(&y[start..=k], budget)?;
+                z[start..=k].copy_from_slice(&piece);
+            }
+            start = k;
+        }
+    }
+    Ok(z)
+}
+
+/// One piece (its two ends pinned): the smoothest `z` within `budget` of `y`, by bisection on
+/// the smoothing length `ℓ` between a hundredth of the shortest segment (hardly any smoothing)
+/// and the piece's length.
+fn smooth_piece(y: &[Point], budget: f64) -> Result<Vec<Point>> {
+    let h: Vec<f64> = y.windows(2).map(|w| distance(&w[0], &w[1])).collect();
+    let total: f64 = h.iter().sum();
+    let shortest = h.iter().copied().fold(f64::INFINITY, f64::min);
+    let moved = |z: &[Point]| y.iter().zip(z).map(|(a, b)| distance(a, b)).fold(0.0, f64::max);
+    let (mut lo, mut hi) = (0.01 * shortest, total);
+    let mut best: Option<Vec<Point>> = None;
+    let even = vec![1.0; y.len()];
+    let at_hi = solve(y, &h, hi, &even)?;
+    if moved(&at_hi) <= budget {
+        return Ok(at_hi);
+    }
+    for _ in 0..SMOOTH_BISECTIONS {
+        if hi / lo < SMOOTH_LENGTH_RATIO {
+            break;
+        }
+        let mid = (lo * hi).sqrt();
+        let z = solve(y, &h, mid, &even)?;
+        if moved(&z) <= budget {
+            lo = mid;
+            best = Some(z);
+        } else {
+            hi = mid;
+        }
+    }
+    let Some(mut best) = best else { return Ok(y.to_vec()) };
+    // One smoothing length for the whole piece is what its most demanding point allows. Longer
+    // ones, with the points that would move too far held harder (their data weight raised by
+    // the square of how far over they went, a few times), smooth the rest further.
+    let mut ell = lo;
+    let mut weight = even;
+    'longer: for _ in 0..SMOOTH_LONGER_STEPS {
+        ell *= SMOOTH_LONGER_FACTOR;
+        if ell > total {
+            break;
+        }
+        for _ in 0..SMOOTH_REWEIGHTS {
+            let z = solve(y, &h, ell, &weight)?;
+            let mut over = false;
+            for (k, (a, b)) in y.iter().zip(&z).enumerate() {
+                let d = distance(a, b);
+                if d > budget {
+                    weight[k] *= 2.0 * (d / budget).powi(2);
+                    over = true;
+                }
+            }
+            if !over {
+                // Kept only if its sharpest bend is gentler: holding points harder can bend
+                // the curve more next to them.
+                if roughness(&z, &h) < roughness(&best, &h) {
+                    best = z;
+                }
+                continue 'longer;
+            }
+        }
+        break;
+    }
+    Ok(best)
+}
+
+/// The largest second divided difference `|D²z_k|` (1/mm, the discrete curvature) of a piece
+/// over the arc lengths `h` of its unsmoothed segments.
+fn roughness(z: &[Point], h: &[f64]) -> f64 {
+    (1..z.len() - 1)
+        .map(|k| {
+            let w = 0.5 * (h[k - 1] + h[k]);
+            let d: Point = std::array::from_fn(|c| ((z[k + 1][c] - z[k][c]) / h[k] - (z[k][c] - z[k - 1][c]) / h[k - 1]) / w);
+            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The normal equations `(W Ω + λ Dᵀ W D) z = W Ω y` of one piece, `Ω` the data `weight`s, for the smoothing length `ell`
+/// (mm), the two ends held by identity rows: a pentadiagonal system, one factorisation for the
+/// three coordinates.
+fn solve(y: &[Point], h: &[f64], ell: f64, weight: &[f64]) -> Result<Vec<Point>> {
+    let m = y.len() - 1;
+    let lambda = ell.powi(4);
+    let mut a = BandMatrix::<2, 2>::zeros(m + 1);
+    let mut rhs = vec![0.0; 3 * (m + 1)];
+    let add = |a: &mut BandMatrix<2, 2>, i: usize, j: usize, v: f64| -> Result<()> { a.set(i, j, a.get(i, j) + v) };
+    for k in [0, m] {
+        a.set(k, k, 1.0)?;
+        rhs[3 * k..3 * k + 3].copy_from_slice(&y[k]);
+    }
+    for k in 1..m {
+        let w = 0.5 * (h[k - 1] + h[k]) * weight[k];
+        add(&mut a, k, k, w)?;
+        for c in 0..3 {
+            rhs[3 * k + c] = w * y[k][c];
+        }
+    }
+    // λ w_k D_k^T D_k for every interior point k, D_k = (1/(h_{k-1} w), -(..), 1/(h_k w)).
+    for k in 1..m {
+        let w = 0.5 * (h[k - 1] + h[k]);
+        let (d0, d2) = (1.0 / (h[k - 1] * w), 1.0 / (h[k] * w));
+        let d = [(k - 1, d0), (k, -(d0 + d2)), (k + 1, d2)];
+        for &(i, di) in &d {
+            if i == 0 || i == m {
+                continue; // identity rows
+            }
+            for &(j, dj) in &d {
+                add(&mut a, i, j, lambda * w * di * dj)?;
+            }
+        }
+    }
+    // Both ends clamped: a virtual fixed point continues the first and the last segment beyond
+    // the piece (the reflection of the next point through the end), and the second difference
+    // there is penalised too, so that the piece leaves a pinned corner along its leg instead of
+    // turning at it (which left the corner a spike between moved neighbours).
+    if m >= 2 {
+        for (end, next, h_end) in [(0, 1, h[0]), (m, m - 1, h[m - 1])] {
+            let virt: Point = std::array::from_fn(|c| 2.0 * y[end][c] - y[next][c]);
+            let d = 1.0 / (h_end * h_end);
+            // D = d (virt - 2 z_end + z_next), z_end fixed: row `next` gets λ w d² z_next.
+            add(&mut a, next, next, lambda * h_end * d * d)?;
+            add(&mut a, next, end, -2.0 * lambda * h_end * d * d)?;
+            for c in 0..3 {
+                rhs[3 * next + c] -= lambda * h_end * d * d * virt[c];
+            }
+        }
+    }
+    a.factor()?.solve_rows_in_place(&mut rhs, 3)?;
+    let mut z: Vec<Point> = rhs.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    // The ends exactly (the pivoting solve returns them to rounding).
+    (z[0], z[m]) = (y[0], y[m]);
+    Ok(z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn zigzag(n: usize, step: f64, amp: f64) -> Vec<Point> {
+        (0..n).map(|k| [k as f64 * step, if k % 2 == 0 { 0.0 } else { amp }, 0.0]).collect()
+    }
+
+    /// Every point moves by at most the budget, the pinned ones and the ends not at all, and a
+    /// zigzag within the budget comes out nearly straight.
+    #[test]
+    fn points_stay_within_the_budget_and_pins_hold() {
+        let y = zigzag(41, 1.0, 0.3);
+        let mut pinned = vec![false; y.len()];
+        pinned[20] = true;
+        let z = smooth(&y, &pinned, 0.25).unwrap();
+        let moved: Vec<f64> = y.iter().zip(&z).map(|(a, b)| distance(a, b)).collect();
+        assert!(moved.iter().all(|&d| d <= 0.25 + 1e-12), "{moved:?}");
+        assert_eq!(moved[0], 0.0);
+        assert_eq!(moved[20], 0.0);
+        assert_eq!(moved[40], 0.0);
+        // Away from the pins the zigzag (each point 0.3 mm off its neighbours' middle) is
+        // mostly gone.
+        let zig = (25..35).map(|k| (z[k][1] - 0.5 * (z[k - 1][1] + z[k + 1][1])).abs()).fold(0.0, f64::max);
+        assert!(zig < 0.03, "zigzag {zig}");
+    }
+
+    /// A straight run, evenly or unevenly spaced, does not move.
+    #[test]
+    fn a_straight_run_stays() {
+        let y: Vec<Point> = [0.0, 0.3, 1.0, 2.5, 2.7, 4.0, 6.0].iter().map(|&s| [s, 2.0 * s, -s]).collect();
+        let z = smooth(&y, &vec![false; y.len()], 0.5).unwrap();
+        for (a, b) in y.iter().zip(&z) {
+            assert!(distance(a, b) < 1e-9, "{a:?} -> {b:?}");
+        }
+    }
+
+    /// No budget: nothing moves.
+    #[test]
+    fn a_zero_budget_keeps_the_points() {
+        let y = zigzag(9, 1.0, 0.3);
+        assert_eq!(smooth(&y, &vec![false; 9], 0.0).unwrap(), y);
+    }
+}
