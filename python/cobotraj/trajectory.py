@@ -258,9 +258,11 @@ def plan(
     tolerance : float
         Path tolerance, mm (default 0.1, from 1e-4 to 1e3): the largest distance of the tool
         from the polyline through ``points``, certified like the other limits
-        (``report()["limit_ratios"]["path_deviation"]``). It is kept by short pieces next to
-        the vertices, not by slowing down: a small tolerance makes the tool turn tightly at
-        every vertex, and slower there (docs/pages/tolerance.md).
+        (``report()["limit_ratios"]["path_deviation"]``). Half of it (``SMOOTH_SHARE``)
+        smooths the planned points between corners of 60° or more, which stay, so the tool
+        passes every other input point within ``SMOOTH_SHARE * tolerance``; the rest is kept
+        by short pieces next to the vertices, not by slowing down: a small tolerance makes the
+        tool turn tightly at every vertex, and slower there (docs/pages/tolerance.md).
     profile : {"paper", "jerk_limited"}
         The shape of every speed change: ``"paper"`` (default) the paper's cubic ramps
         (Tab. 1-2, average 2/3 ``a_max``); ``"jerk_limited"`` the seven-phase S-curve under
