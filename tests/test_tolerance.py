@@ -81,5 +81,6 @@ def test_random_paths_stay_within_the_tolerance(pts, tolerance, v_max, a_max):
     traj = ct.plan(pts, ARM, v_max, a_max, tolerance=tolerance)
     dev = sampled_deviation(traj, pts)
     assert dev <= tolerance * (1 + 1e-9), (dev, tolerance)
+    assert_passes_input_points(traj, ARM, pts, tolerance)
     r = independent_check(traj, ARM, v_max, a_max)
     assert r["qd"] <= 1 + 1e-9 and r["qdd"] <= 1 + 1e-9 and r["v"] <= 1 + 1e-3 and r["a"] <= 1 + 1e-3, r

@@ -215,6 +215,46 @@ mod tests {
         }
     }
 
+    /// Random polylines (1-200 points, segments of 1 µm to 50 mm, any turn), random pins and
+    /// budgets from 1 µm to 5 mm: no point moves by more than the budget, pinned points and
+    /// the ends not at all, and every coordinate is finite.
+    #[test]
+    fn random_polylines_keep_the_budget_and_the_pins() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..300 {
+            let n = 1 + (uniform() * 200.0) as usize;
+            let mut p = [0.0f64; 3];
+            let mut heading = [1.0f64, 0.0, 0.0];
+            let mut y = Vec::with_capacity(n);
+            for _ in 0..n {
+                y.push(p);
+                let turn: Point = std::array::from_fn(|_| uniform() - 0.5);
+                heading = std::array::from_fn(|c| heading[c] + 3.0 * uniform() * turn[c]);
+                let len = (heading.iter().map(|x| x * x).sum::<f64>()).sqrt().max(1e-9);
+                let step = 10f64.powf(-3.0 + 4.7 * uniform());
+                p = std::array::from_fn(|c| p[c] + step * heading[c] / len);
+            }
+            let pinned: Vec<bool> = (0..n).map(|_| uniform() < 0.1).collect();
+            let budget = 10f64.powf(-3.0 + 3.7 * uniform());
+            let z = smooth(&y, &pinned, budget).unwrap();
+            assert_eq!(z.len(), n);
+            for (k, (a, b)) in y.iter().zip(&z).enumerate() {
+                assert!(b.iter().all(|x| x.is_finite()), "case {case} point {k}");
+                let d = distance(a, b);
+                assert!(d <= budget * (1.0 + 1e-12), "case {case} point {k}: moved {d} > {budget}");
+                if pinned[k] || k == 0 || k + 1 == n {
+                    assert_eq!(a, b, "case {case}: pinned point {k} moved");
+                }
+            }
+        }
+    }
+
     /// No budget: nothing moves.
     #[test]
     fn a_zero_budget_keeps_the_points() {
