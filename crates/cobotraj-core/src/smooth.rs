@@ -13,9 +13,11 @@
 //! to cut each kink. Within a piece, `z` minimises
 //! `Σ w_k |z_k - y_k|² + λ Σ w_k |D²z_k|²`, with `D²` the second divided difference in arc
 //! length and `w_k` the mean length of the segments at point `k` (the discrete cubic smoothing
-//! spline, `∫ |z''|²` as the penalty); `λ = ℓ⁴`, and the smoothing length `ℓ` is the largest the
-//! bisection finds that keeps every point within `budget` of where it was. Where that is,
-//! the point stays within `budget` of the input polyline too (it started on it).
+//! spline, `∫ |z''|²` as the penalty), both ends clamped to their legs; `λ = ℓ⁴`, and the
+//! smoothing length `ℓ` is the largest the bisection finds that keeps every point within
+//! `budget` of where it was, then longer where holding the points that would go over harder
+//! makes the sharpest bend gentler. Where a point is, it stays within `budget` of the input
+//! polyline too (it started on it).
 //! A straight run is left as it is (its second differences are zero), and the sharp corners are
 //! pinned: cut within a fraction of a millimetre, a corner of 60° or more becomes a hairpin the
 //! tool must crawl through, while the timing's corner rule passes it in a short dip.
@@ -121,9 +123,9 @@ fn roughness(z: &[Point], h: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The normal equations `(W Ω + λ Dᵀ W D) z = W Ω y` of one piece, `Ω` the data `weight`s, for the smoothing length `ell`
-/// (mm), the two ends held by identity rows: a pentadiagonal system, one factorisation for the
-/// three coordinates.
+/// The normal equations `(W Ω + λ Dᵀ W D) z = W Ω y` of one piece for the smoothing length
+/// `ell` (mm), `Ω` the data `weight`s, the two ends held by identity rows: a pentadiagonal
+/// system, one factorisation for the three coordinates.
 fn solve(y: &[Point], h: &[f64], ell: f64, weight: &[f64]) -> Result<Vec<Point>> {
     let m = y.len() - 1;
     let lambda = ell.powi(4);
