@@ -18,6 +18,7 @@ use cobotraj_core::kinematics::{Convention, DhLink, IkMethod, JointLimits, Robot
 use cobotraj_core::path::Point;
 use cobotraj_core::options::PlanOptions;
 use cobotraj_core::planner::plan;
+use cobotraj_core::tolerances::SMOOTH_SHARE;
 use cobotraj_core::PlanError;
 use nalgebra::Isometry3;
 
@@ -238,11 +239,14 @@ pub fn check(case: &Case) -> &'static str {
                 let r = again.max_ratio[k as usize];
                 assert!(r.is_finite() && r <= 1.0 + 1e-9, "{}: {r} on the independent check\n{case:?}", k.name());
             }
-            // The tool passes through every input point at its time.
+            // The tool passes every input point at its time within the smoothing's budget, the
+            // first and the last exactly.
             let (pos, vel, acc) = traj.tool_states(&times).expect("tool states at the input times");
+            let budget = SMOOTH_SHARE * case.opts.tolerance;
             for (i, (p, q)) in pos.iter().zip(&case.points).enumerate() {
                 let err = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
-                assert!(err < 1e-6, "input point {i} missed by {err} mm\n{case:?}");
+                let allowed = if i == 0 || i + 1 == n { 1e-6 } else { budget + 1e-6 };
+                assert!(err < allowed, "input point {i} missed by {err} mm (allowed {allowed})\n{case:?}");
             }
             assert!(vel.iter().chain(&acc).flatten().all(|v| v.is_finite()), "non-finite tool state\n{case:?}");
             let rate = (1e5 / d).min(1000.0);
