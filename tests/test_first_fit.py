@@ -63,17 +63,18 @@ def test_jagged_strokes_need_few_refits_and_little_scale(kw):
         traj = ct.plan(points, ARM, 200.0, 100.0, tolerance=0.5, **kw)
         holds(traj, points, 0.5)
         refits.append(len(traj.repair_rounds) - 1)
-        assert traj.time_scale <= (1.01 if kw else 1.03), (seed, traj.time_scale)
-    # Measured with the points smoothed within half the tolerance: jerk_limited 1, 1, 1, 2, 1,
-    # 1, 0, 1, 1, 1 (unsmoothed 4, 2, 3, 3, 3, 3, 4, 3, 4, 3: the kinks' jerk at speed, first
-    # fits 1.5-4x over); paper 2, 1, 1, 2, 4, 2, 3, 2, 2, 1, scales up to 1.029 (unsmoothed 1,
-    # 1, 2, 1, 1, 2, 1, 2, 1, 2): where the smoothed stroke is fast enough for the acceleration
-    # to bind over many spans, each stretch's taper speeds up again at its end and the worst
-    # span moves on downstream, refit after refit.
+        assert traj.time_scale <= 1.01, (seed, traj.time_scale)
+    # Measured with the points smoothed within half the tolerance and the stretch tapered over
+    # 6 segments: jerk_limited 1, 1, 1, 1, 1, 1, 0, 1, 1, 1 (unsmoothed 4, 2, 3, 3, 3, 3, 4, 3,
+    # 4, 3: the kinks' jerk at speed, first fits 1.5-4x over); paper 1, 1, 1, 1, 3, 2, 2, 2, 1,
+    # 2, scales up to 1.003 (unsmoothed 1, 1, 2, 1, 1, 2, 1, 2, 1, 2; smoothed with the taper
+    # over 4 segments, seed 14 took 4 refits and 1.029: where the smoothed stroke is fast
+    # enough for the acceleration to bind over many spans, a short taper speeds up again at its
+    # end and the worst span moves on downstream).
     if kw:
         assert max(refits) <= 2, refits
     else:
-        assert np.median(refits) <= 2 and max(refits) <= 4, refits
+        assert np.median(refits) <= 2 and max(refits) <= 3, refits
 
 
 def arcs_then_line(sweep: float, chords: int) -> np.ndarray:

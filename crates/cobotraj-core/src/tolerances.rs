@@ -175,8 +175,11 @@ pub const REPAIR_THRESHOLD: f64 = 1.003;
 /// needed more than 2 refits with the paper profile (with the former rule, lowering the caps
 /// and accelerations of the span, 13 of 56 did), median duration / TOPP-RA 1.177 -> 1.175 and
 /// jerk_limited 1.184 -> 1.168; 2, 3, 6 and 8 segments, or a plateau of 1-4 segments at the
-/// full factor, were as good or worse on one profile or the other.
-pub const STRETCH_SPANS: usize = 4;
+/// full factor, were as good or worse on one profile or the other. With the points smoothed
+/// within the tolerance, 6 instead of 4 left the medians as they were (0.5 and 0.1 mm, both
+/// profiles) and took the one path needing more than 2 refits with the paper profile (a sketch
+/// walk, 4) to 2; with 10 one path still needed more than 2.
+pub const STRETCH_SPANS: usize = 6;
 
 /// Refits of the local repair before the global time scale when the caller does not say
 /// (`PlanOptions::max_repair_rounds`, Python's `max_repair_rounds`).
