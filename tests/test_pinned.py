@@ -14,10 +14,10 @@ import numpy as np
 import cobotraj as ct
 
 # Planned on the paper arm (60 mm pen), v_max 200 mm/s, a_max 100 mm/s².
-DURATION_HEX = "0x1.173c2ffc3ded2p+4"  # 17.452194199867172 s
-TIME_SCALE_HEX = "0x1.ff51793167f65p-1"
-KNOTS_SHA256 = "9fca118eeef535879cc24089159c3859e792a22bdc09207b2ce364c934ef880b"  # (696,)
-CONTROL_POINTS_SHA256 = "9622ac7841f7becec02dd95603eba2e3ad56f2b42023aeec8d33f209a56e3ca5"  # (690, 4)
+DURATION_HEX = "0x1.1740a4492e2b6p+4"  # 17.453281675205936 s
+TIME_SCALE_HEX = "0x1.ff59b44580379p-1"
+KNOTS_SHA256 = "38e444a0d932c1797eca3eab3f0eb3add1372dacda730ab9b8c4f6ad37bdcd26"  # (696,)
+CONTROL_POINTS_SHA256 = "09418b90c038b22fc14ee20660e14fc849bd9ad00f69343a4b319465632bf34b"  # (690, 4)
 
 
 def digest(a: np.ndarray) -> str:

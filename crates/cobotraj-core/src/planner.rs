@@ -122,7 +122,7 @@ fn smoothed(on_path: &PlannedPath, points: &[Point], tighten: &[f64], opts: &Pla
             pinned[on_path.input_to_planned[i]] = true;
         }
     }
-    let z = smooth(&path.points, &pinned, SMOOTH_SHARE * opts.tolerance)?;
+    let z = smooth(&path.points, &pinned, SMOOTH_SHARE * opts.tolerance);
     if z == path.points {
         return Ok(None);
     }
@@ -130,7 +130,7 @@ fn smoothed(on_path: &PlannedPath, points: &[Point], tighten: &[f64], opts: &Pla
     if moved.n_points() != n {
         return Ok(None);
     }
-    Ok(Some(PlannedPath { path: moved, ..on_path.clone() }))
+    Ok(Some(PlannedPath { path: moved, input_to_planned: on_path.input_to_planned.clone(), planned_to_input: on_path.planned_to_input.clone() }))
 }
 
 /// Stage 3 on the planned points (row-major `n × p`). A linear point that fails is reported at

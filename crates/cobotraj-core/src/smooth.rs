@@ -22,36 +22,34 @@
 //! pinned: cut within a fraction of a millimetre, a corner of 60° or more becomes a hairpin the
 //! tool must crawl through, while the timing's corner rule passes it in a short dip.
 
-use crate::bspline::banded::BandMatrix;
-use crate::error::Result;
 use crate::path::{distance, Point};
 use crate::tolerances::{SMOOTH_BISECTIONS, SMOOTH_LENGTH_RATIO, SMOOTH_LONGER_FACTOR, SMOOTH_LONGER_STEPS, SMOOTH_REWEIGHTS};
 
 /// The points `y` (mm) smoothed (module docs): `pinned[k]` keeps point `k` where it is (the
 /// first and last are always kept); every other point moves by at most `budget` mm.
-pub fn smooth(y: &[Point], pinned: &[bool], budget: f64) -> Result<Vec<Point>> {
+pub fn smooth(y: &[Point], pinned: &[bool], budget: f64) -> Vec<Point> {
     let n = y.len();
     let mut z = y.to_vec();
     if n < 3 || budget <= 0.0 {
-        return Ok(z);
+        return z;
     }
     let mut start = 0;
     for k in 1..n {
         if k == n - 1 || pinned[k] {
             if k - start >= 2 {
-                let piece = smooth_piece(&y[start..=k], budget)?;
+                let piece = smooth_piece(&y[start..=k], budget);
                 z[start..=k].copy_from_slice(&piece);
             }
             start = k;
         }
     }
-    Ok(z)
+    z
 }
 
 /// One piece (its two ends pinned): the smoothest `z` within `budget` of `y`, by bisection on
 /// the smoothing length `ℓ` between a hundredth of the shortest segment (hardly any smoothing)
 /// and the piece's length.
-fn smooth_piece(y: &[Point], budget: f64) -> Result<Vec<Point>> {
+fn smooth_piece(y: &[Point], budget: f64) -> Vec<Point> {
     let h: Vec<f64> = y.windows(2).map(|w| distance(&w[0], &w[1])).collect();
     let total: f64 = h.iter().sum();
     let shortest = h.iter().copied().fold(f64::INFINITY, f64::min);
@@ -59,24 +57,23 @@ fn smooth_piece(y: &[Point], budget: f64) -> Result<Vec<Point>> {
     let (mut lo, mut hi) = (0.01 * shortest, total);
     let mut best: Option<Vec<Point>> = None;
     let even = vec![1.0; y.len()];
-    let at_hi = solve(y, &h, hi, &even)?;
-    if moved(&at_hi) <= budget {
-        return Ok(at_hi);
+    if let Some(z) = solve(y, &h, hi, &even).filter(|z| moved(z) <= budget) {
+        return z;
     }
     for _ in 0..SMOOTH_BISECTIONS {
         if hi / lo < SMOOTH_LENGTH_RATIO {
             break;
         }
         let mid = (lo * hi).sqrt();
-        let z = solve(y, &h, mid, &even)?;
-        if moved(&z) <= budget {
-            lo = mid;
-            best = Some(z);
-        } else {
-            hi = mid;
+        match solve(y, &h, mid, &even).filter(|z| moved(z) <= budget) {
+            Some(z) => {
+                lo = mid;
+                best = Some(z);
+            }
+            None => hi = mid,
         }
     }
-    let Some(mut best) = best else { return Ok(y.to_vec()) };
+    let Some(mut best) = best else { return y.to_vec() };
     // One smoothing length for the whole piece is what its most demanding point allows. Longer
     // ones, with the points that would move too far held harder (their data weight raised by
     // the square of how far over they went, a few times), smooth the rest further.
@@ -88,7 +85,7 @@ fn smooth_piece(y: &[Point], budget: f64) -> Result<Vec<Point>> {
             break;
         }
         for _ in 0..SMOOTH_REWEIGHTS {
-            let z = solve(y, &h, ell, &weight)?;
+            let Some(z) = solve(y, &h, ell, &weight) else { break 'longer };
             let mut over = false;
             for (k, (a, b)) in y.iter().zip(&z).enumerate() {
                 let d = distance(a, b);
@@ -108,76 +105,130 @@ fn smooth_piece(y: &[Point], budget: f64) -> Result<Vec<Point>> {
         }
         break;
     }
-    Ok(best)
+    best
 }
 
-/// The largest second divided difference `|D²z_k|` (1/mm, the discrete curvature) of a piece
-/// over the arc lengths `h` of its unsmoothed segments.
+/// The second divided difference at interior point `k` over the segment lengths `h`:
+/// `D²z_k = d0 z_{k-1} - (d0 + d2) z_k + d2 z_{k+1}`, and `w`, the mean length at `k`.
+#[inline]
+fn second_difference(h: &[f64], k: usize) -> (f64, f64, f64) {
+    let w = 0.5 * (h[k - 1] + h[k]);
+    (w, 1.0 / (h[k - 1] * w), 1.0 / (h[k] * w))
+}
+
+/// The largest `|D²z_k|` (1/mm, the discrete curvature) of a piece over the arc lengths `h` of
+/// its unsmoothed segments.
 fn roughness(z: &[Point], h: &[f64]) -> f64 {
     (1..z.len() - 1)
         .map(|k| {
-            let w = 0.5 * (h[k - 1] + h[k]);
-            let d: Point = std::array::from_fn(|c| ((z[k + 1][c] - z[k][c]) / h[k] - (z[k][c] - z[k - 1][c]) / h[k - 1]) / w);
+            let (_, d0, d2) = second_difference(h, k);
+            let d: Point = std::array::from_fn(|c| d0 * z[k - 1][c] - (d0 + d2) * z[k][c] + d2 * z[k + 1][c]);
             (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
         })
         .fold(0.0, f64::max)
 }
 
 /// The normal equations `(W Ω + λ Dᵀ W D) z = W Ω y` of one piece for the smoothing length
-/// `ell` (mm), `Ω` the data `weight`s, the two ends held by identity rows: a pentadiagonal
-/// system, one factorisation for the three coordinates.
-fn solve(y: &[Point], h: &[f64], ell: f64, weight: &[f64]) -> Result<Vec<Point>> {
+/// `ell` (mm), `Ω` the data `weight`s, over its free points `1..m` (the two ends are fixed and
+/// move to the right-hand side): a symmetric positive definite pentadiagonal system, solved by
+/// `L D Lᵀ` without pivoting, one factorisation for the three coordinates. O(m): this runs a
+/// few dozen times per piece. `None` if a pivot is not positive (rounding, at smoothing lengths
+/// many orders of magnitude above the segments' lengths).
+fn solve(y: &[Point], h: &[f64], ell: f64, weight: &[f64]) -> Option<Vec<Point>> {
     let m = y.len() - 1;
+    let f = m - 1; // free points 1..m, index i = k - 1
     let lambda = ell.powi(4);
-    let mut a = BandMatrix::<2, 2>::zeros(m + 1);
-    let mut rhs = vec![0.0; 3 * (m + 1)];
-    let add = |a: &mut BandMatrix<2, 2>, i: usize, j: usize, v: f64| -> Result<()> { a.set(i, j, a.get(i, j) + v) };
-    for k in [0, m] {
-        a.set(k, k, 1.0)?;
-        rhs[3 * k..3 * k + 3].copy_from_slice(&y[k]);
-    }
+    // The matrix's diagonal and its first and second superdiagonals, and the right-hand sides.
+    let (mut a0, mut a1, mut a2) = (vec![0.0; f], vec![0.0; f], vec![0.0; f]);
+    let mut b = vec![[0.0f64; 3]; f];
     for k in 1..m {
         let w = 0.5 * (h[k - 1] + h[k]) * weight[k];
-        add(&mut a, k, k, w)?;
-        for c in 0..3 {
-            rhs[3 * k + c] = w * y[k][c];
-        }
+        a0[k - 1] += w;
+        b[k - 1] = std::array::from_fn(|c| w * y[k][c]);
     }
-    // λ w_k D_k^T D_k for every interior point k, D_k = (1/(h_{k-1} w), -(..), 1/(h_k w)).
-    for k in 1..m {
-        let w = 0.5 * (h[k - 1] + h[k]);
-        let (d0, d2) = (1.0 / (h[k - 1] * w), 1.0 / (h[k] * w));
-        let d = [(k - 1, d0), (k, -(d0 + d2)), (k + 1, d2)];
-        for &(i, di) in &d {
-            if i == 0 || i == m {
-                continue; // identity rows
+    // λ w D^T D for a second difference D over the points `k - 1, k, k + 1` (`k` may be one past
+    // either end for the clamps); a fixed point goes to the right-hand side.
+    let mut term = |k: usize, d: [f64; 3], w: f64, fixed: &[Option<Point>; 3]| {
+        for (p, (&dp, fp)) in d.iter().zip(fixed).enumerate() {
+            if fp.is_some() {
+                continue;
             }
-            for &(j, dj) in &d {
-                add(&mut a, i, j, lambda * w * di * dj)?;
+            let i = k + p - 2; // free index of point k - 1 + p
+            for (q, (&dq, fq)) in d.iter().zip(fixed).enumerate() {
+                match fq {
+                    Some(v) => (0..3).for_each(|c| b[i][c] -= lambda * w * dp * dq * v[c]),
+                    None if q == p => a0[i] += lambda * w * dp * dq,
+                    None if q == p + 1 => a1[i] += lambda * w * dp * dq,
+                    None if q == p + 2 => a2[i] += lambda * w * dp * dq,
+                    None => {} // the lower triangle: symmetric
+                }
             }
         }
+    };
+    let fixed_at = |k: usize| if k == 0 || k == m { Some(y[k]) } else { None };
+    for k in 1..m {
+        let (w, d0, d2) = second_difference(h, k);
+        term(k, [d0, -(d0 + d2), d2], w, &[fixed_at(k - 1), fixed_at(k), fixed_at(k + 1)]);
     }
     // Both ends clamped: a virtual fixed point continues the first and the last segment beyond
     // the piece (the reflection of the next point through the end), and the second difference
     // there is penalised too, so that the piece leaves a pinned corner along its leg instead of
     // turning at it (which left the corner a spike between moved neighbours).
     if m >= 2 {
-        for (end, next, h_end) in [(0, 1, h[0]), (m, m - 1, h[m - 1])] {
-            let virt: Point = std::array::from_fn(|c| 2.0 * y[end][c] - y[next][c]);
-            let d = 1.0 / (h_end * h_end);
-            // D = d (virt - 2 z_end + z_next), z_end fixed: row `next` gets λ w d² z_next.
-            add(&mut a, next, next, lambda * h_end * d * d)?;
-            add(&mut a, next, end, -2.0 * lambda * h_end * d * d)?;
-            for c in 0..3 {
-                rhs[3 * next + c] -= lambda * h_end * d * d * virt[c];
+        let d = 1.0 / (h[0] * h[0]);
+        let virt: Point = std::array::from_fn(|c| 2.0 * y[0][c] - y[1][c]);
+        term(0, [d, -2.0 * d, d], h[0], &[Some(virt), Some(y[0]), None]);
+        let d = 1.0 / (h[m - 1] * h[m - 1]);
+        let virt: Point = std::array::from_fn(|c| 2.0 * y[m][c] - y[m - 1][c]);
+        term(m, [d, -2.0 * d, d], h[m - 1], &[None, Some(y[m]), Some(virt)]);
+    }
+    // L D Lᵀ: d_i, and L's two subdiagonals l1_i = L[i+1][i], l2_i = L[i+2][i].
+    let (mut dd, mut l1, mut l2) = (vec![0.0; f], vec![0.0; f], vec![0.0; f]);
+    for i in 0..f {
+        let (p1, p2) = (i.checked_sub(1), i.checked_sub(2));
+        let mut di = a0[i];
+        if let Some(j) = p1 {
+            di -= l1[j] * l1[j] * dd[j];
+        }
+        if let Some(j) = p2 {
+            di -= l2[j] * l2[j] * dd[j];
+        }
+        if !(di > 0.0 && di.is_finite()) {
+            return None; // rounding at a length far beyond the segments': too long
+        }
+        dd[i] = di;
+        l1[i] = (a1[i] - p1.map_or(0.0, |j| l2[j] * l1[j] * dd[j])) / di;
+        l2[i] = a2[i] / di;
+    }
+    for i in 0..f {
+        for c in 0..3 {
+            let mut u = b[i][c];
+            if i >= 1 {
+                u -= l1[i - 1] * b[i - 1][c];
             }
+            if i >= 2 {
+                u -= l2[i - 2] * b[i - 2][c];
+            }
+            b[i][c] = u;
         }
     }
-    a.factor()?.solve_rows_in_place(&mut rhs, 3)?;
-    let mut z: Vec<Point> = rhs.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-    // The ends exactly (the pivoting solve returns them to rounding).
-    (z[0], z[m]) = (y[0], y[m]);
-    Ok(z)
+    for i in (0..f).rev() {
+        for c in 0..3 {
+            let mut x = b[i][c] / dd[i];
+            if i + 1 < f {
+                x -= l1[i] * b[i + 1][c];
+            }
+            if i + 2 < f {
+                x -= l2[i] * b[i + 2][c];
+            }
+            b[i][c] = x;
+        }
+    }
+    let mut z = Vec::with_capacity(m + 1);
+    z.push(y[0]);
+    z.extend_from_slice(&b);
+    z.push(y[m]);
+    Some(z)
 }
 
 #[cfg(test)]
@@ -195,7 +246,7 @@ mod tests {
         let y = zigzag(41, 1.0, 0.3);
         let mut pinned = vec![false; y.len()];
         pinned[20] = true;
-        let z = smooth(&y, &pinned, 0.25).unwrap();
+        let z = smooth(&y, &pinned, 0.25);
         let moved: Vec<f64> = y.iter().zip(&z).map(|(a, b)| distance(a, b)).collect();
         assert!(moved.iter().all(|&d| d <= 0.25 + 1e-12), "{moved:?}");
         assert_eq!(moved[0], 0.0);
@@ -211,7 +262,7 @@ mod tests {
     #[test]
     fn a_straight_run_stays() {
         let y: Vec<Point> = [0.0, 0.3, 1.0, 2.5, 2.7, 4.0, 6.0].iter().map(|&s| [s, 2.0 * s, -s]).collect();
-        let z = smooth(&y, &vec![false; y.len()], 0.5).unwrap();
+        let z = smooth(&y, &vec![false; y.len()], 0.5);
         for (a, b) in y.iter().zip(&z) {
             assert!(distance(a, b) < 1e-9, "{a:?} -> {b:?}");
         }
@@ -244,7 +295,7 @@ mod tests {
             }
             let pinned: Vec<bool> = (0..n).map(|_| uniform() < 0.1).collect();
             let budget = 10f64.powf(-3.0 + 3.7 * uniform());
-            let z = smooth(&y, &pinned, budget).unwrap();
+            let z = smooth(&y, &pinned, budget);
             assert_eq!(z.len(), n);
             for (k, (a, b)) in y.iter().zip(&z).enumerate() {
                 assert!(b.iter().all(|x| x.is_finite()), "case {case} point {k}");
@@ -261,6 +312,6 @@ mod tests {
     #[test]
     fn a_zero_budget_keeps_the_points() {
         let y = zigzag(9, 1.0, 0.3);
-        assert_eq!(smooth(&y, &vec![false; 9], 0.0).unwrap(), y);
+        assert_eq!(smooth(&y, &vec![false; 9], 0.0), y);
     }
 }
