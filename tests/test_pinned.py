@@ -14,9 +14,9 @@ import numpy as np
 import cobotraj as ct
 
 # Planned on the paper arm (60 mm pen), v_max 200 mm/s, a_max 100 mm/s².
-DURATION_HEX = "0x1.1740a4492e2b6p+4"  # 17.453281675205936 s
-TIME_SCALE_HEX = "0x1.ff59b44580379p-1"
-KNOTS_SHA256 = "38e444a0d932c1797eca3eab3f0eb3add1372dacda730ab9b8c4f6ad37bdcd26"  # (696,)
+DURATION_HEX = "0x1.171dca9c471c8p+4"  # 17.444773302517007 s
+TIME_SCALE_HEX = "0x1.ff19e36f8a041p-1"
+KNOTS_SHA256 = "6597e8ded5dc60f5b4eef39bb6cae16f06e7e0da2df4686f2ce477063511f8d2"  # (696,)
 CONTROL_POINTS_SHA256 = "09418b90c038b22fc14ee20660e14fc849bd9ad00f69343a4b319465632bf34b"  # (690, 4)
 
 

@@ -73,6 +73,12 @@ def test_trajectory_api(reference):
                 "limit_ratios", "binding", "max_deviation_mm", "repair_rounds", "time_scale"):
         assert key in rep
     assert all(r <= 1.0 for r in rep["limit_ratios"].values())
+    # How each limit is certified: joints from roots, tool limits enclosed, with the rounding.
+    for result in (rep, v):
+        assert result["enclosure_rounding"] == 1e-9
+        for lim, where in result["binding"].items():
+            want = "exact" if lim.startswith("joint_") else "enclosed"
+            assert where["method"] == want, (lim, where)
 
 
 def test_pickle_round_trip(reference):

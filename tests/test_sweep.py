@@ -28,9 +28,10 @@ from helpers import DUPLICATE_MM, independent_check
 ARM = ct.Robot.paper_arm(tool_length=60.0)
 # Paths in one plan_batch call share their limits.
 BATCH = 25
-# The checker's tolerances, as in test_plan.py: joint bounds are exact per span; the tool's
-# speed, acceleration and jerk are certified by sampling with a 0.1 % margin and checked here
-# by finite differences.
+# The checker's tolerances: joint bounds are exact per span; the tool's speed, acceleration and
+# jerk are enclosed (certified <= 1 is <= 1) and checked here by finite differences of FK
+# positions, whose rounding (~1e-13 mm over dt^2 at 10 kHz) is up to 1e-3 of the smallest
+# limits the sweep draws (1e-2 mm/s^2).
 EXACT, SAMPLED = 1 + 1e-9, 1 + 1e-3
 
 

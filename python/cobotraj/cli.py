@@ -299,11 +299,11 @@ def print_table(rep: dict[str, Any], name: str, n_points: int, robot_desc: str, 
         print(f"  {label:<34}{fmt.format(rep[key]):>12}{theirs}")
     theirs = f"{f'~{PAPER_SHARE:.0%}':>12}" if paper else ""
     print(f"  {'share of time above 0.5 a_max':<34}{rep['share_above_0.5_a_max']:>12.0%}{theirs}")
-    print("  largest ratio of every limit (certified; <= 1 holds):")
+    print("  largest ratio of every limit (certified; <= 1 holds; exact: roots, enclosed: a bound over each span):")
     for lim, ratio in rep["limit_ratios"].items():
         where = rep["binding"][lim]
         joint = "" if where["joint"] is None else f", joint q{where['joint'] + 1}"
-        print(f"    {lim:<20}{ratio:9.4f}   at t = {where['time']:.3f} s (span {where['span']}{joint})")
+        print(f"    {lim:<20}{ratio:9.4f}   {where['method']:<8}  at t = {where['time']:.3f} s (span {where['span']}{joint})")
     print(f"  deviation from the polyline: {rep['max_deviation_mm']:.4f} mm sampled, certified <= {rep['limit_ratios']['path_deviation'] * args.tolerance:.4f} mm (tolerance {args.tolerance:g} mm)")
     print(f"  repair rounds: {rep['repair_rounds']}, global time scale: {rep['time_scale']:.6f}")
 

@@ -1,8 +1,8 @@
 """The planner (stages 1-6 of the pipeline) and its result, :class:`Trajectory`.
 
 Units: mm, rad, s. Every limit of the result is certified: joint range, velocity, acceleration
-and jerk exactly per polynomial span, the tool's speed and acceleration by dense sampling per
-span with a 0.1 % margin.
+and jerk exactly per polynomial span, the tool's speed, acceleration and jerk and its distance
+from the path by enclosures: upper bounds over each whole span.
 """
 
 from __future__ import annotations
@@ -178,7 +178,10 @@ class Trajectory:
     def report(self, rate_hz: float = 1000.0) -> dict[str, Any]:
         """The paper's figures (execution time, mean tool acceleration, time above 0.5 and 0.8
         ``a_max``; sampled at ``rate_hz``), the largest ratio of every limit and where it is
-        (``limit_ratios``, ``binding``: span, joint, time), the largest deviation of the tool from
+        (``limit_ratios``; ``binding``: span, joint, time, and ``method``: ``"exact"`` for the
+        joint limits, from the roots of the span polynomials, ``"enclosed"`` for the tool limits,
+        an upper bound over each whole span plus ``enclosure_rounding`` of the limit for
+        floating-point rounding), the largest deviation of the tool from
         the input polyline, and how the trajectory was obtained (repair rounds, time scale).
         An unpickled trajectory certifies itself on its first report (the certificate is never
         read from a pickle)."""
@@ -187,7 +190,8 @@ class Trajectory:
 
     def verify(self) -> dict[str, Any]:
         """Run the certification again on the final trajectory: ``ok``, ``limit_ratios``,
-        ``binding`` and the number of violations (0 for a planned trajectory)."""
+        ``binding`` (as in :meth:`report`), ``enclosure_rounding`` and the number of violations
+        (0 for a planned trajectory)."""
         return dict(self._core.verify())
 
     def to_scipy(self) -> Any:

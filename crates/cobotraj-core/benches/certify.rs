@@ -2,15 +2,15 @@
 //! scenario: the paper arm's closed-form IK of the reference path, fitted at rest with the
 //! Cartesian plan's times, checked against the Tab. 5 joint limits and 200 mm/s, 100 mm/s².
 //!
-//! * `full`: the default options (tool samples at most 1 ms apart, at least 24 per span).
-//! * `joint_exact`: the same with the tool sampling reduced to the two ends of every span
-//!   (`max_sample_dt = inf`, 2 per span), so that it times the exact joint pass plus one
-//!   kinematics call per breakpoint; `full - joint_exact` is the tool sampling.
-//! * `tool_jerk`: `full` with a tool jerk limit too (two more acceleration evaluations per sample).
+//! * `full`: the joint limits exact, the tool speed and acceleration enclosed.
+//! * `joint_exact`: the same with tool limits far above the motion (1e9), whose enclosures stay
+//!   one interval per span: the exact joint pass plus two tool jets per span; `full -
+//!   joint_exact` is the tightening of the tool enclosures.
+//! * `tool_jerk`: `full` with a tool jerk limit too (jets to the snap).
 
 use cobotraj_core::bspline::{fit_quintic_at_rest, QuinticSpline};
 use cobotraj_core::cartesian::CartesianPlan;
-use cobotraj_core::certify::{certify, CertifyOptions, Limits};
+use cobotraj_core::certify::{certify, Limits};
 use cobotraj_core::kinematics::Robot;
 use cobotraj_core::lookahead::CartesianLimits;
 use cobotraj_core::path::{reference_path, Polyline};
@@ -36,13 +36,10 @@ fn bench_certify(c: &mut Criterion) {
     let limits =
         Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None, corridor: None };
     let with_jerk = Limits { tool_j_max: Some(1000.0), ..limits.clone() };
-    let full = CertifyOptions::default();
-    let ends_only = CertifyOptions { max_sample_dt: f64::INFINITY, min_samples_per_span: 2, ..full };
+    let far = Limits { tool_v_max: 1e9, tool_a_max: 1e9, ..limits.clone() };
     let mut g = c.benchmark_group("certify_reference_686");
-    for (name, lim, opts) in
-        [("full", &limits, &full), ("joint_exact", &limits, &ends_only), ("tool_jerk", &with_jerk, &full)]
-    {
-        g.bench_function(name, |b| b.iter(|| certify(black_box(&spline), 1.0, &robot, lim, opts).unwrap()));
+    for (name, lim) in [("full", &limits), ("joint_exact", &far), ("tool_jerk", &with_jerk)] {
+        g.bench_function(name, |b| b.iter(|| certify(black_box(&spline), 1.0, &robot, lim).unwrap()));
     }
     g.finish();
 }

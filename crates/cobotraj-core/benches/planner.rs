@@ -36,12 +36,12 @@ fn bench_plan(c: &mut Criterion) {
     });
     g.bench_function("stage_fit", |b| b.iter(|| fit_quintic_at_rest(black_box(&timing.times), &q, 4).unwrap()));
     g.bench_function("stage_certify", |b| {
-        b.iter(|| certify(black_box(&spline), 1.0, &robot, &limits, &Default::default()).unwrap())
+        b.iter(|| certify(black_box(&spline), 1.0, &robot, &limits).unwrap())
     });
     // The second certification of plan(): the returned (globally scaled) spline.
     let planned = plan(&pts, &robot, &opts).unwrap();
     g.bench_function("stage_certify_final", |b| {
-        b.iter(|| certify(black_box(planned.spline()), 1.0, &robot, &limits, &Default::default()).unwrap())
+        b.iter(|| certify(black_box(planned.spline()), 1.0, &robot, &limits).unwrap())
     });
     // The tool pass's kinematics alone: one state per 10 ms of the planned trajectory.
     let sp = planned.spline();

@@ -31,11 +31,17 @@ pub fn distance(a: &Point, b: &Point) -> f64 {
 
 /// Distance (mm) of `p` from the segment `a`–`b`.
 pub fn distance_to_segment(p: &Point, a: &Point, b: &Point) -> f64 {
+    distance_to_segment_sq(p, a, b).sqrt()
+}
+
+/// Squared distance (mm²) of `p` from the segment `a`–`b`.
+#[inline]
+pub fn distance_to_segment_sq(p: &Point, a: &Point, b: &Point) -> f64 {
     let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     let ap = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
     let len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
     let u = if len2 > 0.0 { ((ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / len2).clamp(0.0, 1.0) } else { 0.0 };
-    ((ap[0] - u * ab[0]).powi(2) + (ap[1] - u * ab[1]).powi(2) + (ap[2] - u * ab[2]).powi(2)).sqrt()
+    (ap[0] - u * ab[0]).powi(2) + (ap[1] - u * ab[1]).powi(2) + (ap[2] - u * ab[2]).powi(2)
 }
 
 /// Distance (mm) of `x` from the segments `span - 1 ..= span + 1` of the polyline `points` (the

@@ -63,7 +63,7 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
             let outside = cert.max_ratio[LimitKind::PathDeviation as usize] > 1.0;
             Ok(if outside && !last { Check::Stop } else { Check::Repair })
         })?;
-        let (spline, cert, scale) = global_time_scale(&fitted, robot, &limits)?;
+        let (spline, cert, scale) = global_time_scale(&fitted, robot)?;
         let outside: Vec<&Peak> = cert.violations.iter().filter(|pk| pk.kind == LimitKind::PathDeviation).collect();
         if outside.is_empty() {
             let parts = TrajectoryParts {

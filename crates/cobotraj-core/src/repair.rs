@@ -21,13 +21,13 @@
 //! left to the global scale, which divides velocities by s, accelerations by s², jerks by s³.
 
 use crate::bspline::{fit_quintic_at_rest, QuinticSpline};
-use crate::certify::{certify, Certificate, CertifyOptions, LimitKind, Limits, Peak};
+use crate::certify::{certify, Certificate, LimitKind, Limits, Peak};
 use crate::checks::check_duration;
 use crate::error::{PlanError, Result};
 use crate::kinematics::Robot;
 use crate::lookahead::CartesianLimits;
 use crate::timing::{Geometry, Timing};
-use crate::tolerances::{COMPRESS_HEADROOM, REPAIR_SHARE, REPAIR_THRESHOLD, RESCALE_WITHOUT_RESAMPLING, SCALE_HEADROOM, STRETCH_SPANS};
+use crate::tolerances::{COMPRESS_HEADROOM, REPAIR_SHARE, REPAIR_THRESHOLD, SCALE_HEADROOM, STRETCH_SPANS};
 use crate::trajectory::RepairRound;
 
 /// The best fit of the local repair (the shortest after the global time scale it still needs):
@@ -69,11 +69,6 @@ pub fn fit_with_local_repair(
     // The factor on every segment's duration (the local time stretch).
     let mut stretch = vec![1.0f64; geom.n - 1];
     let mut rounds = Vec::new();
-    // Sampled a little denser than asked, so that a final time scale up to
-    // RESCALE_WITHOUT_RESAMPLING keeps the requested spacing and its certificate follows from
-    // this one by `Certificate::time_scaled`, without a second certification.
-    let defaults = CertifyOptions::default();
-    let dense = CertifyOptions { max_sample_dt: defaults.max_sample_dt / RESCALE_WITHOUT_RESAMPLING, ..defaults };
     // The fit whose duration after the global time scale it still needs is the shortest; with
     // `must_place` (no re-plan will follow), of those the scale can finish (no range or
     // deviation violation) if there are any.
@@ -82,7 +77,7 @@ pub fn fit_with_local_repair(
         let timing = stretched(&timed, &stretch);
         check_duration(timing.times[timing.times.len() - 1])?;
         let spline = fit_quintic_at_rest(&timing.times, q, p)?;
-        let cert = certify(&spline, 1.0, robot, limits, &dense)?;
+        let cert = certify(&spline, 1.0, robot, limits)?;
         let worst = cert.max_ratio.iter().copied().fold(0.0, f64::max);
         rounds.push(RepairRound { duration: spline.t_end(), worst_ratio: worst, violations: cert.violations.len() });
         let verdict = check(&cert)?;
@@ -125,11 +120,10 @@ fn needed_scale(cert: &Certificate) -> f64 {
 
 /// The global time scale for what the local repair left (velocity ~ 1/s, acceleration ~ 1/s²,
 /// jerk ~ 1/s³), or, when nothing is over, the compression that makes the binding limit bind:
-/// the scaled spline, its certificate and the scale. Up to
-/// [`RESCALE_WITHOUT_RESAMPLING`] the certificate is scaled with the spline; beyond it the tool
-/// samples would end too far apart, so the scaled spline is certified again and, rarely,
-/// stretched once more.
-pub fn global_time_scale(fitted: &Fitted, robot: &Robot, limits: &Limits) -> Result<(QuinticSpline, Certificate, f64)> {
+/// the scaled spline, its certificate and the scale. The certificate is scaled with the spline
+/// ([`Certificate::time_scaled`], exact), a step at a time while rounding leaves a ratio a hair
+/// above 1.
+pub fn global_time_scale(fitted: &Fitted, robot: &Robot) -> Result<(QuinticSpline, Certificate, f64)> {
     let p = robot.dof();
     let scaled = |s: f64| {
         let knots: Vec<f64> = fitted.spline.knots().iter().map(|t| t * s).collect();
@@ -138,8 +132,8 @@ pub fn global_time_scale(fitted: &Fitted, robot: &Robot, limits: &Limits) -> Res
     let needed = needed_scale(&fitted.cert);
     if timed_ok(&fitted.cert) && needed > 0.0 && needed < 1.0 {
         // Nothing over: the timing's shares and the fit left every limit below its bound, so
-        // compress until the binding one binds. Samples only come closer together and every
-        // ratio scales by `s^order`, so the scaled certificate is exact and none can pass 1.
+        // compress until the binding one binds. Every ratio scales by `s^order`, so the scaled
+        // certificate is exact and none can pass 1.
         let scale = needed * (1.0 + COMPRESS_HEADROOM);
         return Ok((scaled(scale)?, fitted.cert.time_scaled(scale), scale));
     }
@@ -153,11 +147,7 @@ pub fn global_time_scale(fitted: &Fitted, robot: &Robot, limits: &Limits) -> Res
         let step = needed * (1.0 + SCALE_HEADROOM);
         scale *= step;
         spline = scaled(scale)?;
-        cert = if scale <= RESCALE_WITHOUT_RESAMPLING {
-            fitted.cert.time_scaled(scale)
-        } else {
-            certify(&spline, 1.0, robot, limits, &CertifyOptions::default())?
-        };
+        cert = fitted.cert.time_scaled(scale);
     }
     if !timed_ok(&cert) {
         return Err(PlanError::internal(format!(

@@ -44,11 +44,6 @@ pub const ROUNDING_REL: f64 = 1e-12;
 /// then `v_max`. At 1e-12 the Eq. 4 cap `sqrt(a_m dl / K)` exceeds any `v_max` in the envelope.
 pub const STRAIGHT_K: f64 = 1e-12;
 
-/// The largest global time scale (dimensionless) whose certificate is derived from the fitted
-/// spline's (`Certificate::time_scaled`) instead of sampling again: the fitted spline is sampled
-/// this much denser than `CertifyOptions::max_sample_dt`, 1 % more samples, so that the scaled
-/// samples stay within the requested spacing. The scale is usually below 1.001.
-pub const RESCALE_WITHOUT_RESAMPLING: f64 = 1.01;
 /// A path-spline curvature below this (1/mm, a radius of 1e12 mm) is straight: no centripetal cap.
 pub const STRAIGHT_KAPPA_PER_MM: f64 = 1e-12;
 
@@ -221,33 +216,37 @@ pub const ROTATION_TOL: f64 = 1e-9;
 
 // ── Certification and the global time scale ─────────────────────────────────────────────────
 
-/// Default relative safety margin on the sampled tool maxima (dimensionless): with it an
-/// independent 10 kHz check finds nothing above a certified 1.
-pub const TOOL_MARGIN: f64 = 1e-3;
+/// How tight the tool enclosures are made (a fraction of each limit, of the value above the
+/// limit): an interval is bisected while its bound exceeds the larger of its two end values by
+/// more than this. The end values
+/// are true values, so a certified maximum is within this of the true one (where it matters,
+/// [`ENCLOSURE_TIGHT_FROM`]); it is below the compression's headroom
+/// ([`COMPRESS_HEADROOM`]), so that a compressed trajectory certified again stays within 1.
+pub const ENCLOSURE_GAP: f64 = 2e-4;
 
-/// Default largest time between tool samples inside a span (s, scaled time).
-pub const MAX_SAMPLE_DT_S: f64 = 1e-3;
+/// Bounds from this fraction of their limit on (dimensionless) are made tight to
+/// [`ENCLOSURE_GAP`] of the limit; below it to [`ENCLOSURE_REL_GAP`] of their value, or
+/// [`ENCLOSURE_ABS_GAP`] of the limit if that is more. Far from the limit nothing is decided
+/// (the repair acts above 1, the compression on the binding limit, above 0.9 before it): there
+/// the certificate is a close report, 1 % of the value, not a tight one.
+pub const ENCLOSURE_TIGHT_FROM: f64 = 0.5;
+pub const ENCLOSURE_REL_GAP: f64 = 1e-2;
+pub const ENCLOSURE_ABS_GAP: f64 = 1e-3;
 
-/// Default fewest tool samples per span, both ends included. The parabola through the largest
-/// sample and its neighbours misses a quartic peak by about `0.39 % (7 / m)^2` with `m`
-/// intervals (a one-span rest-to-rest move, its speed bump `30 τ² (1 - τ)²` between two equal
-/// samples): at 8 samples (`m = 7`) that is 4 times the 0.1 % margin, and cargo fuzz found such
-/// moves 0.27 % and 0.05 % over the speed limit, certified 0.999. At 24 (`m = 23`) it is 0.04 %.
-/// It binds on spans shorter than 23 ms (the 1 ms spacing covers longer ones). There is no
-/// floor on the spacing it asks for: with a 62.5 µs floor, spans of 0.2-0.3 ms next to a 2.6 µm
-/// segment got 4 samples and a peak 0.16 % over the limit passed as 0.999 (cargo fuzz;
-/// regression test in `tests/fuzz_plan.rs`).
-pub const MIN_SAMPLES_PER_SPAN: usize = 24;
+/// The allowance for floating-point rounding added to every tool ratio (a fraction of the
+/// limit). The jets are sums of at most a few hundred products per link, each bounded by the
+/// quantity's a priori bound `R B_k`, so their rounding is below 1e3 ulps of it; the span's
+/// monomial coefficients come from the B-spline's derivatives at the breakpoint, whose rounding
+/// is about `eps |q| / h^r` in the `r`-th derivative, below 1e-10 of the limits for spans of a
+/// millisecond and longer. 1e-9 covers both with room; a finer claim would need interval
+/// arithmetic throughout.
+pub const ENCLOSURE_ROUNDING: f64 = 1e-9;
 
-/// Central-difference step of the tool jerk, relative to the span's length. The truncation
-/// error is about `(step / h)^2` times the jerk's variation over the span (1e-10), the rounding
-/// error about `eps h / step` (1e-11), both far below any margin.
-pub const JERK_FD_REL: f64 = 1e-5;
-
-/// Most tool samples one certification will take (about 100 s of kinematics); more means a
-/// `max_sample_dt` far too small for the duration (or an absurd time scale), reported as
-/// `PlanError::InvalidInput` rather than run.
-pub const MAX_TOOL_SAMPLES: f64 = 1e9;
+/// Deepest bisection of an interval, and most jets per span (counts): past either the bound is
+/// kept as it is (still an upper bound, only looser), so the cost per span is bounded. 4096 jets
+/// are about 1 ms.
+pub const MAX_BISECTIONS: usize = 24;
+pub const MAX_SPAN_JETS: usize = 4096;
 
 /// Bracket width (in the normalised variable `x` of `[0, 1]`) at which the root polish of the
 /// exact joint extrema stops: a few ulps of 1. The value of the antiderivative at the root is
@@ -255,10 +254,10 @@ pub const MAX_TOOL_SAMPLES: f64 = 1e9;
 pub const ROOT_TOL_X: f64 = 4.0 * f64::EPSILON;
 
 /// Relative headroom of the compression that makes the binding limit bind (dimensionless): the
-/// compressed certificate is the fit's scaled, whose tool samples then lie elsewhere than a new
-/// certification's (`Trajectory::verify`), and the two peak estimates differ by a few 1e-5. With
-/// `SCALE_HEADROOM` alone a UR5 circle compressed to a certified 0.999998 read 1.0000 over in
-/// `verify()`; at 5e-4 the binding ratio lands at 0.9995 (speed) to 0.9985 (jerk).
+/// compressed certificate is the fit's scaled, and a new certification of the compressed spline
+/// (`Trajectory::verify`) bisects elsewhere, so its bounds differ by up to [`ENCLOSURE_GAP`].
+/// With `SCALE_HEADROOM` alone a UR5 circle compressed to a certified 0.999998 read 1.0000004
+/// in `verify()`; at 5e-4 the binding ratio lands at 0.9995 (speed) to 0.9985 (jerk).
 pub const COMPRESS_HEADROOM: f64 = 5e-4;
 
 /// Relative headroom of each global time-scale step (dimensionless): the scale that would put
@@ -315,8 +314,7 @@ pub const MAX_TOLERANCE_ROUNDS: usize = 5;
 /// Smallest `l_step` (mm): linear points closer than 1 µm add nothing but points.
 pub const MIN_L_STEP_MM: f64 = 1e-3;
 
-/// Longest trajectory (s): about 28 hours. The certification samples the tool every
-/// [`MAX_SAMPLE_DT_S`], about 1 µs per sample, so this is about 100 s of certification. A path
+/// Longest trajectory (s): about 28 hours. A path
 /// whose rest-to-rest time at `v_max` and `a_max` alone exceeds it is rejected before planning,
 /// one whose joint-space timing exceeds it right after the timing.
 pub const MAX_DURATION_S: f64 = 1e5;

@@ -6,7 +6,7 @@
 use std::sync::OnceLock;
 
 use crate::bspline::QuinticSpline;
-use crate::certify::{certify, check_certifiable, Certificate, CertifyOptions, Limits, Peak, N_LIMIT_KINDS};
+use crate::certify::{certify, check_certifiable, Certificate, Limits, Peak, N_LIMIT_KINDS};
 use crate::checks::{check_positive, check_sample_count};
 use crate::error::{PlanError, Result};
 use crate::kinematics::Robot;
@@ -103,7 +103,7 @@ impl Trajectory {
         if let Some(&bad) = input_to_planned.iter().find(|&&i| i >= path.n_points()) {
             return Err(PlanError::invalid(format!("inconsistent trajectory parts: planned index {bad} out of range")));
         }
-        check_certifiable(spline, 1.0, robot, limits, &CertifyOptions::default())?;
+        check_certifiable(spline, 1.0, robot, limits)?;
         Ok(Trajectory { parts, certificate: OnceLock::new() })
     }
 
@@ -148,7 +148,7 @@ impl Trajectory {
     /// Certify the final trajectory again, from its spline, robot and limits (the default
     /// options): what Python's `Trajectory.verify()` reports.
     pub fn verify(&self) -> Result<Certificate> {
-        certify(&self.parts.spline, 1.0, &self.parts.robot, &self.parts.limits, &CertifyOptions::default())
+        certify(&self.parts.spline, 1.0, &self.parts.robot, &self.parts.limits)
     }
     pub fn rounds(&self) -> &[RepairRound] {
         &self.parts.rounds

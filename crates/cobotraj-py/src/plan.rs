@@ -10,6 +10,7 @@ use cobotraj_core::certify::{Certificate, LimitKind, Limits, Peak, N_LIMIT_KINDS
 use cobotraj_core::error::PlanError;
 use cobotraj_core::path::Polyline;
 use cobotraj_core::planner::plan as core_plan;
+use cobotraj_core::tolerances::ENCLOSURE_ROUNDING;
 use cobotraj_core::trajectory::{RepairRound, Report, Trajectory, TrajectoryParts};
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -22,6 +23,9 @@ fn peak_dict<'py>(py: Python<'py>, pk: &Peak) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("span", pk.span)?;
     d.set_item("time", pk.time)?;
     d.set_item("ratio", pk.ratio)?;
+    // Joint limits from the roots of the span polynomials; tool limits as upper bounds over the
+    // span plus the rounding allowance (`enclosure_rounding` of the report).
+    d.set_item("method", if pk.kind.is_tool() { "enclosed" } else { "exact" })?;
     Ok(d)
 }
 
@@ -51,6 +55,7 @@ fn report_dict<'py>(py: Python<'py>, r: &Report) -> PyResult<Bound<'py, PyDict>>
     let (ratios, binding) = ratios_dict(py, &r.max_ratio, &r.worst)?;
     d.set_item("limit_ratios", ratios)?;
     d.set_item("binding", binding)?;
+    d.set_item("enclosure_rounding", ENCLOSURE_ROUNDING)?;
     d.set_item("max_deviation_mm", r.max_deviation_mm)?;
     d.set_item("repair_rounds", r.repair_rounds)?;
     d.set_item("time_scale", r.time_scale)?;
@@ -174,6 +179,7 @@ impl TrajectoryCore {
         let (ratios, binding) = ratios_dict(py, &cert.max_ratio, &cert.worst)?;
         d.set_item("limit_ratios", ratios)?;
         d.set_item("binding", binding)?;
+        d.set_item("enclosure_rounding", ENCLOSURE_ROUNDING)?;
         d.set_item("violations", cert.violations.len())?;
         Ok(d)
     }

@@ -44,8 +44,8 @@ impl Best {
 }
 
 /// The exact joint limits (range, velocity, acceleration, jerk) span by span, on the spans
-/// `own`. Each chunk's breakpoint derivatives also go to the tool pass, which samples the same
-/// spans and the ones up to its own end.
+/// `own`. Each chunk's breakpoint derivatives also go to the tool pass, which encloses the same
+/// spans.
 pub(super) fn joint_pass(
     spline: &QuinticSpline,
     s: f64,
@@ -86,8 +86,8 @@ pub(super) fn joint_pass(
     let mut times = Vec::with_capacity(JOINT_CHUNK_SPANS * 10 * p);
     let mut starts = Vec::with_capacity(JOINT_CHUNK_SPANS + 1);
     let mut vals = Vec::new();
-    for s0 in (own.start..tool.end).step_by(JOINT_CHUNK_SPANS) {
-        let s1 = (s0 + JOINT_CHUNK_SPANS).min(tool.end);
+    for s0 in own.clone().step_by(JOINT_CHUNK_SPANS) {
+        let s1 = (s0 + JOINT_CHUNK_SPANS).min(own.end);
         // Derivatives 0..5 at the chunk's breakpoints, once: at b[span] they are the span's
         // right-hand derivatives, i.e. its monomial coefficients times r! (what
         // `span_polynomial` computes, without a second evaluation of the ends), and every
@@ -97,8 +97,6 @@ pub(super) fn joint_pass(
         spline.eval_many_derivs(&b[s0..=s1], 5, &mut ends)?;
         check_finite("joint derivative", &ends)?;
         tool.spans(s0, s1, &ends, nb, tally)?;
-        // The tool's extra span past `own` has no joint work here.
-        let s1 = s1.min(own.end);
         // The interior candidates of span s0 + k: times[starts[k]..starts[k + 1]].
         times.clear();
         starts.clear();

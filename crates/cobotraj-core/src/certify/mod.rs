@@ -9,9 +9,9 @@
 //!  span [t_i, t_(i+1)] of S ──► joint limits: EXACT extrema          ──► Peak per (span, kind, joint)
 //!                          │     roots of S', S'', S''' (, S'''')        ratio = |value| / limit
 //!                          │     + span ends, values by B-spline eval
-//!                          └──► tool limits: dense samples (ends incl.)
-//!                                |J qd|, |J qdd + Jdot qd| (, jerk)
-//!                                × (1 + tool_margin)
+//!                          └──► tool limits: ENCLOSED                ──► Peak per (span, kind)
+//!                                Bézier hull of the exact jets           ratio = bound / limit
+//!                                + remainder R B_(k+4) h⁴ / 384            + ENCLOSURE_ROUNDING
 //! ```
 //!
 //! * **Time scale.** `s >= 1` stretches time: `qd = S'/s`, `qdd = S''/s^2`, `qddd = S'''/s^3`
@@ -24,26 +24,26 @@
 //!   evaluation (the monomial form can cancel badly on ringing spans; the B-spline form does
 //!   not). All derivatives are evaluated at the union of every column's candidates: a superset of
 //!   the span's points that contains every extremum, so the maximum over it is still exact.
-//! * **Tool speed, acceleration, jerk: sampled.** Per span at least `min_samples_per_span`
-//!   uniform samples, both ends included, no more than `max_sample_dt` (scaled time) apart. At a
-//!   sample that is a local maximum the parabola through it and its two neighbours gives the
-//!   peak between them (third-order accurate, no extra evaluations; also across a breakpoint,
-//!   where the sharp corners put their peaks), and the reported
-//!   ratio is that maximum over the limit times `1 + tool_margin`: with the margin, an
-//!   independent 10 kHz check finds nothing above a certified 1 (the tests check it).
-//! * **Tool jerk** is the central difference of the exact tool acceleration `J qdd + Jdot qd`
-//!   with the step [`JERK_FD_REL`] times the span's length; the shifted joint states are the
-//!   span's own quintic, Taylor-expanded exactly from its derivatives 0..5.
+//! * **Tool speed, acceleration, jerk and the path deviation: enclosed.** On every span an
+//!   upper bound that is provably not below the true maximum over the span ([`tool`]): the
+//!   tool's exact jets (position to snap, [`Robot::tool_jet`]) at the ends of each interval, the
+//!   Bernstein hull of the cubic Hermite curve through them, and a remainder from a bound of the
+//!   next four derivatives over the span. Intervals are bisected where a bound matters and is
+//!   not yet within [`ENCLOSURE_GAP`](crate::tolerances::ENCLOSURE_GAP) of the values at their
+//!   ends. The tool jerk is `p'''` of the jet (`J q''' + 2 J' q'' + J'' q'`), exactly.
+//! * **Scaling.** Every bound is homogeneous in the time scale (a quantity of order `k` and its
+//!   remainder both divide by `s^k`), so the certificate of the same spline stretched by `s` is
+//!   this one's ratios over `s^k`: [`Certificate::time_scaled`], exact.
 //!
-//! Cost `O(spans + samples)`: spans are processed in chunks whose buffers are reused, and the
-//! kinematics run on whole chunks of samples.
+//! Cost `O(spans + jets)`: spans are processed in chunks whose derivative buffers are reused;
+//! a long smooth span takes one interval, and intervals are bisected only near a binding limit.
 //!
 //! | file | what |
 //! |---|---|
-//! | `mod.rs` | the limits, options, peaks and certificate; [`certify`] splits long splines into parallel parts and merges their tallies |
+//! | `mod.rs` | the limits, peaks and certificate; [`certify`] splits long splines into parallel parts and merges their tallies |
 //! | `joint.rs` | the exact joint pass: extrema of every span from the roots of the next derivative |
 //! | `roots.rs` | real roots of the span polynomials on `[0, 1]` |
-//! | `tool.rs` | the sampled tool pass: speed, acceleration and jerk norms with the parabolic peak |
+//! | `tool.rs` | the enclosed tool pass: speed, acceleration, jerk and deviation bounds per span |
 
 mod joint;
 mod roots;
@@ -52,12 +52,10 @@ mod tests;
 mod tool;
 
 use crate::bspline::QuinticSpline;
-use crate::checks::check_non_negative;
 use crate::error::{PlanError, Result};
 use crate::kinematics::{JointLimits, Robot};
 use crate::path::{deviation_near, Point};
 use std::sync::Arc;
-use crate::tolerances::{MAX_SAMPLE_DT_S, MAX_TOOL_SAMPLES, MIN_SAMPLES_PER_SPAN, TOOL_MARGIN};
 use joint::joint_pass;
 use rayon::prelude::*;
 use tool::ToolPass;
@@ -107,6 +105,11 @@ impl LimitKind {
             LimitKind::ToolJerk => "tool_jerk",
             LimitKind::PathDeviation => "path_deviation",
         }
+    }
+
+    /// A limit of the tool (enclosed) rather than of a joint (exact).
+    pub fn is_tool(&self) -> bool {
+        matches!(self, LimitKind::ToolSpeed | LimitKind::ToolAcceleration | LimitKind::ToolJerk | LimitKind::PathDeviation)
     }
 
     /// The power of the time scale that divides this limit's ratio when the time axis is
@@ -170,51 +173,6 @@ impl Limits {
     }
 }
 
-/// How the tool limits are sampled.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CertifyOptions {
-    /// Relative safety margin on the sampled tool maxima (dimensionless, ≥ 0).
-    pub tool_margin: f64,
-    /// Largest time between tool samples inside a span (s, scaled time; `inf`: only
-    /// `min_samples_per_span`).
-    pub max_sample_dt: f64,
-    /// Fewest tool samples per span, both ends included (≥ 2), however short the span: the
-    /// parabolic peak estimate is accurate to a fraction of the span, not of a fixed time
-    /// (see [`MIN_SAMPLES_PER_SPAN`]).
-    pub min_samples_per_span: usize,
-}
-
-impl Default for CertifyOptions {
-    /// 1 ms between samples, at least [`MIN_SAMPLES_PER_SPAN`] (24) per span however short, with the parabolic peak estimate at every local maximum and the
-    /// 0.1 % margin. Measured: on a hypothesis path (fine 0.05 mm arcs at 31 mm/s) a 5 ms-wide
-    /// acceleration bump inside an 11 ms span was under-read by 0.3 % at 2 ms spacing
-    /// (certified 0.9991, a 100 kHz check found 1.0011); at 1 ms and at 0.5 ms the same spline
-    /// reads 1.0021 (with the margin), i.e. caught. On the reference path 2 ms matched a 10 kHz
-    /// check to 2.4e-5, so 1 ms leaves room.
-    fn default() -> Self {
-        CertifyOptions { tool_margin: TOOL_MARGIN, max_sample_dt: MAX_SAMPLE_DT_S, min_samples_per_span: MIN_SAMPLES_PER_SPAN }
-    }
-}
-
-impl CertifyOptions {
-    pub fn validate(&self) -> Result<()> {
-        check_non_negative("tool_margin", self.tool_margin)?;
-        if self.max_sample_dt.is_nan() || self.max_sample_dt <= 0.0 {
-            return Err(PlanError::invalid(format!(
-                "max_sample_dt must be > 0 (s; inf allowed), got {}",
-                self.max_sample_dt
-            )));
-        }
-        if self.min_samples_per_span < 2 {
-            return Err(PlanError::invalid(format!(
-                "min_samples_per_span must be at least 2 (both span ends), got {}",
-                self.min_samples_per_span
-            )));
-        }
-        Ok(())
-    }
-}
-
 /// The worst point of one limit on one span (or overall).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Peak {
@@ -225,8 +183,8 @@ pub struct Peak {
     pub span: usize,
     /// Scaled time (s) of the extremum (tool limits: of the worst sample).
     pub time: f64,
-    /// `|value| / limit` (joint range: `|q - mid| / (half-width + RANGE_SLACK_RAD)`; tool limits times
-    /// `1 + tool_margin`); ≤ 1 is within the limit.
+    /// `|value| / limit` (joint range: `|q - mid| / (half-width + RANGE_SLACK_RAD)`; tool limits:
+    /// the enclosure's bound over the limit plus `ENCLOSURE_ROUNDING`); ≤ 1 is within the limit.
     pub ratio: f64,
 }
 
@@ -235,7 +193,8 @@ pub struct Peak {
 pub struct Certificate {
     /// Largest ratio of each limit (index `kind as usize`); 0 for an absent limit.
     pub max_ratio: [f64; N_LIMIT_KINDS],
-    /// Where each largest ratio is; `None` for an absent limit (no jerk limit given).
+    /// Where each largest ratio is; `None` for an absent limit (no jerk limit given). For a tool
+    /// limit the time is that of the interval end with the larger value.
     pub worst: [Option<Peak>; N_LIMIT_KINDS],
     /// One peak per (span, kind, joint) whose ratio exceeds 1, the worst of that span, sorted by
     /// span, then kind, then joint.
@@ -246,10 +205,10 @@ pub struct Certificate {
 
 impl Certificate {
     /// The certificate of the same spline with its time axis stretched by `s ≥ 1`, derived
-    /// without sampling again: every ratio is divided by `s^time_order`, every time multiplied
-    /// by `s`. Exact for the joint limits (certified per span); for the tool limits the samples
-    /// keep their places on the curve and end `s` times further apart in time, so a certificate
-    /// sampled at `max_sample_dt / s` stands for one sampled at `max_sample_dt`.
+    /// without certifying again: every ratio is divided by `s^time_order`, every time multiplied
+    /// by `s`. Exact for the joint limits (certified per span) and for the tool enclosures (each
+    /// bound and its remainder are homogeneous of that order in the time scale; the rounding
+    /// allowance only shrinks with it).
     pub fn time_scaled(&self, s: f64) -> Certificate {
         let scale = |p: &Peak| {
             let f = s.powi(p.kind.time_order());
@@ -269,48 +228,31 @@ impl Certificate {
 /// Certify `q(t) = spline(t / time_scale)` on `robot` against `limits` (module docs).
 ///
 /// Errors: [`PlanError::InvalidInput`] for a time scale that is not finite or below 1, a robot
-/// whose number of joints differs from the spline's columns, invalid limits or options, or a
-/// sampling that would exceed [`MAX_TOOL_SAMPLES`]; [`PlanError::Internal`] if any value turns
-/// out not finite (the certificate never holds a NaN).
-pub fn certify(
-    spline: &QuinticSpline,
-    time_scale: f64,
-    robot: &Robot,
-    limits: &Limits,
-    opts: &CertifyOptions,
-) -> Result<Certificate> {
-    check_certifiable(spline, time_scale, robot, limits, opts)?;
+/// whose number of joints differs from the spline's columns, or invalid limits;
+/// [`PlanError::Internal`] if any value turns out not finite (the certificate never holds a NaN).
+pub fn certify(spline: &QuinticSpline, time_scale: f64, robot: &Robot, limits: &Limits) -> Result<Certificate> {
+    check_certifiable(spline, time_scale, robot, limits)?;
     let n = spline.n_spans();
     // Long splines in contiguous parts, one per thread of the current rayon pool (one thread:
-    // one part, as inside a serial batch). Each part's tool pass runs one span past its end,
-    // so that the peaks at the part's last breakpoint see both neighbours; that span's tool
-    // maxima are offered twice and `Tally::merge` keeps the larger.
+    // one part, as inside a serial batch); every span is certified on its own.
     let parts = rayon::current_num_threads().min(n / PARALLEL_MIN_SPANS).max(1);
     let cut: Vec<usize> = (0..=parts).map(|k| k * n / parts).collect();
     let tallies = (0..parts)
         .into_par_iter()
         .map(|k| {
             let mut tally = Tally::new();
-            let end = (cut[k + 1] + 1).min(n);
-            let mut tool = ToolPass::new(spline, time_scale, robot, limits, opts, cut[k], end);
+            let mut tool = ToolPass::new(spline, time_scale, robot, limits);
             joint_pass(spline, time_scale, &limits.joint, &mut tool, &mut tally, cut[k]..cut[k + 1])?;
-            tool.finish(&mut tally)?;
             Ok(tally)
         })
         .collect::<Result<Vec<Tally>>>()?;
     tallies.into_iter().reduce(Tally::merge).expect("at least one part").finish()
 }
 
-/// Every check [`certify`] makes before it samples: the options, the limits, the robot against
-/// the spline, and the number of tool samples. A trajectory rebuilt from parts runs them at once
-/// and certifies later, on first use.
-pub fn check_certifiable(
-    spline: &QuinticSpline,
-    time_scale: f64,
-    robot: &Robot,
-    limits: &Limits,
-    opts: &CertifyOptions,
-) -> Result<()> {
+/// Every check [`certify`] makes before it evaluates anything: the limits and the robot against
+/// the spline. A trajectory rebuilt from parts runs them at once and certifies later, on first
+/// use.
+pub fn check_certifiable(spline: &QuinticSpline, time_scale: f64, robot: &Robot, limits: &Limits) -> Result<()> {
     if !(time_scale.is_finite() && time_scale >= 1.0) {
         return Err(PlanError::invalid(format!("time_scale must be a finite number >= 1, got {time_scale}")));
     }
@@ -346,29 +288,12 @@ pub fn check_certifiable(
             }
         }
     }
-    opts.validate()?;
-    let b = spline.breakpoints();
-    let total: f64 = (0..spline.n_spans()).map(|k| intervals(b, time_scale, opts, k)).sum::<f64>() + 1.0;
-    if total > MAX_TOOL_SAMPLES {
-        return Err(PlanError::invalid(format!(
-            "the tool check would take {total:.3e} samples (more than {MAX_TOOL_SAMPLES:.0e}): \
-             raise max_sample_dt ({} s) or lower time_scale ({time_scale})",
-            opts.max_sample_dt
-        )));
-    }
     Ok(())
 }
 
 /// Splines of at least twice this many spans are certified in parallel parts (per-part work
 /// of ~10 ms and more, well above the cost of a rayon task).
 pub const PARALLEL_MIN_SPANS: usize = 32_768;
-
-/// Intervals of span `k` (breakpoints `b`, time scale `s`): spacing ≤ `max_sample_dt` in scaled
-/// time, and at least `min_samples_per_span - 1`.
-pub(super) fn intervals(b: &[f64], s: f64, opts: &CertifyOptions, k: usize) -> f64 {
-    let h = s * (b[k + 1] - b[k]);
-    (h / opts.max_sample_dt).ceil().max((opts.min_samples_per_span - 1) as f64)
-}
 
 /// The running result: the overall worst peak of each kind and the violations.
 pub(super) struct Tally {
@@ -400,8 +325,7 @@ impl Tally {
         }
     }
 
-    /// The tally of two parts: the larger worst peak, every violation, and of a (span, kind,
-    /// joint) offered by both (the span the parts share for the tool) the larger.
+    /// The tally of two parts (disjoint spans): the larger worst peak, every violation.
     fn merge(mut self, other: Tally) -> Tally {
         self.nan |= other.nan;
         for (w, o) in self.worst.iter_mut().zip(other.worst) {
@@ -420,14 +344,6 @@ impl Tally {
             return Err(PlanError::internal("certify: a limit ratio is NaN"));
         }
         self.violations.sort_by_key(|p| (p.span, p.kind as usize, p.joint));
-        // Of duplicates (parts' shared spans) keep the larger: sorted by key, so adjacent.
-        self.violations.dedup_by(|later, kept| {
-            let same = (later.span, later.kind, later.joint) == (kept.span, kept.kind, kept.joint);
-            if same && later.ratio > kept.ratio {
-                *kept = *later;
-            }
-            same
-        });
         let max_ratio = std::array::from_fn(|k| self.worst[k].map_or(0.0, |p| p.ratio));
         Ok(Certificate {
             max_ratio,

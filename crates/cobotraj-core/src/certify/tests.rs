@@ -1,18 +1,19 @@
 //! Tests of the certification: exact joint extrema against very dense sampling, a polynomial with
-//! known interior extrema, time scaling, the tool ratios against an independent 10 kHz
-//! finite-difference check, the reference path (not certified, violations at its sharp
-//! corners), and bad inputs.
+//! known interior extrema, time scaling, the tool enclosures against an independent 100 kHz
+//! sampling and a 10 kHz finite-difference check, the reference path (not certified, violations
+//! at its sharp corners), and bad inputs.
 //!
 //! `COBOTRAJ_CERTIFY_SWEEP` sets the number of random splines of the sweep (default 4).
 
-use super::tool::{eval_poly, span_poly};
+use super::roots::horner;
+use super::tool::{derivative_bound, derivative_polys};
 use super::*;
 use crate::bspline::{fit_quintic, fit_quintic_at_rest};
 use crate::cartesian::CartesianPlan;
 use crate::lookahead::CartesianLimits;
 use crate::kinematics::MAX_DOF;
 use crate::path::{reference_path, Point, Polyline};
-use crate::tolerances::RANGE_SLACK_RAD;
+use crate::tolerances::{ENCLOSURE_GAP, ENCLOSURE_TIGHT_FROM, RANGE_SLACK_RAD};
 
 /// xorshift64*, uniform in [0, 1): the tests need no extra crate.
 struct Rng(u64);
@@ -112,8 +113,7 @@ fn exact_maxima(spline: &QuinticSpline) -> Vec<Peak> {
         tool_j_max: None,
         corridor: None,
     };
-    let opts = CertifyOptions { max_sample_dt: f64::INFINITY, ..Default::default() };
-    let c = certify(spline, 1.0, &arm(), &limits, &opts).unwrap();
+    let c = certify(spline, 1.0, &arm(), &limits).unwrap();
     assert!(!c.ok);
     assert_eq!(c.violations.len(), spline.n_spans() * 4 * p);
     c.violations
@@ -173,7 +173,7 @@ fn certify_known_interior_extrema() {
     let mut limits = unit_limits(4);
     limits.joint.range_lo = vec![-10.0; 4];
     limits.joint.range_hi = vec![10.0; 4];
-    let c = certify(&spline, 1.0, &arm(), &limits, &CertifyOptions::default()).unwrap();
+    let c = certify(&spline, 1.0, &arm(), &limits).unwrap();
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
 
     let v = c.worst[LimitKind::JointVelocity as usize].unwrap();
@@ -196,7 +196,7 @@ fn certify_known_interior_extrema() {
     for (jnt, &k) in scale.iter().enumerate() {
         let mut lim = limits.clone();
         lim.joint.v_max[jnt] = 1.875 * k.abs() * (1.0 - 1e-9);
-        let c = certify(&spline, 1.0, &arm(), &lim, &CertifyOptions::default()).unwrap();
+        let c = certify(&spline, 1.0, &arm(), &lim).unwrap();
         let vv: Vec<&Peak> = c
             .violations
             .iter()
@@ -208,31 +208,108 @@ fn certify_known_interior_extrema() {
 }
 
 /// s = 2 halves velocity ratios, quarters accelerations, eighths jerks (joint and tool), leaves
-/// the range alone, and doubles the times. With `max_sample_dt = inf` both certify the same
-/// spline times, so the tool ratios scale exactly too.
+/// the range alone, and doubles the times: exactly for the joints; for the tool enclosures the
+/// certificate derived from s = 1 and the one certified at s = 2 bisect differently, and both
+/// are within the enclosure's gap of the true maximum.
 #[test]
 fn certify_time_scaling() {
     let mut rng = Rng(7);
     let spline = random_spline(&mut rng, 8);
     let limits = with_corridor(unit_limits(4), &spline);
-    let opts =
-        CertifyOptions { max_sample_dt: f64::INFINITY, min_samples_per_span: 64, ..Default::default() };
-    let c1 = certify(&spline, 1.0, &arm(), &limits, &opts).unwrap();
-    let c2 = certify(&spline, 2.0, &arm(), &limits, &opts).unwrap();
-    // The same samples on the curve: the derived certificate is the sampled one.
+    let c1 = certify(&spline, 1.0, &arm(), &limits).unwrap();
+    let c2 = certify(&spline, 2.0, &arm(), &limits).unwrap();
     let derived = c1.time_scaled(2.0);
     for kind in LimitKind::ALL {
         let (r1, r2) = (ratio(&c1, kind), ratio(&c2, kind));
         let want = r1 / 2f64.powi(kind.time_order());
-        assert!(r1 > 0.0 && (r2 - want).abs() <= 1e-12 * want, "{}: {r1} -> {r2}", kind.name());
-        assert!((ratio(&derived, kind) - r2).abs() <= 1e-12 * r2, "{}", kind.name());
+        let slack = if kind.is_tool() { 2.0 * ENCLOSURE_GAP } else { 1e-12 };
+        assert!(r1 > 0.0 && (r2 - want).abs() <= slack * want.max(1.0), "{}: {r1} -> {r2}", kind.name());
+        assert!((ratio(&derived, kind) - want).abs() <= 1e-12 * want, "{}", kind.name());
         let (w1, w2) = (c1.worst[kind as usize].unwrap(), c2.worst[kind as usize].unwrap());
-        assert_eq!(w2.span, w1.span, "{}", kind.name());
-        assert!((w2.time - 2.0 * w1.time).abs() < 1e-12, "{}", kind.name());
-        assert!((derived.worst[kind as usize].unwrap().time - w2.time).abs() < 1e-12, "{}", kind.name());
+        if !kind.is_tool() {
+            assert_eq!(w2.span, w1.span, "{}", kind.name());
+            assert!((w2.time - 2.0 * w1.time).abs() < 1e-12, "{}", kind.name());
+        }
+        assert!((derived.worst[kind as usize].unwrap().time - 2.0 * w1.time).abs() < 1e-12, "{}", kind.name());
     }
-    assert_eq!(derived.violations.len(), c2.violations.len());
-    assert_eq!(derived.ok, c2.ok);
+}
+
+/// The tool's exact speed, acceleration, jerk and corridor distance at 100 kHz (scaled time),
+/// independently of the enclosures: the speed and acceleration from [`Robot::tool_motion_into`]
+/// (Jacobian and `J' q'`, not the jets), the jerk as the central difference of that acceleration
+/// at ±1 µs, the distance from the corridor's nearby segments.
+fn sampled_tool_maxima(spline: &QuinticSpline, s: f64, robot: &Robot, limits: &Limits) -> [f64; 4] {
+    let (t0, t1) = (spline.t_start(), spline.t_end());
+    let n = ((s * (t1 - t0)) * 1e5).ceil() as usize;
+    let h = 1e-6 / s;
+    let mut out = [0.0f64; 4];
+    let p = robot.dof();
+    let times: Vec<f64> = (0..=n).map(|i| t0 + (t1 - t0) * (i as f64 / n as f64)).collect();
+    let state = |t: &[f64]| {
+        let m = t.len();
+        let mut v = vec![0.0; 3 * m * p];
+        spline.eval_many_derivs(t, 2, &mut v).unwrap();
+        let (mut x, mut vel, mut acc) = (vec![[0.0; 3]; m], vec![[0.0; 3]; m], vec![[0.0; 3]; m]);
+        robot.tool_motion_into(&v[..m * p], &v[m * p..2 * m * p], &v[2 * m * p..], &mut x, &mut vel, &mut acc);
+        (x, vel, acc)
+    };
+    let clamp = |t: f64| t.clamp(t0, t1);
+    let (x, vel, acc) = state(&times);
+    let (_, _, ap) = state(&times.iter().map(|&t| clamp(t + h)).collect::<Vec<_>>());
+    let (_, _, am) = state(&times.iter().map(|&t| clamp(t - h)).collect::<Vec<_>>());
+    let len = |v: &[f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let b = spline.breakpoints();
+    for i in 0..=n {
+        out[0] = out[0].max(len(&vel[i]) / s);
+        out[1] = out[1].max(len(&acc[i]) / (s * s));
+        let (tp, tm) = (clamp(times[i] + h), clamp(times[i] - h));
+        let j = [0, 1, 2].map(|r| (ap[i][r] - am[i][r]) / (tp - tm));
+        out[2] = out[2].max(len(&j) / (s * s * s));
+        if let Some(c) = &limits.corridor {
+            let span = b.partition_point(|&bt| bt <= times[i]).saturating_sub(1).min(spline.n_spans() - 1);
+            out[3] = out[3].max(c.deviation(span, &x[i]));
+        }
+    }
+    out
+}
+
+/// The enclosures are never below the true tool maxima: at 100 kHz on ringing random splines
+/// (with a corridor) and the reference path's spline at two time scales, every sampled maximum
+/// is at most the certified one (to rounding), and where the limit matters (a ratio above
+/// `ENCLOSURE_TIGHT_FROM`) the certificate is within 1 % of it.
+#[test]
+fn tool_enclosures_are_never_below_a_100_khz_sampling() {
+    let mut rng = Rng(0xE1C1_05ED);
+    let robot = arm();
+    let mut cases: Vec<(QuinticSpline, f64, Limits)> = Vec::new();
+    let (reference, _) = reference_spline();
+    let limits = Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: Some(2000.0), corridor: None };
+    for s in [1.0, 1.37] {
+        cases.push((reference.clone(), s, limits.clone()));
+    }
+    for _ in 0..4 {
+        let spline = random_spline(&mut rng, 6);
+        let l = with_corridor(Limits { tool_v_max: 300.0, tool_a_max: 600.0, tool_j_max: Some(3000.0), ..unit_limits(4) }, &spline);
+        cases.push((spline, 1.5, l));
+    }
+    for (case, (spline, s, limits)) in cases.iter().enumerate() {
+        let c = certify(spline, *s, &robot, limits).unwrap();
+        let sampled = sampled_tool_maxima(spline, *s, &robot, limits);
+        let kinds = [LimitKind::ToolSpeed, LimitKind::ToolAcceleration, LimitKind::ToolJerk, LimitKind::PathDeviation];
+        let lims = [limits.tool_v_max, limits.tool_a_max, limits.tool_j_max.unwrap(), limits.corridor.as_ref().map_or(1.0, |c| c.tolerance)];
+        for (k, kind) in kinds.into_iter().enumerate() {
+            if kind == LimitKind::PathDeviation && limits.corridor.is_none() {
+                continue;
+            }
+            let (cert, true_ratio) = (ratio(&c, kind), sampled[k] / lims[k]);
+            let what = format!("case {case}, {}: certified {cert}, 100 kHz {true_ratio}", kind.name());
+            assert!(true_ratio <= cert * (1.0 + 1e-9), "{what}");
+            if cert > ENCLOSURE_TIGHT_FROM {
+                assert!(true_ratio >= 0.99 * cert, "{what}");
+            }
+            eprintln!("{what}");
+        }
+    }
 }
 
 /// The tool maxima of an independent check: FK positions at 10 kHz (scaled time), speed and
@@ -270,16 +347,16 @@ fn fd_tool_maxima(spline: &QuinticSpline, s: f64, robot: &Robot) -> [f64; 3] {
     out
 }
 
-/// Certified ≤ 1 ⇒ the 10 kHz check ≤ 1 + 1e-6: with every tool limit set to its certified
-/// maximum (ratio exactly 1), the independent check stays below it, on the reference path's
-/// spline (sharp corners, the hardest case) at two time scales. The certificate is also tight:
-/// within 2% of the check.
+/// Certified ≤ 1 ⇒ the 10 kHz check ≤ 1 + 1e-6: the independent finite-difference check of the
+/// positions stays below every certified tool maximum, on the reference path's spline (sharp
+/// corners, the hardest case) at two time scales. The certificate is also tight: within 2 % of
+/// the check.
 #[test]
 fn certify_tool_ratios_hold_at_10_khz() {
     let (spline, _) = reference_spline();
     let robot = arm();
     for s in [1.0, 1.37] {
-        let c = certify(&spline, s, &robot, &unit_limits(4), &CertifyOptions::default()).unwrap();
+        let c = certify(&spline, s, &robot, &unit_limits(4)).unwrap();
         let fd = fd_tool_maxima(&spline, s, &robot);
         for (k, kind) in
             [LimitKind::ToolSpeed, LimitKind::ToolAcceleration, LimitKind::ToolJerk].into_iter().enumerate()
@@ -310,7 +387,7 @@ fn certify_reference_path_violates_at_sharp_corners() {
     let robot = arm();
     let limits =
         Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None, corridor: None };
-    let c = certify(&spline, 1.0, &robot, &limits, &CertifyOptions::default()).unwrap();
+    let c = certify(&spline, 1.0, &robot, &limits).unwrap();
     assert!(!c.ok);
     let acc = ratio(&c, LimitKind::ToolAcceleration);
     assert!((2.3..2.9).contains(&acc), "tool acceleration ratio {acc}");
@@ -354,42 +431,30 @@ fn certify_rejects_bad_inputs() {
     let spline = random_spline(&mut rng, 4);
     let robot = arm();
     let limits = unit_limits(4);
-    let opts = CertifyOptions::default();
     let invalid = |r: Result<Certificate>| matches!(r, Err(PlanError::InvalidInput { .. }));
     for s in [f64::NAN, f64::INFINITY, 0.999, -1.0] {
-        assert!(invalid(certify(&spline, s, &robot, &limits, &opts)), "time_scale {s}");
+        assert!(invalid(certify(&spline, s, &robot, &limits)), "time_scale {s}");
     }
     // A 3-column spline on the 4-joint arm.
     let three = fit_quintic_at_rest(&[0.0, 1.0], &[0.0; 6], 3).unwrap();
-    assert!(invalid(certify(&three, 1.0, &robot, &limits, &opts)));
+    assert!(invalid(certify(&three, 1.0, &robot, &limits)));
     for bad in [0.0, -1.0, f64::NAN] {
         let mut l = limits.clone();
         l.tool_a_max = bad;
-        assert!(invalid(certify(&spline, 1.0, &robot, &l, &opts)), "tool_a_max {bad}");
+        assert!(invalid(certify(&spline, 1.0, &robot, &l)), "tool_a_max {bad}");
         let mut l = limits.clone();
         l.tool_j_max = Some(bad);
-        assert!(invalid(certify(&spline, 1.0, &robot, &l, &opts)), "tool_j_max {bad}");
+        assert!(invalid(certify(&spline, 1.0, &robot, &l)), "tool_j_max {bad}");
         let mut l = limits.clone();
         l.joint.v_max[2] = bad;
-        assert!(invalid(certify(&spline, 1.0, &robot, &l, &opts)), "v_max {bad}");
-        let o = CertifyOptions { max_sample_dt: bad, ..opts };
-        assert!(invalid(certify(&spline, 1.0, &robot, &limits, &o)), "max_sample_dt {bad}");
+        assert!(invalid(certify(&spline, 1.0, &robot, &l)), "v_max {bad}");
     }
     let mut l = limits.clone();
     l.joint.a_max.pop();
-    assert!(invalid(certify(&spline, 1.0, &robot, &l, &opts)));
-    for o in [
-        CertifyOptions { tool_margin: -1e-3, ..opts },
-        CertifyOptions { tool_margin: f64::NAN, ..opts },
-        CertifyOptions { min_samples_per_span: 1, ..opts },
-        // 1e-13 s between samples over a few seconds: far more than MAX_TOOL_SAMPLES.
-        CertifyOptions { max_sample_dt: 1e-13, ..opts },
-    ] {
-        assert!(invalid(certify(&spline, 1.0, &robot, &limits, &o)), "{o:?}");
-    }
+    assert!(invalid(certify(&spline, 1.0, &robot, &l)));
     // Infinite tool limits are "none": ratio 0, never NaN.
     let free = Limits { tool_v_max: f64::INFINITY, tool_a_max: f64::INFINITY, ..limits.clone() };
-    let c = certify(&spline, 1.0, &robot, &free, &opts).unwrap();
+    let c = certify(&spline, 1.0, &robot, &free).unwrap();
     assert_eq!(ratio(&c, LimitKind::ToolSpeed), 0.0);
 }
 
@@ -400,14 +465,14 @@ fn certify_overflow_is_an_error_not_nan() {
     let knots: Vec<f64> = [vec![0.0; 6], vec![1e-3], vec![2e-3; 6]].concat();
     let cp: Vec<f64> = (0..7 * 4).map(|i| if (i / 4) % 2 == 0 { 1e308 } else { -1e308 }).collect();
     let spline = QuinticSpline::from_parts(knots, cp, 4).unwrap();
-    let r = certify(&spline, 1.0, &arm(), &unit_limits(4), &CertifyOptions::default());
+    let r = certify(&spline, 1.0, &arm(), &unit_limits(4));
     assert!(matches!(r, Err(PlanError::Internal { .. })), "{r:?}");
 }
 
-/// The tool pass takes the joint states at its samples from each span's polynomials (Horner on
+/// The tool pass takes the joint states at its jets from each span's polynomials (Horner on
 /// the coefficients from the span start's derivatives) instead of de Boor's evaluation: on the
 /// reference path's spline and on ringing random splines they agree within 1e-9 of each
-/// column's largest |S|, |S'|, |S''| (the monomial form could cancel; it does not here).
+/// column's largest |S| .. |S| (the monomial form could cancel; it does not here).
 #[test]
 fn span_polynomials_match_de_boor_at_the_tool_samples() {
     let mut rng = Rng(11);
@@ -423,22 +488,24 @@ fn span_polynomials_match_de_boor_at_the_tool_samples() {
         spline.eval_many_derivs(b, 5, &mut ends).unwrap();
         // Samples: 33 per span, both ends included, and the states by both methods.
         let mut times = Vec::new();
-        let mut horner = Vec::new();
+        let mut by_horner = Vec::new();
         for span in 0..spline.n_spans() {
             let (t0, h) = (b[span], b[span + 1] - b[span]);
             for i in 0..=32 {
                 let tau = h * (i as f64 / 32.0);
                 times.push(t0 + tau);
                 for j in 0..p {
-                    horner.push(eval_poly(&span_poly(&ends, nb, p, span, j), tau));
+                    let c: [f64; 6] = std::array::from_fn(|r| ends[(r * nb + span) * p + j] * INV_FACT[r]);
+                    let polys = derivative_polys(&c);
+                    by_horner.push(polys.map(|d| horner(&d, tau)));
                 }
             }
         }
         let m = times.len();
-        let mut vals = vec![0.0; 3 * m * p];
-        spline.eval_many_derivs(&times, 2, &mut vals).unwrap();
-        let mut scale = [[0.0f64; MAX_DOF]; 3];
-        for d in 0..3 {
+        let mut vals = vec![0.0; 5 * m * p];
+        spline.eval_many_derivs(&times, 4, &mut vals).unwrap();
+        let mut scale = [[0.0f64; MAX_DOF]; 5];
+        for d in 0..5 {
             for i in 0..m {
                 for j in 0..p {
                     scale[d][j] = scale[d][j].max(vals[(d * m + i) * p + j].abs());
@@ -448,9 +515,9 @@ fn span_polynomials_match_de_boor_at_the_tool_samples() {
         let mut worst = 0.0f64;
         for i in 0..m {
             for j in 0..p {
-                for d in 0..3 {
+                for d in 0..5 {
                     // At a span's last sample de Boor evaluates the next span (the same value).
-                    let err = (horner[i * p + j][d] - vals[(d * m + i) * p + j]).abs() / scale[d][j];
+                    let err = (by_horner[i * p + j][d] - vals[(d * m + i) * p + j]).abs() / scale[d][j];
                     worst = worst.max(err);
                 }
             }
@@ -462,18 +529,19 @@ fn span_polynomials_match_de_boor_at_the_tool_samples() {
 
 #[test]
 fn certify_in_parts_matches_serial() {
-    // Long enough for two parts; few samples per span so that the test stays quick.
+    // Long enough for two parts; tool limits far above the motion, so that the enclosures stay
+    // coarse and the test quick (the joints violate).
     let mut rng = Rng(11);
     let spline = random_spline(&mut rng, 2 * PARALLEL_MIN_SPANS + 5);
-    let limits = with_corridor(unit_limits(4), &spline);
-    let opts = CertifyOptions { max_sample_dt: f64::INFINITY, min_samples_per_span: 3, ..Default::default() };
+    let far = Limits { tool_v_max: 1e6, tool_a_max: 1e6, tool_j_max: Some(1e6), ..unit_limits(4) };
+    let corridor = with_corridor(far.clone(), &spline).corridor.unwrap();
+    let limits = far.with_corridor(corridor.points.clone(), 1e6);
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| certify(&spline, 1.0, &arm(), &limits, &opts).unwrap())
+        pool.install(|| certify(&spline, 1.0, &arm(), &limits).unwrap())
     };
     let (serial, parts) = (run(1), run(2));
-    // The same samples; their values can differ in the last bits (the kinematics run in
-    // batches, and a sample's place in its batch moves with the parts).
+    // The same spans, certified alike; the values may differ in the last bits.
     let same = |a: &Peak, b: &Peak| {
         (a.kind, a.joint, a.span) == (b.kind, b.joint, b.span)
             && (a.ratio - b.ratio).abs() <= 1e-12 * a.ratio
@@ -487,4 +555,27 @@ fn certify_in_parts_matches_serial() {
         assert!(same(a, b), "{a:?} {b:?}");
     }
     assert!(!serial.violations.is_empty(), "unit limits: the test needs violations to compare");
+}
+
+/// The Bernstein bound of `max |S^(r)|` on a span is never below the densest sampling of the
+/// derivative and, for these random quintics, within a factor 3 of it.
+#[test]
+fn derivative_bounds_enclose_the_span_polynomials() {
+    let mut rng = Rng(0xB0B5);
+    for _ in 0..2000 {
+        let c: [f64; 6] = std::array::from_fn(|_| rng.signed() * 10f64.powf(2.0 * rng.signed()));
+        let h = 10f64.powf(-3.0 * rng.uniform());
+        let polys = derivative_polys(&c);
+        for r in 1..=5 {
+            let sampled = (0..=2000)
+                .map(|i| {
+                    let tau = h * (i as f64 / 2000.0);
+                    if r < 5 { horner(&polys[r], tau).abs() } else { (120.0 * c[5]).abs() }
+                })
+                .fold(0.0, f64::max);
+            let bound = derivative_bound(&c, r, h);
+            assert!(bound >= sampled * (1.0 - 1e-12), "r {r}: bound {bound} < sampled {sampled}, c {c:?} h {h}");
+            assert!(bound <= 3.0 * sampled + 1e-300, "r {r}: bound {bound}, sampled {sampled}");
+        }
+    }
 }

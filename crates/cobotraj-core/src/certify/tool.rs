@@ -1,369 +1,376 @@
-//! The sampled tool pass of the certificate: the tool's speed, acceleration and (if limited)
-//! jerk norms and (if a corridor is given) its distance from the path at dense samples of every
-//! span, with the parabolic peak between samples and the safety margin (see the module docs of
-//! [`super`]).
+//! The enclosed tool pass of the certificate: on every span, an upper bound of the tool's speed,
+//! acceleration and (if limited) jerk norms and (if a corridor is given) its distance from the
+//! path that is provably not below the true maximum over the whole span (see the module docs of
+//! [`super`] and `docs/pages/certificate.md`).
+//!
+//! Per interval `[a, b]` (length `h`) of a span, with the exact jets at both ends
+//! ([`Robot::tool_jet`]) of a tool quantity `g = p^(k)` and of its derivative:
+//! * the cubic Hermite interpolant `H` of `g, g'` at `a, b` is the Bézier curve with control
+//!   points `g_a, g_a + h g'_a / 3, g_b - h g'_b / 3, g_b`; `|H|²` is a degree-6 polynomial whose
+//!   Bernstein coefficients (sums of dot products of the control points) bound it from above;
+//! * `|g - H| <= h⁴ / 384 max |g''''|` on `[a, b]` (Hermite's remainder: the divided difference
+//!   is an average of `g''''` with non-negative weights, so it holds for vectors in the norm);
+//! * `max |g''''| = max |p^(k+4)| <= R B_(k+4)(s_1, .., s_5)`: `R` the reach bound
+//!   ([`Robot::reach_bound`]), `B` the complete Bell polynomial (Faà di Bruno), `s_r` the sum
+//!   over the joints of a Bernstein bound of `max |q_j^(r)|` on the span (0 for `r > 5`: the
+//!   joints are quintics).
+//!
+//! For the distance from the corridor the same curve (position and velocity) is bounded by the
+//! largest distance of its control points from one of the span's segments (the distance from a
+//! convex set is convex) plus the remainder with `B_4`. An interval is bisected while a bound is
+//! further above the larger of its two end values (true values, so a lower bound of the
+//! maximum) than `allowed_gap` lets it be, at most
+//! [`MAX_BISECTIONS`] deep and [`MAX_SPAN_JETS`] jets per span. Every ratio then gets
+//! [`ENCLOSURE_ROUNDING`] for the floating-point rounding.
 
-use super::{intervals, CertifyOptions, LimitKind, Limits, Peak, Tally, INV_FACT};
+use super::roots::horner;
+use super::{LimitKind, Limits, Peak, Tally, INV_FACT};
 use crate::bspline::QuinticSpline;
 use crate::error::{PlanError, Result};
-use crate::kinematics::{Robot, MAX_DOF};
-use crate::tolerances::JERK_FD_REL;
+use crate::kinematics::{PointJet, Robot, JET_LEN, MAX_DOF};
+use crate::path::{distance_to_segment_sq, Point};
+use crate::tolerances::{
+    ENCLOSURE_ABS_GAP, ENCLOSURE_GAP, ENCLOSURE_REL_GAP, ENCLOSURE_ROUNDING, ENCLOSURE_TIGHT_FROM, MAX_BISECTIONS,
+    MAX_SPAN_JETS,
+};
 
-/// Samples per chunk of the tool pass.
-const TOOL_CHUNK_SAMPLES: usize = 4096;
+/// The tool quantities in the order of the tracks: their limit kinds and time orders `k`
+/// (the quantity is `p^(k)`; the deviation is a distance of `p`).
+const KINDS: [(LimitKind, usize); 4] = [
+    (LimitKind::ToolSpeed, 1),
+    (LimitKind::ToolAcceleration, 2),
+    (LimitKind::ToolJerk, 3),
+    (LimitKind::PathDeviation, 0),
+];
 
+/// `C(3, i) C(3, j) / C(6, i + j)`: the degree-6 Bernstein coefficients of `|B|²` for the
+/// cubic Bézier curve `B` with control points `P_0..P_3` are `sum_(i+j=k) W[i][j] P_i . P_j`.
+const W: [[f64; 4]; 4] = [
+    [1.0, 0.5, 0.2, 0.05],
+    [0.5, 0.6, 0.45, 0.2],
+    [0.2, 0.45, 0.6, 0.5],
+    [0.05, 0.2, 0.5, 1.0],
+];
 
-/// One tool sample: spline time and value (scaled units).
-#[derive(Debug, Clone, Copy, Default)]
-struct Sample {
-    t: f64,
-    f: f64,
+/// One end of an interval: its local time in the span and the tool's jet there.
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    tau: f64,
+    jet: PointJet,
 }
 
-/// The running maximum of one tool quantity along the stream of samples, with the parabolic
-/// peak at every sample that is a local maximum of its two neighbours — also across a
-/// breakpoint, where the sharp corners put the peaks (the two neighbours then lie in different
-/// spans, at different spacings; the peak goes to the span its vertex lies in). A span's
-/// maximum is therefore complete only one sample after its end: it waits in `pending`.
-#[derive(Debug, Clone, Copy, Default)]
-struct Track {
-    /// The current span's maximum so far.
-    current: Option<Sample>,
-    /// The previous span's maximum, while the sample after its end is awaited.
-    pending: Option<Sample>,
-    /// The last two samples (valid once `seen >= 2`).
-    prev: [Sample; 2],
-    seen: usize,
-    /// `prev[1]` is a span's end (and the next span's start).
-    prev_is_boundary: bool,
+/// One quantity on one interval, as ratios to its limit: the upper bound, the larger of the two
+/// end values (true values: a lower bound of the maximum), and whether that is the later end.
+#[derive(Debug, Clone, Copy)]
+struct Enclosure {
+    bound: f64,
+    ends: f64,
+    later: bool,
 }
 
-impl Track {
-    /// Feed the next sample; `boundary`: it ends the current span (and starts the next, unless
-    /// it is the final end). Returns the previous span's maximum once it is complete.
-    fn feed(&mut self, x: Sample, boundary: bool) -> Option<Sample> {
-        let (a, b) = (self.prev[0], self.prev[1]);
-        if self.seen >= 2 && b.f >= a.f && b.f >= x.f {
-            if let Some((peak, t_vertex)) = parabola_peak(&a, &b, &x) {
-                let peak = Sample { f: peak, ..b };
-                if self.prev_is_boundary && t_vertex < b.t {
-                    offer(&mut self.pending, peak);
-                } else {
-                    offer(&mut self.current, peak);
-                }
-            }
-        }
-        let done = if self.prev_is_boundary { self.pending.take() } else { None };
-        offer(&mut self.current, x);
-        if boundary {
-            // x is also the first sample of the next span.
-            self.pending = self.current.replace(x);
-        }
-        self.prev = [b, x];
-        self.seen += 1;
-        self.prev_is_boundary = boundary;
-        done
-    }
+/// The largest bound of one quantity on the current span and where.
+#[derive(Debug, Clone, Copy)]
+struct Best {
+    ratio: f64,
+    tau: f64,
 }
 
-/// Keep the larger of `best` and `x` (samples are checked finite before they are fed).
-fn offer(best: &mut Option<Sample>, x: Sample) {
-    if best.is_none_or(|b| x.f > b.f) {
-        *best = Some(x);
-    }
-}
-
-/// The vertex of the parabola through three samples whose middle one is the largest: its value
-/// and time, or `None` if the three are collinear (flat). Third-order accurate in the spacing,
-/// no extra evaluations.
-fn parabola_peak(a: &Sample, b: &Sample, c: &Sample) -> Option<(f64, f64)> {
-    let (h1, h2) = (b.t - a.t, c.t - b.t);
-    if h1 <= 0.0 || h2 <= 0.0 {
-        // Samples of a span far shorter than an ulp of its time, merged by rounding.
-        return None;
-    }
-    let (d1, d2) = ((b.f - a.f) / h1, (c.f - b.f) / h2);
-    // f(t) = f_b + g (t - t_b) + k (t - t_b)^2, k < 0 since d1 >= 0 >= d2.
-    let k = (d2 - d1) / (h1 + h2);
-    if k.is_nan() || k >= 0.0 {
-        return None;
-    }
-    let g = (d1 * h2 + d2 * h1) / (h1 + h2);
-    let (peak, t_vertex) = (b.f - g * g / (4.0 * k), b.t - g / (2.0 * k));
-    (peak.is_finite() && t_vertex.is_finite()).then_some((peak, t_vertex))
-}
-
-/// One span's joint polynomials in local time `tau = t - t_span`, per column: the ascending
-/// coefficients of `S`, `S'` and `S''` (`c[d][r] = S^(r+d)(t_span+) / r!`, `r = 0..5-d`, unused
-/// entries 0), taken from the span start's derivatives that the joint pass evaluates anyway.
-pub(super) type SpanPoly = [[f64; 6]; 3];
-
-/// The polynomials of span `k` of a chunk (`ends`: six derivative blocks of `nb x p`), column `j`.
-#[inline]
-pub(super) fn span_poly(ends: &[f64], nb: usize, p: usize, k: usize, j: usize) -> SpanPoly {
-    let d = |r: usize| ends[(r * nb + k) * p + j];
-    std::array::from_fn(|lv| std::array::from_fn(|r| if r + lv < 6 { d(r + lv) * INV_FACT[r] } else { 0.0 }))
-}
-
-/// `S`, `S'`, `S''` of one column at local time `tau` (Horner on each).
-#[inline]
-pub(super) fn eval_poly(c: &SpanPoly, tau: f64) -> [f64; 3] {
-    [
-      ((((c[0][5] * tau + c[0][4]) * tau + c[0][3]) * tau + c[0][2]) * tau + c[0][1]) * tau + c[0][0],
-      (((c[1][4] * tau + c[1][3]) * tau + c[1][2]) * tau + c[1][1]) * tau + c[1][0],
-      ((c[2][3] * tau + c[2][2]) * tau + c[2][1]) * tau + c[2][0],
-    ]
-}
-
-/// The tool limits, sampled span by span (see the module docs), fed one chunk of spans at a
-/// time by the joint pass (which has just evaluated the chunk's breakpoint derivatives). The
-/// joint states at the samples come from each span's polynomials (Horner, exact to rounding:
-/// the tests compare them with de Boor's evaluation), the tool's motion from one kinematic
-/// pass per sample ([`Robot::tool_motion_into`]) into reused buffers.
+/// The tool limits, enclosed span by span (module docs), fed one chunk of spans at a time by
+/// the joint pass (which has just evaluated the chunk's breakpoint derivatives, from which each
+/// span's polynomials come).
 pub(super) struct ToolPass<'a> {
     robot: &'a Robot,
     b: &'a [f64],
     p: usize,
     s: f64,
     limits: &'a Limits,
-    opts: &'a CertifyOptions,
-    margin: f64,
-    with_jerk: bool,
-    /// Which of the tracks (speed, acceleration, jerk, deviation) are certified.
+    /// Which of the quantities (speed, acceleration, jerk, deviation) are certified.
     active: [bool; 4],
-    tracks: [Track; 4],
-    /// The span the samples fed so far belong to.
-    current: usize,
-    /// One past the last span sampled (the spline's, or a part's plus one).
-    pub(super) end: usize,
-    // The batch of samples awaiting the kinematics: spline times, spans (the final end is
-    // tagged n_spans), joint states q, qd, qdd (each `m x p`), for the jerk the states at
-    // `t ± step` and the steps; and the kinematics' outputs.
-    times: Vec<f64>,
-    tags: Vec<usize>,
-    state: [Vec<f64>; 3],
-    shifted: [Vec<f64>; 6],
-    steps: Vec<f64>,
-    pos: Vec<[f64; 3]>,
-    vel: Vec<[f64; 3]>,
-    acc: Vec<[f64; 3]>,
-    acc_plus: Vec<[f64; 3]>,
-    acc_minus: Vec<[f64; 3]>,
-    scratch: Vec<[f64; 3]>,
+    /// `1 / (s^k limit)`: a bound in the spline's time to a ratio.
+    inv: [f64; 4],
+    /// The highest jet order the active quantities need (3, or 4 with the jerk).
+    order: usize,
+    reach: f64,
+    stack: Vec<(Node, Node, usize)>,
 }
 
 impl<'a> ToolPass<'a> {
-    /// The pass over spans `start..end`.
-    pub(super) fn new(
-        spline: &'a QuinticSpline,
-        s: f64,
-        robot: &'a Robot,
-        limits: &'a Limits,
-        opts: &'a CertifyOptions,
-        start: usize,
-        end: usize,
-    ) -> Self {
-        let b = spline.breakpoints();
-        let mut pass = ToolPass {
+    /// The pass for `spline` at time scale `s`.
+    pub(super) fn new(spline: &'a QuinticSpline, s: f64, robot: &'a Robot, limits: &'a Limits) -> Self {
+        let with_jerk = limits.tool_j_max.is_some();
+        let limit = [
+            limits.tool_v_max,
+            limits.tool_a_max,
+            limits.tool_j_max.unwrap_or(f64::INFINITY),
+            limits.corridor.as_ref().map_or(f64::INFINITY, |c| c.tolerance),
+        ];
+        ToolPass {
             robot,
-            b,
+            b: spline.breakpoints(),
             p: spline.columns(),
             s,
             limits,
-            opts,
-            margin: 1.0 + opts.tool_margin,
-            with_jerk: limits.tool_j_max.is_some(),
-            active: [true, true, limits.tool_j_max.is_some(), limits.corridor.is_some()],
-            tracks: [Track::default(); 4],
-            current: start,
-            end,
-            times: Vec::new(),
-            tags: Vec::new(),
-            state: Default::default(),
-            shifted: Default::default(),
-            steps: Vec::new(),
-            pos: Vec::new(),
-            vel: Vec::new(),
-            acc: Vec::new(),
-            acc_plus: Vec::new(),
-            acc_minus: Vec::new(),
-            scratch: Vec::new(),
-        };
-        let total: f64 = (start..end).map(|k| intervals(b, s, opts, k)).sum::<f64>() + 1.0;
-        let cap = (total as usize).min(TOOL_CHUNK_SAMPLES);
-        let p = pass.p;
-        pass.times.reserve(cap);
-        pass.tags.reserve(cap);
-        for v in &mut pass.state {
-            v.reserve(cap * p);
+            active: [true, true, with_jerk, limits.corridor.is_some()],
+            inv: std::array::from_fn(|q| 1.0 / (s.powi(KINDS[q].1 as i32) * limit[q])),
+            order: if with_jerk { 4 } else { 3 },
+            reach: robot.reach_bound(),
+            stack: Vec::new(),
         }
-        if pass.with_jerk {
-            for v in &mut pass.shifted {
-                v.reserve(cap * p);
-            }
-            pass.steps.reserve(cap);
-        }
-        pass
     }
 
-
-    /// Sample spans `s0..s1`, whose start derivatives 0..5 are rows `0..s1-s0` of `ends` (six
+    /// Enclose spans `s0..s1`, whose start derivatives 0..5 are rows `0..s1-s0` of `ends` (six
     /// blocks of `nb x p`).
     pub(super) fn spans(&mut self, s0: usize, s1: usize, ends: &[f64], nb: usize, tally: &mut Tally) -> Result<()> {
         let p = self.p;
-        let mut polys = [[[0.0; 6]; 3]; MAX_DOF];
+        // polys[j][r]: the ascending coefficients of S_j^(r) in local time, r = 0..=4.
+        let mut polys = [[[0.0; 6]; JET_LEN]; MAX_DOF];
         for (k, span) in (s0..s1).enumerate() {
+            let h = self.b[span + 1] - self.b[span];
+            let mut sums = [0.0; 8];
             for (j, poly) in polys.iter_mut().enumerate().take(p) {
-                *poly = span_poly(ends, nb, p, k, j);
+                let c: [f64; 6] = std::array::from_fn(|r| ends[(r * nb + k) * p + j] * INV_FACT[r]);
+                *poly = derivative_polys(&c);
+                for (r, sum) in sums.iter_mut().enumerate().take(6).skip(1) {
+                    *sum += derivative_bound(&c, r, h);
+                }
             }
-            let (t0, h) = (self.b[span], self.b[span + 1] - self.b[span]);
-            let n = intervals(self.b, self.s, self.opts, span) as usize;
-            let step = JERK_FD_REL * h;
-            for i in 0..n {
-                let tau = h * (i as f64 / n as f64);
-                self.push(t0 + tau, span, tau, step, &polys[..p], tally)?;
-            }
-            if span == self.end - 1 {
-                self.push(self.b[self.end], self.end, h, step, &polys[..p], tally)?;
-            }
+            let bell = bell(&sums);
+            self.span(span, h, &polys[..p], &bell, tally)?;
         }
         Ok(())
     }
 
-    /// Queue one sample (spline time `t`, span tag, local time `tau` on `polys`' span).
-    #[inline]
-    fn push(&mut self, t: f64, tag: usize, tau: f64, step: f64, polys: &[SpanPoly], tally: &mut Tally) -> Result<()> {
-        self.times.push(t);
-        self.tags.push(tag);
-        for c in polys {
-            let [q, qd, qdd] = eval_poly(c, tau);
-            self.state[0].push(q);
-            self.state[1].push(qd);
-            self.state[2].push(qdd);
-        }
-        if self.with_jerk {
-            // The span's own quintic at t ± step (also past its ends), as the Taylor expansion.
-            self.steps.push(step);
-            for (half, d) in [(0, step), (3, -step)] {
-                for c in polys {
-                    let x = eval_poly(c, tau + d);
-                    for l in 0..3 {
-                        self.shifted[half + l].push(x[l]);
+    /// One span of length `h` (spline time) with its joint polynomials and Bell bounds.
+    fn span(&mut self, span: usize, h: f64, polys: &[[[f64; 6]; JET_LEN]], bell: &[f64; 8], tally: &mut Tally) -> Result<()> {
+        // The remainder constant of each quantity, R B_(k+4) (spline time). The span starts as
+        // one interval: bisection goes only where a bound matters.
+        let rem: [f64; 4] = std::array::from_fn(|q| self.reach * bell[KINDS[q].1 + 4]);
+        let mut best = [Best { ratio: f64::NEG_INFINITY, tau: 0.0 }; 4];
+        let mut jets = 2;
+        self.stack.push((self.node(polys, 0.0), self.node(polys, h), 0));
+        while let Some((a, b, depth)) = self.stack.pop() {
+            let bounds = self.bounds(span, &a, &b, &rem);
+            let loose = bounds.iter().enumerate().any(|(q, e)| e.bound - e.ends > allowed_gap(q, e.bound, e.ends));
+            if loose && depth < MAX_BISECTIONS && jets < MAX_SPAN_JETS {
+                let mid = self.node(polys, 0.5 * (a.tau + b.tau));
+                jets += 1;
+                // Left first: the stack pops the last pushed.
+                self.stack.push((mid, b, depth + 1));
+                self.stack.push((a, mid, depth + 1));
+            } else {
+                for (bq, e) in best.iter_mut().zip(bounds) {
+                    // NaN is kept so that the span's check reports it.
+                    if e.bound > bq.ratio || e.bound.is_nan() {
+                        *bq = Best { ratio: e.bound, tau: if e.later { b.tau } else { a.tau } };
                     }
                 }
             }
         }
-        if self.times.len() >= TOOL_CHUNK_SAMPLES {
-            self.flush(tally)?;
-        }
-        Ok(())
-    }
-
-    /// Run the kinematics on the queued samples and feed them to the tracks.
-    fn flush(&mut self, tally: &mut Tally) -> Result<()> {
-        let m = self.times.len();
-        if m == 0 {
-            return Ok(());
-        }
-        let (s, s2, s3) = (self.s, self.s * self.s, self.s * self.s * self.s);
-        self.pos.resize(m, [0.0; 3]);
-        self.vel.resize(m, [0.0; 3]);
-        self.acc.resize(m, [0.0; 3]);
-        let [q, qd, qdd] = &self.state;
-        self.robot.tool_motion_into(q, qd, qdd, &mut self.pos, &mut self.vel, &mut self.acc);
-        if self.with_jerk {
-            self.acc_plus.resize(m, [0.0; 3]);
-            self.acc_minus.resize(m, [0.0; 3]);
-            self.scratch.resize(2 * m, [0.0; 3]);
-            let [qp, qdp, qddp, qm, qdm, qddm] = &self.shifted;
-            let (sp, sv) = self.scratch.split_at_mut(m);
-            self.robot.tool_motion_into(qp, qdp, qddp, sp, sv, &mut self.acc_plus);
-            self.robot.tool_motion_into(qm, qdm, qddm, sp, sv, &mut self.acc_minus);
-        }
-        for i in 0..m {
-            let (vel, acc) = (self.vel[i], self.acc[i]);
-            let v = [vel[0] / s, vel[1] / s, vel[2] / s];
-            let a = [acc[0] / s2, acc[1] / s2, acc[2] / s2];
-            let t = self.times[i];
-            let mut samples = [
-                Sample { t, f: norm(&v) },
-                Sample { t, f: norm(&a) },
-                Sample::default(),
-                Sample::default(),
-            ];
-            if let Some(c) = &self.limits.corridor {
-                samples[3] = Sample { t, f: c.deviation(self.tags[i], &self.pos[i]) };
-            }
-            if self.with_jerk {
-                let (plus, minus) = (self.acc_plus[i], self.acc_minus[i]);
-                let inv = 1.0 / (2.0 * self.steps[i] * s3);
-                let jv = [(plus[0] - minus[0]) * inv, (plus[1] - minus[1]) * inv, (plus[2] - minus[2]) * inv];
-                samples[2] = Sample { t, f: norm(&jv), ..Sample::default() };
-            }
-            if samples.iter().any(|x| !x.f.is_finite()) {
+        let t0 = self.b[span];
+        for (q, bq) in best.iter().enumerate().filter(|(q, _)| self.active[*q]) {
+            if !bq.ratio.is_finite() {
                 return Err(PlanError::internal(format!(
-                    "certify: a tool quantity at t = {} s is not finite",
-                    s * t
+                    "certify: the {} bound on span {span} is not finite",
+                    KINDS[q].0.name()
                 )));
             }
-            // The first sample of a new span (or the final end) also ends the current one.
-            let boundary = self.tags[i] != self.current;
-            let mut done = [None; 4];
-            for (((tr, &x), d), _) in self.tracks.iter_mut().zip(&samples).zip(&mut done).zip(self.active).filter(|t| t.1) {
-                *d = tr.feed(x, boundary);
-            }
-            if done[0].is_some() {
-                finish_tool_span(self.current - 1, &done, s, self.limits, self.margin, tally);
-            }
-            if boundary {
-                self.current = self.tags[i];
-            }
-        }
-        self.times.clear();
-        self.tags.clear();
-        self.steps.clear();
-        for v in self.state.iter_mut().chain(self.shifted.iter_mut()) {
-            v.clear();
+            tally.offer(Peak {
+                kind: KINDS[q].0,
+                joint: None,
+                span,
+                time: self.s * (t0 + bq.tau),
+                // An infinite limit (none) has ratio 0.
+                ratio: if self.inv[q] > 0.0 { bq.ratio + ENCLOSURE_ROUNDING } else { 0.0 },
+            });
         }
         Ok(())
     }
 
-    /// After the last span: the last batch, and the last span's maximum, which waits for a
-    /// sample after the final end that never comes.
-    pub(super) fn finish(mut self, tally: &mut Tally) -> Result<()> {
-        self.flush(tally)?;
-        let last: [Option<Sample>; 4] = std::array::from_fn(|k| self.tracks[k].pending.take());
-        finish_tool_span(self.end - 1, &last, self.s, self.limits, self.margin, tally);
-        Ok(())
+    /// The jet of the tool at local time `tau` of the span.
+    #[inline]
+    fn node(&self, polys: &[[[f64; 6]; JET_LEN]], tau: f64) -> Node {
+        let mut q = [[0.0; JET_LEN]; MAX_DOF];
+        for (qj, pj) in q.iter_mut().zip(polys) {
+            for r in 0..=self.order {
+                qj[r] = horner(&pj[r], tau);
+            }
+        }
+        Node { tau, jet: self.robot.tool_jet(&q[..self.p], self.order) }
+    }
+
+    /// The enclosure of every active quantity on `[a, b]` (inactive ones: `-inf`).
+    #[inline]
+    fn bounds(&self, span: usize, a: &Node, b: &Node, rem: &[f64; 4]) -> [Enclosure; 4] {
+        let h = b.tau - a.tau;
+        let h4 = h * h * h * h / 384.0;
+        let none = Enclosure { bound: f64::NEG_INFINITY, ends: f64::NEG_INFINITY, later: false };
+        let mut out = [none; 4];
+        for q in (0..3).filter(|&q| self.active[q]) {
+            let k = KINDS[q].1;
+            let (g0, g1) = (&a.jet[k], &b.jet[k]);
+            let (d0, d1) = (&a.jet[k + 1], &b.jet[k + 1]);
+            let c = [*g0, axpy(h / 3.0, d0, g0), axpy(-h / 3.0, d1, g1), *g1];
+            let hull = bernstein_norm_sq_max(&c).sqrt();
+            let (e0, e1) = (norm(g0), norm(g1));
+            out[q] = Enclosure { bound: (hull + h4 * rem[q]) * self.inv[q], ends: e0.max(e1) * self.inv[q], later: e1 > e0 };
+        }
+        if let Some(corridor) = self.limits.corridor.as_ref().filter(|_| self.active[3]) {
+            let pts = &corridor.points;
+            let last = pts.len() - 2;
+            let (lo, hi) = (span.min(last).saturating_sub(1), (span + 1).min(last));
+            let (x0, x1) = (&a.jet[0], &b.jet[0]);
+            let c = [*x0, axpy(h / 3.0, &a.jet[1], x0), axpy(-h / 3.0, &b.jet[1], x1), *x1];
+            let (e0, e1) = (corridor.deviation(span, x0), corridor.deviation(span, x1));
+            let hull = deviation_hull(&c, [e0, e1], &pts[lo..=hi + 1], self.inv[3], CORRIDOR_SPLITS);
+            out[3] = Enclosure { bound: (hull + h4 * rem[3]) * self.inv[3], ends: e0.max(e1) * self.inv[3], later: e1 > e0 };
+        }
+        out
     }
 }
 
-/// Hand one span's tool maxima (`None` for a limit not certified) to the tally.
-fn finish_tool_span(
-    span: usize,
-    maxima: &[Option<Sample>; 4],
-    s: f64,
-    limits: &Limits,
-    margin: f64,
-    tally: &mut Tally,
-) {
-    let kinds = [
-        (LimitKind::ToolSpeed, limits.tool_v_max),
-        (LimitKind::ToolAcceleration, limits.tool_a_max),
-        (LimitKind::ToolJerk, limits.tool_j_max.unwrap_or(f64::INFINITY)),
-        (LimitKind::PathDeviation, limits.corridor.as_ref().map_or(f64::INFINITY, |c| c.tolerance)),
-    ];
-    for (best, (kind, limit)) in maxima.iter().zip(kinds) {
-        if let Some(best) = best {
-            tally.offer(Peak {
-                kind,
-                joint: None,
-                span,
-                time: s * best.t,
-                ratio: best.f / limit * margin,
-            });
+/// How far an interval's bound of quantity `q` may stay above its end values (ratios): for the
+/// timed limits near and above the limit [`ENCLOSURE_GAP`] of it (of the value, above it), the
+/// binding limit's headroom; otherwise, and always for the deviation (which no time scale
+/// changes, so nothing is compressed against it), a share [`ENCLOSURE_REL_GAP`] of the value,
+/// and never less than [`ENCLOSURE_ABS_GAP`] of the limit (a quantity through zero would
+/// otherwise be bisected to the end).
+#[inline]
+fn allowed_gap(q: usize, bound: f64, ends: f64) -> f64 {
+    if bound > ENCLOSURE_TIGHT_FROM && KINDS[q].1 > 0 {
+        ENCLOSURE_GAP * ends.max(1.0)
+    } else {
+        (ENCLOSURE_REL_GAP * ends).max(ENCLOSURE_ABS_GAP)
+    }
+}
+
+/// Halvings of a position curve's control polygon (without new jets) when its bound on the
+/// distance from the corridor is loose: where the tool passes a vertex of the polyline the
+/// nearest segment changes, and a polygon measured against one segment overshoots by the
+/// distance travelled past the vertex. Each halving halves that.
+const CORRIDOR_SPLITS: usize = 10;
+
+/// An upper bound (mm) of the distance from the polyline `pts` (2 to 4 points) of the cubic
+/// Bézier curve with control points `c`, whose ends are `ends` (mm) from it: of the segments, the
+/// least largest distance of a control point (the curve lies in their hull, the distance from a
+/// segment is convex). Where that is further above the end values than [`allowed_gap`] lets it
+/// be (`inv`: mm to ratio), the curve is halved (de Casteljau) and each half bounded on its own,
+/// `splits` deep.
+fn deviation_hull(c: &[[f64; 3]; 4], ends: [f64; 2], pts: &[Point], inv: f64, splits: usize) -> f64 {
+    let bound = pts
+        .windows(2)
+        .map(|s| c.iter().map(|x| distance_to_segment_sq(x, &s[0], &s[1])).fold(0.0, f64::max))
+        .fold(f64::INFINITY, f64::min)
+        .sqrt();
+    let end = ends[0].max(ends[1]);
+    if splits == 0 || (bound - end) * inv <= allowed_gap(3, bound * inv, end * inv) {
+        return bound;
+    }
+    let mid = |a: &[f64; 3], b: &[f64; 3]| [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])];
+    let (p01, p12, p23) = (mid(&c[0], &c[1]), mid(&c[1], &c[2]), mid(&c[2], &c[3]));
+    let (p012, p123) = (mid(&p01, &p12), mid(&p12, &p23));
+    let m = mid(&p012, &p123);
+    let at_m = pts.windows(2).map(|s| distance_to_segment_sq(&m, &s[0], &s[1])).fold(f64::INFINITY, f64::min).sqrt();
+    let left = deviation_hull(&[c[0], p01, p012, m], [ends[0], at_m], pts, inv, splits - 1);
+    let right = deviation_hull(&[m, p123, p23, c[3]], [at_m, ends[1]], pts, inv, splits - 1);
+    left.max(right)
+}
+
+/// The ascending coefficients of `S^(r)`, `r = 0..=4`, of the quintic with ascending
+/// coefficients `c` (entries past the degree 0).
+pub(super) fn derivative_polys(c: &[f64; 6]) -> [[f64; 6]; JET_LEN] {
+    let mut out = [[0.0; 6]; JET_LEN];
+    out[0] = *c;
+    for r in 1..JET_LEN {
+        for i in 0..6 - r {
+            out[r][i] = out[r - 1][i + 1] * (i + 1) as f64;
         }
     }
+    out
+}
+
+/// `C(k, i) / C(m, i)` for `i <= k <= m <= 4`: the monomial-to-Bernstein weights of degree `m`.
+const TO_BERNSTEIN: [[[f64; 5]; 5]; 5] = {
+    let mut t = [[[0.0; 5]; 5]; 5];
+    let mut m = 0;
+    while m < 5 {
+        let mut k = 0;
+        while k <= m {
+            let mut i = 0;
+            while i <= k {
+                t[m][k][i] = binomial(k, i) / binomial(m, i);
+                i += 1;
+            }
+            k += 1;
+        }
+        m += 1;
+    }
+    t
+};
+
+const fn binomial(n: usize, k: usize) -> f64 {
+    let mut c = 1.0;
+    let mut i = 0;
+    while i < k {
+        c = c * (n - i) as f64 / (i + 1) as f64;
+        i += 1;
+    }
+    c
+}
+
+/// An upper bound of `max |S^(r)|` on `[0, h]`, `1 <= r <= 5`, for the quintic with ascending
+/// coefficients `c` (local time): the largest Bernstein coefficient of `S^(r)` on the interval
+/// (its graph lies in the convex hull of its control points).
+pub(super) fn derivative_bound(c: &[f64; 6], r: usize, h: f64) -> f64 {
+    const FACT: [f64; 6] = [1.0, 1.0, 2.0, 6.0, 24.0, 120.0];
+    let m = 5 - r;
+    // S^(r)(h u) = sum_i e_i u^i
+    let mut e = [0.0; 5];
+    let mut hp = 1.0;
+    for (i, ei) in e.iter_mut().enumerate().take(m + 1) {
+        *ei = c[i + r] * FACT[i + r] / FACT[i] * hp;
+        hp *= h;
+    }
+    let w = &TO_BERNSTEIN[m];
+    (0..=m).map(|k| (0..=k).map(|i| w[k][i] * e[i]).sum::<f64>().abs()).fold(0.0, f64::max)
+}
+
+/// The complete Bell polynomials `B_0..B_7` of `s_1..s_7` (`s[0]` unused):
+/// `B_(n+1) = sum_i C(n, i) B_(n-i) s_(i+1)`. With `s_r` bounds of the joints' `|q^(r)|_1`,
+/// `R B_n` bounds `|p^(n)|` (Faà di Bruno).
+pub(crate) fn bell(s: &[f64; 8]) -> [f64; 8] {
+    let mut b = [0.0; 8];
+    b[0] = 1.0;
+    for n in 0..7 {
+        let mut c = 1.0; // C(n, i)
+        let mut sum = 0.0;
+        for i in 0..=n {
+            sum += c * b[n - i] * s[i + 1];
+            c = c * (n - i) as f64 / (i + 1) as f64;
+        }
+        b[n + 1] = sum;
+    }
+    b
+}
+
+/// The largest degree-6 Bernstein coefficient of `|B(t)|²` for the cubic Bézier curve with
+/// control points `c`: at least `max |B|²` on the interval.
+#[inline]
+fn bernstein_norm_sq_max(c: &[[f64; 3]; 4]) -> f64 {
+    let mut coef = [0.0; 7];
+    for i in 0..4 {
+        for j in i..4 {
+            let w = if i == j { W[i][j] } else { 2.0 * W[i][j] };
+            coef[i + j] += w * dot(&c[i], &c[j]);
+        }
+    }
+    // The sum over i + j = k of C(3,i)C(3,j) is C(6,k), so the weights of each coefficient sum
+    // to 1: the coefficients are averages of dot products.
+    coef.iter().copied().fold(0.0, f64::max)
+}
+
+#[inline]
+fn axpy(a: f64, x: &[f64; 3], y: &[f64; 3]) -> [f64; 3] {
+    [y[0] + a * x[0], y[1] + a * x[1], y[2] + a * x[2]]
 }
 
 #[inline]

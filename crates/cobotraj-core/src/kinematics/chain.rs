@@ -68,6 +68,24 @@ impl LinkConst {
         }
     }
 
+    /// `(a, d)` (mm).
+    #[inline]
+    pub(crate) fn a_d(&self) -> (f64, f64) {
+        (self.a, self.d)
+    }
+
+    /// `(cos alpha, sin alpha)`.
+    #[inline]
+    pub(crate) fn cos_sin_alpha(&self) -> (f64, f64) {
+        (self.ca, self.sa)
+    }
+
+    /// The joint angle's offset (rad).
+    #[inline]
+    pub(crate) fn offset(&self) -> f64 {
+        self.offset
+    }
+
     /// The link transform for joint angle `q` (the row's offset is added here).
     /// Standard: `RotZ(theta) TransZ(d) TransX(a) RotX(alpha)`;
     /// modified (Craig): `RotX(alpha_(i-1)) TransX(a_(i-1)) RotZ(theta_i) TransZ(d_i)`.

@@ -10,6 +10,7 @@
 //! | `robot.rs` | the model: D-H rows, joint limits, tool and base, their checks; the paper arm's constructor |
 //! | `chain.rs` | the forward pass: link transforms, joint axes, Jacobian columns, `Jdot·qdot` |
 //! | `forward.rs` | FK, Jacobian, tool velocities and accelerations, `J^+ v` |
+//! | `jet.rs` | the tool point's exact time derivatives up to snap, and the reach bound of its partial derivatives |
 //! | `inverse.rs` | IK along a path (seeded point to point), the reach test, the errors naming the index |
 //! | `paper_arm.rs` | the paper arm's closed form (pen pitch held, both elbows, branch continuity) |
 //! | `dls.rs` | numerical IK of any chain: damped least squares with the ranges projected |
@@ -36,11 +37,13 @@ mod chain;
 mod dls;
 mod forward;
 mod inverse;
+mod jet;
 mod paper_arm;
 mod robot;
 #[cfg(test)]
 mod tests;
 
+pub use jet::{PointJet, JET_LEN};
 pub use inverse::{IkMethod, IkOptions, IkSolution, IK_MAX_ITERATIONS};
 pub use paper_arm::{PaperArm, PAPER_A2_MM, PAPER_A3_MM, PAPER_A4_MM, PAPER_D1_MM, PAPER_PEN_MM};
 pub use robot::{check_dh_table, check_transform, isometry_from_matrix, Convention, DhLink, JointLimits, Robot, MAX_DOF};

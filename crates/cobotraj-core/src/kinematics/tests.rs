@@ -816,3 +816,75 @@ fn tool_motion_into_matches_the_validating_batches_and_the_closed_form_the_chain
         }
     }
 }
+
+/// The joints' jets of the polynomial `q(t) = sum_r c_r t^r / r!` (degree 4) at time `t`.
+fn poly_jet(c: &[[f64; JET_LEN]], t: f64) -> Vec<[f64; JET_LEN]> {
+    const F: [f64; JET_LEN] = [1.0, 1.0, 2.0, 6.0, 24.0];
+    c.iter()
+        .map(|cj| std::array::from_fn(|r| (r..JET_LEN).map(|k| cj[k] * t.powi((k - r) as i32) / F[k - r]).sum()))
+        .collect()
+}
+
+#[test]
+fn tool_jets_match_the_motion_and_central_differences_in_both_conventions() {
+    let mut rng = Rng(0x5eed_0f_1e75);
+    for robot in [Robot::paper_arm(60.0).unwrap(), Robot::paper_arm_with_pitch(0.0, 0.3).unwrap(), ur5(), iiwa(), craig_chain()] {
+        let n = robot.dof();
+        for _ in 0..200 {
+            let q0 = rng.config(&robot);
+            let c: Vec<[f64; JET_LEN]> = (0..n)
+                .map(|j| std::array::from_fn(|r| if r == 0 { q0[j] } else { rng.uniform(-2.0, 2.0) }))
+                .collect();
+            let jet = robot.tool_jet(&poly_jet(&c, 0.0), 4);
+            let (q, qd, qdd): (Vec<f64>, Vec<f64>, Vec<f64>) = (c.iter().map(|x| x[0]).collect(), c.iter().map(|x| x[1]).collect(), c.iter().map(|x| x[2]).collect());
+            let (mut pos, mut vel, mut acc) = ([[0.0; 3]], [[0.0; 3]], [[0.0; 3]]);
+            robot.tool_motion_into(&q, &qd, &qdd, &mut pos, &mut vel, &mut acc);
+            // Orders 3 and 4: central differences of the exact acceleration (order 2) along the
+            // polynomial, step 1e-4 s: truncation ~1e-8 relative, rounding ~1e-9.
+            let h = 1e-4;
+            let (ap, am) = (robot.tool_jet(&poly_jet(&c, h), 2)[2], robot.tool_jet(&poly_jet(&c, -h), 2)[2]);
+            let scale: f64 = 1.0 + jet.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max);
+            for r in 0..3 {
+                assert!((jet[0][r] - pos[0][r]).abs() <= 1e-9 * scale, "position {r}");
+                assert!((jet[1][r] - vel[0][r]).abs() <= 1e-9 * scale, "velocity {r}");
+                assert!((jet[2][r] - acc[0][r]).abs() <= 1e-9 * scale, "acceleration {r}");
+                let fd3 = (ap[r] - am[r]) / (2.0 * h);
+                let fd4 = (ap[r] - 2.0 * jet[2][r] + am[r]) / (h * h);
+                assert!((jet[3][r] - fd3).abs() <= 1e-6 * scale, "jerk {r}: {} vs {fd3}", jet[3][r]);
+                assert!((jet[4][r] - fd4).abs() <= 1e-3 * scale, "snap {r}: {} vs {fd4}", jet[4][r]);
+            }
+        }
+    }
+}
+
+/// The certificate's premise (`jet.rs`): `|p^(k)| <= R B_k(|q'|_1, .., |q^(k)|_1)` with the
+/// complete Bell polynomial `B_k` and `R` the reach bound, at random states; and `R` is at
+/// least the tool's distance from every joint's axis.
+#[test]
+fn tool_derivatives_are_bounded_by_the_reach_bound_times_the_bell_polynomial() {
+    let mut rng = Rng(0xbe11_bead);
+    for robot in [Robot::paper_arm(60.0).unwrap(), Robot::paper_arm_with_pitch(0.0, 0.3).unwrap(), ur5(), iiwa(), craig_chain()] {
+        let (n, reach) = (robot.dof(), robot.reach_bound());
+        for _ in 0..500 {
+            let q = rng.config(&robot);
+            let jets: Vec<[f64; JET_LEN]> =
+                (0..n).map(|j| std::array::from_fn(|r| if r == 0 { q[j] } else { rng.uniform(-3.0, 3.0) })).collect();
+            let jet = robot.tool_jet(&jets, 4);
+            let s: Vec<f64> = (0..JET_LEN).map(|r| jets.iter().map(|x| x[r].abs()).sum()).collect();
+            // B_0 = 1, B_(k+1) = sum_i C(k, i) B_(k-i) s_(i+1)
+            let mut bell = [1.0, 0.0, 0.0, 0.0, 0.0];
+            for k in 0..4 {
+                bell[k + 1] = (0..=k).map(|i| [1.0, 1.0, 2.0, 6.0, 24.0][k] / ([1.0, 1.0, 2.0, 6.0, 24.0][i] * [1.0, 1.0, 2.0, 6.0, 24.0][k - i]) * bell[k - i] * s[i + 1]).sum();
+            }
+            for k in 1..JET_LEN {
+                let norm = jet[k].iter().map(|v| v * v).sum::<f64>().sqrt();
+                assert!(norm <= reach * bell[k] * (1.0 + 1e-12), "order {k}: {norm} > {}", reach * bell[k]);
+            }
+            let st_j = robot.jacobian(&q).unwrap();
+            for i in 0..n {
+                let lever = st_j.fixed_view::<3, 1>(0, i).norm();
+                assert!(lever <= reach * (1.0 + 1e-12), "joint {i}: {lever} > {reach}");
+            }
+        }
+    }
+}

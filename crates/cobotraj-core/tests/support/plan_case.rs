@@ -8,12 +8,14 @@
 //!          special values (NaN, ±inf, ±0, 1e300, subnormals, envelope edges)
 //!       ─► v_max, a_max, j_max, joint_j_max, l_step: log-uniform 1e-4..1e7 or special values;
 //!          tolerance (1e-4..1e3 mm or special), profile (paper / jerk_limited)
-//!       ─► plan ─► Ok: every number finite, certified again independently (finer tool samples,
-//!                      no margin), the tool through every input point
+//!       ─► plan ─► Ok: every number finite, every tool limit held at 100 kHz samples of the
+//!                      exact states (an independent check of the enclosures), the tool through
+//!                      every input point
 //!                  Err: a message, an input index, never an internal error
 //! ```
 
-use cobotraj_core::certify::{certify, CertifyOptions, LimitKind};
+use cobotraj_core::bspline::QuinticSpline;
+use cobotraj_core::certify::Limits;
 use cobotraj_core::kinematics::{Convention, DhLink, IkMethod, JointLimits, Robot};
 use cobotraj_core::path::Point;
 use cobotraj_core::options::PlanOptions;
@@ -184,9 +186,9 @@ pub fn decode(data: &[u8]) -> Case {
 }
 
 /// Trajectories that would last longer than this (s), or pass through more planned points than
-/// [`MOST_PLANNED_POINTS`], are only validated, not planned: the certification samples the tool
-/// every millisecond, and a fuzz case must take well under a second. The big ones are the
-/// envelope tests' business.
+/// [`MOST_PLANNED_POINTS`], are only validated, not planned: the independent check samples the
+/// tool at 100 kHz (up to 1e6 samples), and a fuzz case must take well under a second. The big
+/// ones are the envelope tests' business.
 const LONGEST_PLANNED_S: f64 = 100.0;
 const MOST_PLANNED_POINTS: f64 = 20_000.0;
 
@@ -231,13 +233,11 @@ pub fn check(case: &Case) -> &'static str {
             assert!(times.windows(2).all(|w| w[0] <= w[1]) && times.iter().all(|t| t.is_finite()), "input times {times:?}\n{case:?}");
             let cert = traj.certificate().expect("a planned trajectory carries its certificate");
             assert!(cert.ok && cert.max_ratio.iter().all(|r| r.is_finite() && *r <= 1.0), "certificate {cert:?}\n{case:?}");
-            // Independently again: four times denser tool samples (or 1e5 over the whole
-            // duration), no margin. The joint limits are exact in both.
-            let opts = CertifyOptions { tool_margin: 0.0, max_sample_dt: (2.5e-4f64).max(d / 1e5), min_samples_per_span: 32 };
-            let again = certify(spline, 1.0, traj.robot(), traj.limits(), &opts).expect("certify a planned trajectory");
-            for k in LimitKind::ALL {
-                let r = again.max_ratio[k as usize];
-                assert!(r.is_finite() && r <= 1.0 + 1e-9, "{}: {r} on the independent check\n{case:?}", k.name());
+            // Independently: the tool limits at 100 kHz (at most 1e6 samples), no margin. The
+            // joint limits are exact roots, tested on their own.
+            let ratios = sampled_tool_ratios(spline, traj.robot(), traj.limits());
+            for (name, r) in ["tool_speed", "tool_acceleration", "tool_jerk", "path_deviation"].iter().zip(ratios) {
+                assert!(r.is_finite() && r <= 1.0 + 1e-9, "{name}: {r} at 100 kHz\n{case:?}");
             }
             // The tool passes every input point at its time within the smoothing's budget, the
             // first and the last exactly.
@@ -256,4 +256,43 @@ pub fn check(case: &Case) -> &'static str {
             "planned"
         }
     }
+}
+
+/// The tool's ratios to its limits at 100 kHz (at most 1e6 samples, both ends included), from
+/// the B-spline's derivatives and [`Robot::tool_motion_into`] (Jacobian and `J' q'`: not the
+/// certificate's jets): speed, acceleration, jerk (central difference of the exact acceleration
+/// at ±1 µs, inside the trajectory) and distance from the corridor (0 for an absent limit).
+fn sampled_tool_ratios(spline: &QuinticSpline, robot: &Robot, limits: &Limits) -> [f64; 4] {
+    let (t0, t1) = (spline.t_start(), spline.t_end());
+    let n = ((t1 - t0) * 1e5).ceil().clamp(1.0, 1e6) as usize;
+    let p = robot.dof();
+    let h = 1e-6f64.min(0.25 * (t1 - t0) / n as f64);
+    let times: Vec<f64> = (0..=n).map(|i| t0 + (t1 - t0) * (i as f64 / n as f64)).collect();
+    let state = |t: &[f64]| {
+        let m = t.len();
+        let mut v = vec![0.0; 3 * m * p];
+        spline.eval_many_derivs(t, 2, &mut v).expect("spline derivatives");
+        let (mut x, mut vel, mut acc) = (vec![[0.0; 3]; m], vec![[0.0; 3]; m], vec![[0.0; 3]; m]);
+        robot.tool_motion_into(&v[..m * p], &v[m * p..2 * m * p], &v[2 * m * p..], &mut x, &mut vel, &mut acc);
+        (x, vel, acc)
+    };
+    let plus: Vec<f64> = times.iter().map(|&t| (t + h).min(t1)).collect();
+    let minus: Vec<f64> = times.iter().map(|&t| (t - h).max(t0)).collect();
+    let ((x, vel, acc), (_, _, ap), (_, _, am)) = (state(&times), state(&plus), state(&minus));
+    let len = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let b = spline.breakpoints();
+    let mut out = [0.0f64; 4];
+    for i in 0..=n {
+        out[0] = out[0].max(len(vel[i]) / limits.tool_v_max);
+        out[1] = out[1].max(len(acc[i]) / limits.tool_a_max);
+        if let Some(jm) = limits.tool_j_max {
+            let j = [0, 1, 2].map(|r| (ap[i][r] - am[i][r]) / (plus[i] - minus[i]));
+            out[2] = out[2].max(len(j) / jm);
+        }
+        if let Some(c) = &limits.corridor {
+            let span = b.partition_point(|&bt| bt <= times[i]).saturating_sub(1).min(spline.n_spans() - 1);
+            out[3] = out[3].max(c.deviation(span, &x[i]) / c.tolerance);
+        }
+    }
+    out
 }

@@ -1,0 +1,163 @@
+//! Jets of the tool point: its position and time derivatives up to order 4 along a joint
+//! trajectory, exactly (no finite difference), for the certificate's enclosures; and the
+//! configuration-free bound `R` that turns bounds of the joint derivatives into bounds of the
+//! tool's (`docs/pages/certificate.md`).
+//!
+//! The tool point is carried from the last link inwards: in link `i`'s frame it is `x_i`, and
+//! `x_(i-1) = T_i(theta_i) x_i` is a constant rigid map and a rotation about `z` by
+//! `theta_i(t)`. A rotation about `z` is a complex product on `(x, y)`: with
+//! `E(t) = e^(i theta(t))`, `(x + i y)' = E (u + i v)`, and every derivative follows by Leibniz,
+//! `(E U)^(k) = sum_j C(k, j) E^(j) U^(k-j)`, with `E^(k+1) = i sum_j C(k, j) theta^(j+1) E^(k-j)`.
+//! The constant maps act on each order alone (the translation on order 0 only).
+
+use super::chain::{Chain, Frame, LinkConst};
+use super::{Convention, Robot};
+
+/// Orders in a jet: 0 (position) to 4 (snap).
+pub const JET_LEN: usize = 5;
+
+/// `C(k, j)` for `k, j < JET_LEN`.
+const BINOM: [[f64; JET_LEN]; JET_LEN] = [
+    [1.0, 0.0, 0.0, 0.0, 0.0],
+    [1.0, 1.0, 0.0, 0.0, 0.0],
+    [1.0, 2.0, 1.0, 0.0, 0.0],
+    [1.0, 3.0, 3.0, 1.0, 0.0],
+    [1.0, 4.0, 6.0, 4.0, 1.0],
+];
+
+/// A jet of points: `x[k]` is the `k`-th time derivative (mm/s^k).
+pub type PointJet = [[f64; 3]; JET_LEN];
+
+/// `E^(0..N)` of `E = e^(i theta)` from the jet of `theta`, as `(re, im)` pairs.
+#[inline(always)]
+fn phase_jet<const N: usize>(theta: &[f64; JET_LEN]) -> [[f64; 2]; JET_LEN] {
+    let mut e = [[0.0; 2]; JET_LEN];
+    let (s, c) = theta[0].sin_cos();
+    e[0] = [c, s];
+    for k in 0..N - 1 {
+        // E^(k+1) = i sum_j C(k, j) theta^(j+1) E^(k-j)
+        let (mut re, mut im) = (0.0, 0.0);
+        for j in 0..=k {
+            let w = BINOM[k][j] * theta[j + 1];
+            re += w * e[k - j][0];
+            im += w * e[k - j][1];
+        }
+        e[k + 1] = [-im, re];
+    }
+    e
+}
+
+/// The jet of `RotZ(theta(t)) x(t)`, orders `0..N`.
+#[inline(always)]
+fn rotate_z<const N: usize>(e: &[[f64; 2]; JET_LEN], x: &PointJet) -> PointJet {
+    let mut out = [[0.0; 3]; JET_LEN];
+    for k in 0..N {
+        let (mut re, mut im) = (0.0, 0.0);
+        for j in 0..=k {
+            let w = BINOM[k][j];
+            let (er, ei) = (e[j][0], e[j][1]);
+            let (ur, ui) = (x[k - j][0], x[k - j][1]);
+            re += w * (er * ur - ei * ui);
+            im += w * (er * ui + ei * ur);
+        }
+        out[k] = [re, im, x[k][2]];
+    }
+    out
+}
+
+/// `RotX(alpha) x` on orders `0..N`.
+#[inline(always)]
+fn rotate_x<const N: usize>(l: &LinkConst, x: &mut PointJet) {
+    let (ca, sa) = l.cos_sin_alpha();
+    for v in x.iter_mut().take(N) {
+        let (y, z) = (v[1], v[2]);
+        v[1] = ca * y - sa * z;
+        v[2] = sa * y + ca * z;
+    }
+}
+
+/// A rigid map on a jet: the rotation on orders `0..N`, the translation on order 0.
+#[inline(always)]
+fn rigid<const N: usize>(f: &Frame, x: &mut PointJet) {
+    for (k, v) in x.iter_mut().take(N).enumerate() {
+        let r = f.r * nalgebra::Vector3::new(v[0], v[1], v[2]);
+        let r = if k == 0 { r + f.p } else { r };
+        *v = [r.x, r.y, r.z];
+    }
+}
+
+impl Chain {
+    /// The tool point's jet up to `order` (≤ 4) from the joints' jets `q[j][r]`, the `r`-th
+    /// time derivative of joint `j` (rad/s^r); entries above `order` are left 0.
+    pub(crate) fn tool_jet(&self, q: &[[f64; JET_LEN]], order: usize) -> PointJet {
+        // The orders as a constant, so that the short loops unroll.
+        match order {
+            0 => self.tool_jet_n::<1>(q),
+            1 => self.tool_jet_n::<2>(q),
+            2 => self.tool_jet_n::<3>(q),
+            3 => self.tool_jet_n::<4>(q),
+            _ => self.tool_jet_n::<5>(q),
+        }
+    }
+
+    fn tool_jet_n<const N: usize>(&self, q: &[[f64; JET_LEN]]) -> PointJet {
+        let mut x = [[0.0; 3]; JET_LEN];
+        x[0] = [self.tool.p.x, self.tool.p.y, self.tool.p.z];
+        for (l, qj) in self.links.iter().zip(q).rev() {
+            let mut theta = *qj;
+            theta[0] += l.offset();
+            let e = phase_jet::<N>(&theta);
+            let (a, d) = l.a_d();
+            match self.convention {
+                // RotZ(theta) TransZ(d) TransX(a) RotX(alpha)
+                Convention::Standard => {
+                    rotate_x::<N>(l, &mut x);
+                    x[0][0] += a;
+                    x[0][2] += d;
+                    x = rotate_z::<N>(&e, &x);
+                }
+                // RotX(alpha) TransX(a) RotZ(theta) TransZ(d)
+                Convention::Modified => {
+                    x[0][2] += d;
+                    x = rotate_z::<N>(&e, &x);
+                    x[0][0] += a;
+                    rotate_x::<N>(l, &mut x);
+                }
+            }
+        }
+        rigid::<N>(&self.base, &mut x);
+        x
+    }
+
+    /// An upper bound `R` (mm) of the distance of the tool point from any joint's axis, in any
+    /// configuration: every partial derivative of the tool point in the joint angles, of any
+    /// order, is a nested cross product of unit axes with the lever from the last differentiated
+    /// joint's axis, so its norm is at most `R`. Standard D-H: joint `i` turns about `z_(i-1)`,
+    /// from which link `i` moves the point by `a_i` across the axis and `d_i` along it, then by
+    /// at most `sqrt(a_k^2 + d_k^2)` per later link and `|tool|`; modified: joint `i` turns
+    /// about `z_i` after its own `a`, `d`. The largest is the first joint's.
+    pub(crate) fn reach_bound(&self) -> f64 {
+        let tool = self.tool.p.norm();
+        let later: f64 = self.links.iter().skip(1).map(|l| l.a_d().0.hypot(l.a_d().1)).sum();
+        let first = self.links.first().map_or(0.0, |l| match self.convention {
+            Convention::Standard => l.a_d().0.abs(),
+            Convention::Modified => 0.0,
+        });
+        first + later + tool
+    }
+}
+
+impl Robot {
+    /// The tool point's position and time derivatives up to `order` (≤ 4: mm, mm/s, mm/s²,
+    /// mm/s³, mm/s⁴) from the joints' derivatives `q[j][r]` (rad/s^r, `r ≤ order`), exact to
+    /// rounding. Panics if `q` has fewer rows than joints or `order > 4`.
+    pub fn tool_jet(&self, q: &[[f64; JET_LEN]], order: usize) -> PointJet {
+        assert!(q.len() >= self.dof() && order < JET_LEN, "tool_jet: {} joint jets of order {order}", q.len());
+        self.chain.tool_jet(&q[..self.dof()], order)
+    }
+
+    /// [`Chain::reach_bound`]: mm, configuration-free.
+    pub fn reach_bound(&self) -> f64 {
+        self.chain.reach_bound()
+    }
+}
