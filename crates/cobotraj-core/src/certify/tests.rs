@@ -6,7 +6,7 @@
 //! `COBOTRAJ_CERTIFY_SWEEP` sets the number of random splines of the sweep (default 4).
 
 use super::roots::horner;
-use super::tool::{derivative_bound, derivative_polys};
+use super::tool::{derivative_bound, derivative_polys, deviation_hull};
 use super::*;
 use crate::bspline::{fit_quintic, fit_quintic_at_rest};
 use crate::cartesian::CartesianPlan;
@@ -578,4 +578,48 @@ fn derivative_bounds_enclose_the_span_polynomials() {
             assert!(bound <= 3.0 * sampled + 1e-300, "r {r}: bound {bound}, sampled {sampled}");
         }
     }
+}
+
+/// The corridor bound of a cubic Bézier curve (cut at the vertices' bisector planes, control
+/// polygons against the segments) is never below its distance from the polyline at 10^4
+/// points of the curve, and within 5 % (or 1e-3 of the tolerance) of it: random polylines of 2
+/// to 4 points turning by up to 90°, curves that pass their vertices within 0.1 mm. (The
+/// halvings stop at 1 %, or `CORRIDOR_SPLITS` deep.)
+#[test]
+fn corridor_bounds_enclose_bezier_curves_past_vertices() {
+    let mut rng = Rng(0xC0DD);
+    let tol = 0.1;
+    let mut worst = 0.0f64;
+    for case in 0..3000 {
+        let m = 2 + case % 3;
+        let mut pts: Vec<Point> = vec![[0.0, 0.0, 0.0]];
+        let mut heading = 0.0f64;
+        for _ in 1..m {
+            heading += 0.5 * std::f64::consts::PI * rng.signed();
+            let l = 0.2 + 2.0 * rng.uniform();
+            let last = pts[pts.len() - 1];
+            pts.push([last[0] + l * heading.cos(), last[1] + l * heading.sin(), 0.0]);
+        }
+        // Control points near the polyline: along it, off it by up to 0.1 mm.
+        let total = pts.len() - 1;
+        let c: [[f64; 3]; 4] = std::array::from_fn(|i| {
+            let u = (i as f64 + rng.uniform() * 0.5) / 3.5 * total as f64;
+            let (k, f) = ((u.floor() as usize).min(total - 1), u - u.floor().min((total - 1) as f64));
+            let (a, b) = (pts[k], pts[k + 1]);
+            [a[0] + f * (b[0] - a[0]) + 0.1 * rng.signed(), a[1] + f * (b[1] - a[1]) + 0.1 * rng.signed(), 0.02 * rng.signed()]
+        });
+        let at = |t: f64| -> [f64; 3] {
+            let s = 1.0 - t;
+            std::array::from_fn(|r| s * s * s * c[0][r] + 3.0 * s * s * t * c[1][r] + 3.0 * s * t * t * c[2][r] + t * t * t * c[3][r])
+        };
+        let dist = |x: &[f64; 3]| {
+            pts.windows(2).map(|s| crate::path::distance_to_segment(x, &s[0], &s[1])).fold(f64::INFINITY, f64::min)
+        };
+        let sampled = (0..=10_000).map(|i| dist(&at(i as f64 / 1e4))).fold(0.0, f64::max);
+        let bound = deviation_hull(&c, [dist(&c[0]), dist(&c[3])], &pts, 1.0 / tol);
+        assert!(bound >= sampled * (1.0 - 1e-12), "case {case}: bound {bound} < sampled {sampled}");
+        assert!(bound <= sampled * 1.05 + 1e-3 * tol, "case {case}: bound {bound}, sampled {sampled}");
+        worst = worst.max((bound - 1e-3 * tol) / sampled);
+    }
+    eprintln!("corridor bound / sampled distance, worst: {worst:.4}");
 }

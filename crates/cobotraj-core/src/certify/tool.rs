@@ -57,6 +57,9 @@ const W: [[f64; 4]; 4] = [
 struct Node {
     tau: f64,
     jet: PointJet,
+    /// The true values there: speed, acceleration, jerk norms, distance from the corridor
+    /// (spline time, mm; 0 for an inactive quantity).
+    value: [f64; 4],
 }
 
 /// One quantity on one interval, as ratios to its limit: the upper bound, the larger of the two
@@ -147,12 +150,12 @@ impl<'a> ToolPass<'a> {
         let rem: [f64; 4] = std::array::from_fn(|q| self.reach * bell[KINDS[q].1 + 4]);
         let mut best = [Best { ratio: f64::NEG_INFINITY, tau: 0.0 }; 4];
         let mut jets = 2;
-        self.stack.push((self.node(polys, 0.0), self.node(polys, h), 0));
+        self.stack.push((self.node(span, polys, 0.0), self.node(span, polys, h), 0));
         while let Some((a, b, depth)) = self.stack.pop() {
             let bounds = self.bounds(span, &a, &b, &rem);
             let loose = bounds.iter().enumerate().any(|(q, e)| e.bound - e.ends > allowed_gap(q, e.bound, e.ends));
             if loose && depth < MAX_BISECTIONS && jets < MAX_SPAN_JETS {
-                let mid = self.node(polys, 0.5 * (a.tau + b.tau));
+                let mid = self.node(span, polys, 0.5 * (a.tau + b.tau));
                 jets += 1;
                 // Left first: the stack pops the last pushed.
                 self.stack.push((mid, b, depth + 1));
@@ -188,14 +191,22 @@ impl<'a> ToolPass<'a> {
 
     /// The jet of the tool at local time `tau` of the span.
     #[inline]
-    fn node(&self, polys: &[[[f64; 6]; JET_LEN]], tau: f64) -> Node {
+    fn node(&self, span: usize, polys: &[[[f64; 6]; JET_LEN]], tau: f64) -> Node {
         let mut q = [[0.0; JET_LEN]; MAX_DOF];
         for (qj, pj) in q.iter_mut().zip(polys) {
             for r in 0..=self.order {
                 qj[r] = horner(&pj[r], tau);
             }
         }
-        Node { tau, jet: self.robot.tool_jet(&q[..self.p], self.order) }
+        let jet = self.robot.tool_jet(&q[..self.p], self.order);
+        let mut value = [0.0; 4];
+        for q in (0..3).filter(|&q| self.active[q]) {
+            value[q] = norm(&jet[KINDS[q].1]);
+        }
+        if let Some(c) = self.limits.corridor.as_ref().filter(|_| self.active[3]) {
+            value[3] = c.deviation(span, &jet[0]);
+        }
+        Node { tau, jet, value }
     }
 
     /// The enclosure of every active quantity on `[a, b]` (inactive ones: `-inf`).
@@ -211,7 +222,7 @@ impl<'a> ToolPass<'a> {
             let (d0, d1) = (&a.jet[k + 1], &b.jet[k + 1]);
             let c = [*g0, axpy(h / 3.0, d0, g0), axpy(-h / 3.0, d1, g1), *g1];
             let hull = bernstein_norm_sq_max(&c).sqrt();
-            let (e0, e1) = (norm(g0), norm(g1));
+            let (e0, e1) = (a.value[q], b.value[q]);
             out[q] = Enclosure { bound: (hull + h4 * rem[q]) * self.inv[q], ends: e0.max(e1) * self.inv[q], later: e1 > e0 };
         }
         if let Some(corridor) = self.limits.corridor.as_ref().filter(|_| self.active[3]) {
@@ -220,8 +231,8 @@ impl<'a> ToolPass<'a> {
             let (lo, hi) = (span.min(last).saturating_sub(1), (span + 1).min(last));
             let (x0, x1) = (&a.jet[0], &b.jet[0]);
             let c = [*x0, axpy(h / 3.0, &a.jet[1], x0), axpy(-h / 3.0, &b.jet[1], x1), *x1];
-            let (e0, e1) = (corridor.deviation(span, x0), corridor.deviation(span, x1));
-            let hull = deviation_hull(&c, [e0, e1], &pts[lo..=hi + 1], self.inv[3], CORRIDOR_SPLITS);
+            let (e0, e1) = (a.value[3], b.value[3]);
+            let hull = deviation_hull(&c, [e0, e1], &pts[lo..=hi + 1], self.inv[3]);
             out[3] = Enclosure { bound: (hull + h4 * rem[3]) * self.inv[3], ends: e0.max(e1) * self.inv[3], later: e1 > e0 };
         }
         out
@@ -244,18 +255,77 @@ fn allowed_gap(q: usize, bound: f64, ends: f64) -> f64 {
 }
 
 /// Halvings of a position curve's control polygon (without new jets) when its bound on the
-/// distance from the corridor is loose: where the tool passes a vertex of the polyline the
-/// nearest segment changes, and a polygon measured against one segment overshoots by the
-/// distance travelled past the vertex. Each halving halves that.
-const CORRIDOR_SPLITS: usize = 10;
+/// distance from the corridor is still loose after the split at the vertices (below).
+const CORRIDOR_SPLITS: usize = 6;
+
+/// Bisection steps for the time at which a curve crosses a vertex's bisector plane: 2^-30 of
+/// the interval.
+const CROSSING_STEPS: usize = 30;
 
 /// An upper bound (mm) of the distance from the polyline `pts` (2 to 4 points) of the cubic
-/// Bézier curve with control points `c`, whose ends are `ends` (mm) from it: of the segments, the
-/// least largest distance of a control point (the curve lies in their hull, the distance from a
-/// segment is convex). Where that is further above the end values than [`allowed_gap`] lets it
-/// be (`inv`: mm to ratio), the curve is halved (de Casteljau) and each half bounded on its own,
-/// `splits` deep.
-fn deviation_hull(c: &[[f64; 3]; 4], ends: [f64; 2], pts: &[Point], inv: f64, splits: usize) -> f64 {
+/// Bézier curve with control points `c`, whose ends are `ends` (mm) from it.
+///
+/// The curve is first cut where it crosses the bisector plane of an inner vertex (through the
+/// vertex, normal to the sum of the two segments' directions: the points as far from both
+/// segments' lines), so that each piece lies by one segment; each piece is then bounded by the
+/// least, over the segments, largest distance of its control points (the piece lies in their
+/// hull, and the distance from a segment is convex), halved further ([`hull_distance`]) where
+/// that is still loose.
+pub(super) fn deviation_hull(c: &[[f64; 3]; 4], ends: [f64; 2], pts: &[Point], inv: f64) -> f64 {
+    let mut cuts = [0.0; 4];
+    let mut n = 0;
+    for v in 1..pts.len() - 1 {
+        let (u, w) = (unit(&sub(&pts[v], &pts[v - 1])), unit(&sub(&pts[v + 1], &pts[v])));
+        let normal = [u[0] + w[0], u[1] + w[1], u[2] + w[2]];
+        // sigma(t) = normal . (B(t) - vertex): a cubic with these Bernstein coefficients.
+        let sigma: [f64; 4] = std::array::from_fn(|i| dot(&normal, &sub(&c[i], &pts[v])));
+        if sigma[0].signum() != sigma[3].signum() && sigma[0] != 0.0 && sigma[3] != 0.0 {
+            cuts[n] = crossing(&sigma);
+            n += 1;
+        }
+    }
+    let cuts = &mut cuts[..n];
+    cuts.sort_by(f64::total_cmp);
+    let mut bound = 0.0f64;
+    let (mut t0, mut end0, mut rest) = (0.0, ends[0], *c);
+    for &t in cuts.iter() {
+        // Split what is left of the curve at the cut's parameter within it.
+        let local = (t - t0) / (1.0 - t0);
+        if !(local > 0.0 && local < 1.0) {
+            continue;
+        }
+        let (piece, right) = split(&rest, local);
+        let end1 = nearest(&piece[3], pts);
+        bound = bound.max(hull_distance(&piece, [end0, end1], pts, inv, CORRIDOR_SPLITS));
+        (t0, end0, rest) = (t, end1, right);
+    }
+    bound.max(hull_distance(&rest, [end0, ends[1]], pts, inv, CORRIDOR_SPLITS))
+}
+
+/// The parameter in `[0, 1]` where the cubic with Bernstein coefficients `sigma` (of opposite
+/// signs at the ends) changes sign, by bisection.
+fn crossing(sigma: &[f64; 4]) -> f64 {
+    let at = |t: f64| {
+        let s = 1.0 - t;
+        sigma[0] * s * s * s + 3.0 * sigma[1] * s * s * t + 3.0 * sigma[2] * s * t * t + sigma[3] * t * t * t
+    };
+    let (mut lo, mut hi) = (0.0, 1.0);
+    let negative_first = sigma[0] < 0.0;
+    for _ in 0..CROSSING_STEPS {
+        let mid = 0.5 * (lo + hi);
+        if (at(mid) < 0.0) == negative_first {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The bound of [`deviation_hull`] on one piece: the least largest control-point distance, and
+/// where that is further above the piece's end values than [`allowed_gap`] lets it be (`inv`:
+/// mm to ratio), the halves (de Casteljau), `splits` deep.
+fn hull_distance(c: &[[f64; 3]; 4], ends: [f64; 2], pts: &[Point], inv: f64, splits: usize) -> f64 {
     let bound = pts
         .windows(2)
         .map(|s| c.iter().map(|x| distance_to_segment_sq(x, &s[0], &s[1])).fold(0.0, f64::max))
@@ -265,14 +335,38 @@ fn deviation_hull(c: &[[f64; 3]; 4], ends: [f64; 2], pts: &[Point], inv: f64, sp
     if splits == 0 || (bound - end) * inv <= allowed_gap(3, bound * inv, end * inv) {
         return bound;
     }
-    let mid = |a: &[f64; 3], b: &[f64; 3]| [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])];
-    let (p01, p12, p23) = (mid(&c[0], &c[1]), mid(&c[1], &c[2]), mid(&c[2], &c[3]));
-    let (p012, p123) = (mid(&p01, &p12), mid(&p12, &p23));
-    let m = mid(&p012, &p123);
-    let at_m = pts.windows(2).map(|s| distance_to_segment_sq(&m, &s[0], &s[1])).fold(f64::INFINITY, f64::min).sqrt();
-    let left = deviation_hull(&[c[0], p01, p012, m], [ends[0], at_m], pts, inv, splits - 1);
-    let right = deviation_hull(&[m, p123, p23, c[3]], [at_m, ends[1]], pts, inv, splits - 1);
-    left.max(right)
+    let (left, right) = split(c, 0.5);
+    let at_m = nearest(&left[3], pts);
+    let l = hull_distance(&left, [ends[0], at_m], pts, inv, splits - 1);
+    let r = hull_distance(&right, [at_m, ends[1]], pts, inv, splits - 1);
+    l.max(r)
+}
+
+/// The two halves of a cubic Bézier curve at parameter `t` (de Casteljau).
+fn split(c: &[[f64; 3]; 4], t: f64) -> ([[f64; 3]; 4], [[f64; 3]; 4]) {
+    let lerp = |a: &[f64; 3], b: &[f64; 3]| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])];
+    let (p01, p12, p23) = (lerp(&c[0], &c[1]), lerp(&c[1], &c[2]), lerp(&c[2], &c[3]));
+    let (p012, p123) = (lerp(&p01, &p12), lerp(&p12, &p23));
+    let m = lerp(&p012, &p123);
+    ([c[0], p01, p012, m], [m, p123, p23, c[3]])
+}
+
+/// Distance (mm) of `x` from the polyline `pts`.
+fn nearest(x: &[f64; 3], pts: &[Point]) -> f64 {
+    pts.windows(2).map(|s| distance_to_segment_sq(x, &s[0], &s[1])).fold(f64::INFINITY, f64::min).sqrt()
+}
+
+#[inline]
+fn sub(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// `a / |a|`, or 0 for a zero vector (a repeated point: its bisector is then any plane, and
+/// the split only costs tightness, never validity).
+#[inline]
+fn unit(a: &[f64; 3]) -> [f64; 3] {
+    let l = norm(a);
+    if l > 0.0 { [a[0] / l, a[1] / l, a[2] / l] } else { [0.0; 3] }
 }
 
 /// The ascending coefficients of `S^(r)`, `r = 0..=4`, of the quintic with ascending
