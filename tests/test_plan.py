@@ -81,6 +81,21 @@ def test_trajectory_api(reference):
             assert where["method"] == want, (lim, where)
 
 
+@pytest.mark.parametrize("profile, j_max", [("paper", None), ("jerk_limited", 2000.0)])
+def test_verify_samples_densely_below_the_certificate(profile, j_max):
+    """``verify(density_hz=...)``: every sampled tool ratio at most the certified one (the
+    enclosures are upper bounds) and close to it where the limit binds."""
+    traj = ct.plan(ct.reference_path()[:120], ct.Robot.paper_arm(), 200.0, 100.0, j_max=j_max, profile=profile)
+    v = traj.verify(density_hz=20_000.0)
+    sampled = v["sampled"]["limit_ratios"]
+    assert set(sampled) == {"tool_speed", "tool_acceleration", "path_deviation"} | ({"tool_jerk"} if j_max else set())
+    for lim, r in sampled.items():
+        assert r <= v["limit_ratios"][lim] * (1 + 1e-9), (lim, r, v["limit_ratios"][lim])
+    assert sampled["tool_acceleration"] >= 0.99 * v["limit_ratios"]["tool_acceleration"]
+    with pytest.raises(ct.InvalidInput):
+        traj.verify(density_hz=-1.0)
+
+
 def test_pickle_round_trip(reference):
     _, traj = reference
     blob = pickle.dumps(traj)

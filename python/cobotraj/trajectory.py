@@ -188,11 +188,35 @@ class Trajectory:
         self._sample_count(rate_hz)
         return dict(self._core.report(as_float(rate_hz, "rate_hz")))
 
-    def verify(self) -> dict[str, Any]:
+    def verify(self, density_hz: float | None = None) -> dict[str, Any]:
         """Run the certification again on the final trajectory: ``ok``, ``limit_ratios``,
         ``binding`` (as in :meth:`report`), ``enclosure_rounding`` and the number of violations
-        (0 for a planned trajectory)."""
-        return dict(self._core.verify())
+        (0 for a planned trajectory).
+
+        With ``density_hz`` (Hz) it also samples the tool at that rate, independently of the
+        enclosures (forward kinematics and the Jacobian at every sample, the tool jerk as the
+        central difference of that acceleration at ±1 µs), and adds ``sampled``: the rate and
+        the largest sampled ratio of every tool limit, each at most its certified ratio."""
+        out = dict(self._core.verify())
+        if density_hz is not None:
+            out["sampled"] = self._sampled_tool_ratios(density_hz)
+        return out
+
+    def _sampled_tool_ratios(self, rate_hz: Any) -> dict[str, Any]:
+        n = self._sample_count(rate_hz)
+        v_max, a_max, j_max, tolerance = self._core.tool_limits
+        rep = self._core.report(as_float(rate_hz, "rate_hz"))
+        ratios = {"tool_speed": rep["peak_tool_speed_mm_s"] / v_max, "tool_acceleration": rep["peak_tool_acceleration_mm_s2"] / a_max}
+        if j_max is not None:
+            t_end, h, jerk = self.duration, 1e-6, 0.0
+            for chunk in np.array_split(np.linspace(0.0, t_end, n + 1), max(1, (n + 1) // 65536)):
+                plus, minus = np.minimum(chunk + h, t_end), np.maximum(chunk - h, 0.0)
+                d = self._core.tool_states(plus)[2] - self._core.tool_states(minus)[2]
+                jerk = max(jerk, float(np.max(np.linalg.norm(d, axis=1) / (plus - minus))))
+            ratios["tool_jerk"] = jerk / j_max
+        if tolerance is not None:
+            ratios["path_deviation"] = rep["max_deviation_mm"] / tolerance
+        return {"rate_hz": float(rate_hz), "limit_ratios": ratios}
 
     def to_scipy(self) -> Any:
         """The trajectory as a ``scipy.interpolate.BSpline`` of degree 5 (scipy extrapolates
