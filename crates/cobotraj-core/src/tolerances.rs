@@ -256,8 +256,9 @@ pub const ROOT_TOL_X: f64 = 4.0 * f64::EPSILON;
 /// Relative headroom of the compression that makes the binding limit bind (dimensionless): the
 /// compressed certificate is the fit's scaled, and a new certification of the compressed spline
 /// (`Trajectory::verify`) bisects elsewhere, so its bounds differ by up to [`ENCLOSURE_GAP`].
-/// With `SCALE_HEADROOM` alone a UR5 circle compressed to a certified 0.999998 read 1.0000004
-/// in `verify()`; at 5e-4 the binding ratio lands at 0.9995 (speed) to 0.9985 (jerk).
+/// With `SCALE_HEADROOM` alone, under the sampled certificate that came before the enclosures,
+/// a UR5 circle compressed to a certified 0.999998 read 1.0000004 in `verify()`; at 5e-4 the
+/// binding ratio lands at 0.9995 (speed) to 0.9985 (jerk).
 pub const COMPRESS_HEADROOM: f64 = 5e-4;
 
 /// Relative headroom of each global time-scale step (dimensionless): the scale that would put

@@ -15,13 +15,14 @@
 //!   over the joints of a Bernstein bound of `max |q_j^(r)|` on the span (0 for `r > 5`: the
 //!   joints are quintics).
 //!
-//! For the distance from the corridor the same curve (position and velocity) is bounded by the
-//! largest distance of its control points from one of the span's segments (the distance from a
-//! convex set is convex) plus the remainder with `B_4`. An interval is bisected while a bound is
-//! further above the larger of its two end values (true values, so a lower bound of the
-//! maximum) than `allowed_gap` lets it be, at most
-//! [`MAX_BISECTIONS`] deep and [`MAX_SPAN_JETS`] jets per span. Every ratio then gets
-//! [`ENCLOSURE_ROUNDING`] for the floating-point rounding.
+//! For the distance from the corridor the same curve (position and velocity), cut where it
+//! crosses a vertex's bisector plane, is bounded piece by piece by the largest distance of the
+//! piece's control points from one of the span's segments (the distance from a convex set is
+//! convex), plus the remainder with `B_4` ([`deviation_hull`]). An interval is bisected while a
+//! bound is further above the larger of its two end values (true values, so a lower bound of
+//! the maximum) than `allowed_gap` lets it be, at most [`MAX_BISECTIONS`] deep and
+//! [`MAX_SPAN_JETS`] jets per span. Every ratio then gets [`ENCLOSURE_ROUNDING`] for the
+//! floating-point rounding.
 
 use super::roots::horner;
 use super::{LimitKind, Limits, Peak, Tally, INV_FACT};
@@ -34,7 +35,7 @@ use crate::tolerances::{
     MAX_SPAN_JETS,
 };
 
-/// The tool quantities in the order of the tracks: their limit kinds and time orders `k`
+/// The tool quantities, in this order everywhere: their limit kinds and time orders `k`
 /// (the quantity is `p^(k)`; the deviation is a distance of `p`).
 const KINDS: [(LimitKind, usize); 4] = [
     (LimitKind::ToolSpeed, 1),
@@ -93,7 +94,9 @@ pub(super) struct ToolPass<'a> {
     inv: [f64; 4],
     /// The highest jet order the active quantities need (3, or 4 with the jerk).
     order: usize,
+    /// [`Robot::reach_bound`] (mm).
     reach: f64,
+    /// The intervals awaiting their bounds (ends and bisection depth), reused across spans.
     stack: Vec<(Node, Node, usize)>,
 }
 
