@@ -114,7 +114,7 @@ def test_unpickled_trajectory_certifies_itself_on_first_use(reference):
     _, traj = reference
     back = pickle.loads(pickle.dumps(traj))
     # The planner derived its final certificate from the unscaled fit's (Certificate::time_scaled):
-    # the joint ratios agree to rounding, the sampled tool ratios to the sample spacing.
+    # the joint ratios agree to rounding, the tool enclosures to their gap (they bisect anew).
     mine, again = traj.report()["limit_ratios"], back.report()["limit_ratios"]
     assert again.keys() == mine.keys() and again == pytest.approx(mine, rel=1e-3)
     fn, parts = traj.__reduce__()

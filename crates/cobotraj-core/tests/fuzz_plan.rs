@@ -101,7 +101,8 @@ fn tool_acceleration_between_samples_of_sub_millisecond_spans() {
 #[test]
 fn tool_speed_of_a_one_span_move() {
     // proptest (seed 7): a 3 µm move of a 3-DOF arm is one 5.3 ms span; its speed bump peaks
-    // between two equal samples of 8, where the parabola read 0.4 % low: 1.0028 v_max passed.
+    // between two equal samples of 8, where the sampled certificate's parabola read 0.4 % low
+    // (1.0028 v_max passed). The enclosures bound the whole span; kept as a regression case.
     let case = Case {
         points: vec![[349.999999999, -1e-9, -1e-9], [349.99999825099707, -1.7490029170607045e-6, -1.7490029170607045e-6]],
         robot: plan_case::three_dof(),
