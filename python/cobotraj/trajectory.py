@@ -209,7 +209,9 @@ class Trajectory:
         ratios = {"tool_speed": rep["peak_tool_speed_mm_s"] / v_max, "tool_acceleration": rep["peak_tool_acceleration_mm_s2"] / a_max}
         if j_max is not None:
             t_end, h, jerk = self.duration, 1e-6, 0.0
-            for chunk in np.array_split(np.linspace(0.0, t_end, n + 1), max(1, (n + 1) // 65536)):
+            # In chunks of 65,536 samples, so that memory stays small at any rate.
+            for k0 in range(0, n + 1, 65536):
+                chunk = t_end * np.arange(k0, min(n + 1, k0 + 65536)) / n
                 plus, minus = np.minimum(chunk + h, t_end), np.maximum(chunk - h, 0.0)
                 d = self._core.tool_states(plus)[2] - self._core.tool_states(minus)[2]
                 jerk = max(jerk, float(np.max(np.linalg.norm(d, axis=1) / (plus - minus))))

@@ -28,7 +28,7 @@ use super::roots::horner;
 use super::{LimitKind, Limits, Peak, Tally, INV_FACT};
 use crate::bspline::QuinticSpline;
 use crate::error::{PlanError, Result};
-use crate::kinematics::{PointJet, Robot, JET_LEN, MAX_DOF};
+use crate::kinematics::{bell, PointJet, Robot, JET_LEN, MAX_DOF};
 use crate::path::{distance_to_segment_sq, Point};
 use crate::tolerances::{
     ENCLOSURE_ABS_GAP, ENCLOSURE_GAP, ENCLOSURE_REL_GAP, ENCLOSURE_ROUNDING, ENCLOSURE_TIGHT_FROM, MAX_BISECTIONS,
@@ -429,24 +429,6 @@ pub(super) fn derivative_bound(c: &[f64; 6], r: usize, h: f64) -> f64 {
     }
     let w = &TO_BERNSTEIN[m];
     (0..=m).map(|k| (0..=k).map(|i| w[k][i] * e[i]).sum::<f64>().abs()).fold(0.0, f64::max)
-}
-
-/// The complete Bell polynomials `B_0..B_7` of `s_1..s_7` (`s[0]` unused):
-/// `B_(n+1) = sum_i C(n, i) B_(n-i) s_(i+1)`. With `s_r` bounds of the joints' `|q^(r)|_1`,
-/// `R B_n` bounds `|p^(n)|` (Faà di Bruno).
-pub(crate) fn bell(s: &[f64; 8]) -> [f64; 8] {
-    let mut b = [0.0; 8];
-    b[0] = 1.0;
-    for n in 0..7 {
-        let mut c = 1.0; // C(n, i)
-        let mut sum = 0.0;
-        for i in 0..=n {
-            sum += c * b[n - i] * s[i + 1];
-            c = c * (n - i) as f64 / (i + 1) as f64;
-        }
-        b[n + 1] = sum;
-    }
-    b
 }
 
 /// The largest degree-6 Bernstein coefficient of `|B(t)|²` for the cubic Bézier curve with

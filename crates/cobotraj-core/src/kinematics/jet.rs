@@ -147,6 +147,24 @@ impl Chain {
     }
 }
 
+/// The complete Bell polynomials `B_0..B_7` of `s_1..s_7` (`s[0]` unused):
+/// `B_(n+1) = sum_i C(n, i) B_(n-i) s_(i+1)`. With `s_r` bounds of the joints' `|q^(r)|_1`,
+/// `R B_n` bounds `|p^(n)|` (Faà di Bruno).
+pub fn bell(s: &[f64; 8]) -> [f64; 8] {
+    let mut b = [0.0; 8];
+    b[0] = 1.0;
+    for n in 0..7 {
+        let mut c = 1.0; // C(n, i)
+        let mut sum = 0.0;
+        for i in 0..=n {
+            sum += c * b[n - i] * s[i + 1];
+            c = c * (n - i) as f64 / (i + 1) as f64;
+        }
+        b[n + 1] = sum;
+    }
+    b
+}
+
 impl Robot {
     /// The tool point's position and time derivatives up to `order` (≤ 4: mm, mm/s, mm/s²,
     /// mm/s³, mm/s⁴) from the joints' derivatives `q[j][r]` (rad/s^r, `r ≤ order`), exact to

@@ -870,12 +870,11 @@ fn tool_derivatives_are_bounded_by_the_reach_bound_times_the_bell_polynomial() {
             let jets: Vec<[f64; JET_LEN]> =
                 (0..n).map(|j| std::array::from_fn(|r| if r == 0 { q[j] } else { rng.uniform(-3.0, 3.0) })).collect();
             let jet = robot.tool_jet(&jets, 4);
-            let s: Vec<f64> = (0..JET_LEN).map(|r| jets.iter().map(|x| x[r].abs()).sum()).collect();
-            // B_0 = 1, B_(k+1) = sum_i C(k, i) B_(k-i) s_(i+1)
-            let mut bell = [1.0, 0.0, 0.0, 0.0, 0.0];
-            for k in 0..4 {
-                bell[k + 1] = (0..=k).map(|i| [1.0, 1.0, 2.0, 6.0, 24.0][k] / ([1.0, 1.0, 2.0, 6.0, 24.0][i] * [1.0, 1.0, 2.0, 6.0, 24.0][k - i]) * bell[k - i] * s[i + 1]).sum();
+            let mut s = [0.0; 8];
+            for (r, sr) in s.iter_mut().enumerate().take(JET_LEN).skip(1) {
+                *sr = jets.iter().map(|x| x[r].abs()).sum();
             }
+            let bell = bell(&s);
             for k in 1..JET_LEN {
                 let norm = jet[k].iter().map(|v| v * v).sum::<f64>().sqrt();
                 assert!(norm <= reach * bell[k] * (1.0 + 1e-12), "order {k}: {norm} > {}", reach * bell[k]);
