@@ -14,10 +14,10 @@ import numpy as np
 import cobotraj as ct
 
 # Planned on the paper arm (60 mm pen), v_max 200 mm/s, a_max 100 mm/s².
-DURATION_HEX = "0x1.171dca9c471c8p+4"  # 17.444773302517007 s
+DURATION_HEX = "0x1.16e5c3dcc89b9p+4"  # 17.43109499209979 s
 TIME_SCALE_HEX = "0x1.ff19e36f8a041p-1"
-KNOTS_SHA256 = "6597e8ded5dc60f5b4eef39bb6cae16f06e7e0da2df4686f2ce477063511f8d2"  # (696,)
-CONTROL_POINTS_SHA256 = "09418b90c038b22fc14ee20660e14fc849bd9ad00f69343a4b319465632bf34b"  # (690, 4)
+KNOTS_SHA256 = "0fa83339355c4d2783f0fd6a5aed207b302d00bab8611c991bf62cc519e36d6e"  # (696,)
+CONTROL_POINTS_SHA256 = "d4a0e2289fe56b659cc853274786b6497b3e6263e4f040d88ca480ab0c9f109b"  # (690, 4)
 
 
 def digest(a: np.ndarray) -> str:

@@ -17,7 +17,9 @@
 //! 1. **Curvature from the path's own quintic spline** (in arc length) instead of Eq. 4 on
 //!    smooth stretches: the spline reproduces the ringing at line-to-arc joins that the joint
 //!    fit later shows. `kappa_i` is its largest curvature on segment i (sampled), 0 next to
-//!    sharp corners; a point's curvature is the larger of its two segments'.
+//!    sharp corners and within `RINGING_SPANS` segments of a right angle or sharper (where the
+//!    path spline rings and the fit, slowed to the corner cap, does not); a point's curvature is
+//!    the larger of its two segments'.
 //! 2. **Caps per point on v²**: `v_m²`; `share · a_m / kappa` (centripetal); for every joint
 //!    `(omega_j / |q'_j|)²` and `A_j / |q''_j|` with `q' = dq/ds`, `q'' = d²q/ds²` and
 //!    `A_j = 2/3 alpha_j`: the joint limits as caps on the path speed.
@@ -55,7 +57,8 @@ use crate::path::Polyline;
 use crate::profile::{segment_time, ProfileKind};
 use crate::tolerances::{
     ACCEL_SHARE, ARC_SPEED_FLOOR, CORNER_FACTOR, CORNER_K, CORNER_LOW_SHARE, CURVATURE_SAMPLES, CURVATURE_SHARE,
-    DQ_DS_FLOOR_RAD_MM, JERK_ACCEL_SHARE, JERK_CORNER_SPANS, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, PAPER_STOP_K, REVERSAL_K, ROUNDING_REL,
+    DQ_DS_FLOOR_RAD_MM, JERK_ACCEL_SHARE, JERK_CORNER_SPANS, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, PAPER_STOP_K, REVERSAL_K, RINGING_K,
+    RINGING_SPANS, ROUNDING_REL,
     STRAIGHT_KAPPA_PER_MM,
 };
 use rayon::prelude::*;
@@ -214,9 +217,12 @@ impl Geometry {
             corner[i] = k[i] > CORNER_K;
         }
         let near = |i: usize| corner[i] || (i > 0 && corner[i - 1]) || (i + 1 < n && corner[i + 1]);
+        // The path spline rings for a few segments after a right angle or a sharper corner; the
+        // fit in time, slowed down to the corner cap there, does not.
+        let ringing = |i: usize| (i.saturating_sub(RINGING_SPANS)..=(i + 1 + RINGING_SPANS).min(n - 1)).any(|m| k[m] >= RINGING_K);
         let mut curv = spline_curvature(path, &s, CURVATURE_SAMPLES)?;
         for (i, c) in curv.iter_mut().enumerate() {
-            if near(i) || near(i + 1) {
+            if near(i) || near(i + 1) || ringing(i) {
                 *c = (0.0, 0.0); // corners get rule 3 instead
             }
         }
@@ -524,8 +530,9 @@ mod tests {
         assert_eq!(g.corner.iter().filter(|&&c| c).count(), 2, "two sharp 90° corners");
         let t = g.timing(&cart, robot.limits()).unwrap();
         let total = *t.times.last().unwrap();
-        // docs/research/timing-prototype/final.py, variant B: 17.7791 s.
-        assert!((total - 17.7791).abs() < 0.01, "duration {total}");
+        // docs/research/timing-prototype/final.py, variant B: 17.7791 s; rule 1 leaving out the
+        // path spline's ringing next to the two right angles (`RINGING_K`) takes 0.014 s off.
+        assert!((total - 17.7655).abs() < 0.005, "duration {total}");
         eprintln!("reference duration {total:.5} s, joint-bound segments {}", t.joint_bound_segments);
         assert!(t.speeds.iter().all(|&v| v <= 200.0 + 1e-9));
         assert_eq!(t.speeds[0], 0.0);

@@ -151,6 +151,19 @@ pub const JERK_SHARE: f64 = 0.85;
 /// and without the cap 4 jagged sketches needed 3-4 refits and one a global scale of 1.35.
 pub const JERK_CORNER_SPANS: usize = 8;
 
+/// The timing's rule 1 leaves out the path spline's curvature within `RINGING_SPANS` segments
+/// (a count) of a corner with `K` at least `RINGING_K` (a turn of 89°: `2 sin 44.4°`, so right
+/// angles count; dimensionless), besides the segments next to every sharp corner: the path
+/// spline rings there, and its curvature capped the speed on the straight segments between two
+/// such corners, which the fit in time, slowed to the corner cap, does not follow. On the
+/// corpus, from the next segments only to these: the worst duration / TOPP-RA with
+/// `jerk_limited` at 0.5 mm from 1.195 to 1.138, its median from 1.043 to 1.022, at 0.1 mm
+/// from 1.128 to 1.109; paper at 0.5 mm 1.072 -> 1.068 (worst 1.246 -> 1.241); no path over 2
+/// refits. With 4 segments, or from `K` 1.0, some paths needed 3 refits; from `K` 1.5 up the
+/// `jerk_limited` medians stayed at 1.041 / 1.126.
+pub const RINGING_K: f64 = 1.4;
+pub const RINGING_SPANS: usize = 2;
+
 /// Samples per segment (plus one) of the path spline's curvature (the timing's rule 1).
 pub const CURVATURE_SAMPLES: usize = 8;
 
