@@ -135,11 +135,10 @@ pub fn check_l_step(l_step: f64, lengths: &[f64]) -> Result<()> {
 }
 
 /// The points a path of segments `lengths` is cut into with pieces of at most `hmax` mm (the
-/// distinct points plus the linear ones), plus `extra_per_vertex` at every interior point (the
-/// path tolerance's shorter pieces), against [`MAX_PLANNED_POINTS`].
-pub fn count_planned_points(found: &mut Found, lengths: &[f64], hmax: f64, extra_per_vertex: f64) {
-    let vertices = lengths.len().saturating_sub(1) as f64;
-    let planned = 1.0 + lengths.iter().map(|l| (l / hmax).ceil()).sum::<f64>() + extra_per_vertex * vertices;
+/// distinct points plus the linear ones), plus `extra` more (the path tolerance's shorter pieces
+/// and the grading's), against [`MAX_PLANNED_POINTS`].
+pub fn count_planned_points(found: &mut Found, lengths: &[f64], hmax: f64, extra: f64) {
+    let planned = 1.0 + lengths.iter().map(|l| (l / hmax).ceil()).sum::<f64>() + extra;
     if planned > MAX_PLANNED_POINTS {
         let total: f64 = lengths.iter().sum();
         found.invalid(

@@ -7,6 +7,7 @@
 //!                                 v_max²/(8 a_max) at the ends and at       (growth ≤ 1.5x), the
 //!                                 sharp corners, 0.05 mm at reversals,      middle shared evenly
 //!                                 and what the path tolerance allows
+//!  ──► graded across the input points (neighbouring pieces within 2x)
 //! ```
 //! **The path tolerance.** The fit rounds a vertex by about `ROUNDING_PER_MM_RAD · min(turn,
 //! ROUNDING_TURN_CAP_RAD) · h` for pieces of `h` mm next to it (turn in rad), whatever the
@@ -23,8 +24,8 @@ use crate::error::{PlanError, Result};
 use crate::options::PlanOptions;
 use crate::path::{Point, Polyline};
 use crate::tolerances::{
-    CORNER_K, DUPLICATE_MM, MAX_PIECE_MM, PIECE_COUNT_SLACK, REVERSAL_K, REVERSAL_PIECE_MM, ROUNDING_PER_MM_RAD,
-    ROUNDING_TURN_CAP_RAD,
+    CORNER_K, DUPLICATE_MM, GRADE_BISECTIONS, GRADE_RATIO, MAX_PIECE_MM, PIECE_COUNT_SLACK, REVERSAL_K,
+    REVERSAL_PIECE_MM, ROUNDING_PER_MM_RAD, ROUNDING_TURN_CAP_RAD,
 };
 
 /// The planned polyline and its maps to and from the input points.
@@ -136,6 +137,62 @@ fn pieces(l: f64, h0: f64, h1: f64, hmax: f64, out: &mut Vec<f64>) {
     out.extend(right[1..].iter().rev());
 }
 
+/// Split pieces (per segment, their lengths in order) so that no piece is more than
+/// [`GRADE_RATIO`] times either neighbour, across the input points too. [`pieces`] grades a
+/// segment towards the sizes its ends want, but shares its middle out at the smaller end's
+/// size, so a segment of short pieces can end next to a single long one. Only splits: every
+/// piece stays as short as the tolerance asked. A forward pass bounds the growth, a backward
+/// pass the shrinking; the backward pass's pieces are no longer than those they split, which
+/// keeps the forward pass's bound.
+fn grade(segs: &mut [Vec<f64>]) {
+    for backward in [false, true] {
+        let mut prev = f64::INFINITY;
+        let order: Vec<usize> = if backward { (0..segs.len()).rev().collect() } else { (0..segs.len()).collect() };
+        for i in order {
+            let mut todo = std::mem::take(&mut segs[i]);
+            if backward {
+                todo.reverse();
+            }
+            let mut out = Vec::with_capacity(todo.len());
+            for l in todo {
+                if l <= GRADE_RATIO * prev * (1.0 + PIECE_COUNT_SLACK) {
+                    out.push(l);
+                    prev = l;
+                    continue;
+                }
+                // `prev r, prev r², ..., prev r^m`: m the fewest with r = GRADE_RATIO that reach
+                // l, then r in (1/GRADE_RATIO, GRADE_RATIO] so that they sum to l.
+                let x = l / prev;
+                let (mut m, mut reach, mut g) = (0i32, 0.0, 1.0);
+                while reach < x {
+                    g *= GRADE_RATIO;
+                    reach += g;
+                    m += 1;
+                }
+                let total = |r: f64| (1..=m).map(|k| r.powi(k)).sum::<f64>();
+                let (mut lo, mut hi) = (1.0 / GRADE_RATIO, GRADE_RATIO);
+                for _ in 0..GRADE_BISECTIONS {
+                    let mid = 0.5 * (lo + hi);
+                    if total(mid) < x {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                let r = 0.5 * (lo + hi);
+                // The bisection's last bits: the pieces still sum to l.
+                let unit = l / total(r);
+                out.extend((1..=m).map(|k| unit * r.powi(k)));
+                prev = unit * r.powi(m);
+            }
+            if backward {
+                out.reverse();
+            }
+            segs[i] = out;
+        }
+    }
+}
+
 /// Pieces per speed-change distance `v_max² / a_max` next to a point where the speed changes
 /// hard (the ends, reversals, sharp corners). With slow, brisk limits (1e-3 mm/s, 1e6 mm/s²)
 /// the tool reaches full speed within nanometres, and a quintic through points millimetres
@@ -187,19 +244,41 @@ fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result
         }
         h_point[i] = h;
     }
-    let mut pts = Vec::with_capacity(n);
-    let mut merged_to_planned = Vec::with_capacity(n);
+    let mut segs = Vec::with_capacity(m);
     let mut at = Vec::new();
     for i in 0..m {
-        merged_to_planned.push(pts.len());
-        let (p0, u, l) = (poly.points[i], poly.units[i], poly.lengths[i]);
+        let l = poly.lengths[i];
         at.clear();
         // Equal pieces (neighbours at least half as long) must also keep to the tolerance's size.
         let t = h_tol[i].min(h_tol[i + 1]);
         let seg_max = if t >= 0.5 * l { hmax.min(l).min(t) } else { hmax.min(l) };
         pieces(l, h_point[i], h_point[i + 1], seg_max, &mut at);
-        for &s in &at {
+        at.push(l);
+        // A piece shorter than the merge distance (rounding at a segment's end) would be merged
+        // away by the polyline anyway: it joins its neighbour here, before the grading sees it.
+        let mut seg: Vec<f64> = Vec::with_capacity(at.len());
+        for w in at.windows(2) {
+            match seg.last_mut() {
+                Some(last) if w[1] - w[0] < DUPLICATE_MM => *last += w[1] - w[0],
+                _ => seg.push(w[1] - w[0]),
+            }
+        }
+        if seg.len() > 1 && seg[0] < DUPLICATE_MM {
+            let first = seg.remove(0);
+            seg[0] += first;
+        }
+        segs.push(seg);
+    }
+    grade(&mut segs);
+    let mut pts = Vec::with_capacity(n);
+    let mut merged_to_planned = Vec::with_capacity(n);
+    for (i, seg) in segs.iter().enumerate() {
+        merged_to_planned.push(pts.len());
+        let (p0, u) = (poly.points[i], poly.units[i]);
+        let mut s = 0.0;
+        for h in seg {
             pts.push([p0[0] + u[0] * s, p0[1] + u[1] * s, p0[2] + u[2] * s]);
+            s += h;
         }
     }
     merged_to_planned.push(pts.len());
@@ -208,4 +287,43 @@ fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result
     // Through the planned polyline's own merge map, in case rounding merged a piece.
     let map = poly.input_to_merged.iter().map(|&m| planned.input_to_merged[merged_to_planned[m]]).collect();
     Ok((planned, map))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn grading_bounds_every_neighbour_ratio_and_only_splits(
+            segs in prop::collection::vec(prop::collection::vec(1e-5f64..2.0, 1..6), 1..12)
+        ) {
+            let mut graded = segs.clone();
+            grade(&mut graded);
+            let flat: Vec<f64> = graded.iter().flatten().copied().collect();
+            for w in flat.windows(2) {
+                let r = w[0].max(w[1]) / w[0].min(w[1]);
+                prop_assert!(r <= GRADE_RATIO * (1.0 + 1e-9), "{w:?} in {graded:?}");
+            }
+            for (a, b) in segs.iter().zip(&graded) {
+                let (sa, sb) = (a.iter().sum::<f64>(), b.iter().sum::<f64>());
+                prop_assert!((sa - sb).abs() <= 1e-12 * sa, "{sa} -> {sb}");
+                let longest = a.iter().copied().fold(0.0, f64::max);
+                prop_assert!(b.iter().all(|&h| h <= longest * (1.0 + 1e-12)), "{a:?} -> {b:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn short_pieces_next_to_a_long_segment_are_graded_regression() {
+        // A hand sketch: four 0.24 mm pieces before a vertex, then one 1.32 mm segment (the fit
+        // rang there to 1.16 a_m).
+        let mut segs = vec![vec![0.222, 0.333, 0.236, 0.236, 0.236], vec![1.323], vec![1.067]];
+        grade(&mut segs);
+        assert_eq!(segs[0], vec![0.222, 0.333, 0.236, 0.236, 0.236]);
+        let s1 = &segs[1];
+        assert!(s1.len() == 2 && s1[0] <= 2.0 * 0.236 + 1e-12 && (s1.iter().sum::<f64>() - 1.323).abs() < 1e-12, "{s1:?}");
+        assert_eq!(segs[2], vec![1.067]);
+    }
 }

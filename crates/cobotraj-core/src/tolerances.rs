@@ -164,6 +164,19 @@ pub const JERK_CORNER_SPANS: usize = 8;
 pub const RINGING_K: f64 = 1.4;
 pub const RINGING_SPANS: usize = 2;
 
+/// Largest ratio of two neighbouring planned pieces anywhere on the path (dimensionless): within
+/// a segment the pieces grow by at most 1.5x, and across an input point a segment's last piece
+/// and the next one's first are split until they are within this. Without it a hand sketch had
+/// 0.24 mm pieces next to a 1.32 mm segment, the time fit rang there to 1.16 a_m, and the local
+/// repair could not remove it (global scale 1.077). On the corpus (paper, 0.5 mm) the worst
+/// global scale went from 1.077 to 1.003 with 2, 1.003 with 1.5 (1.5 added 70 % more points to
+/// that sketch, and another sketch then needed a scale of 1.036), 1.003 with 3 (but two paths
+/// took 3-4 refits).
+pub const GRADE_RATIO: f64 = 2.0;
+
+/// Bisection steps for the ratio of the grading's split pieces (a count): 2⁻⁶⁰ of its bracket.
+pub const GRADE_BISECTIONS: usize = 60;
+
 /// Samples per segment (plus one) of the path spline's curvature (the timing's rule 1).
 pub const CURVATURE_SAMPLES: usize = 8;
 
@@ -190,8 +203,11 @@ pub const REPAIR_THRESHOLD: f64 = 1.003;
 pub const STRETCH_SPANS: usize = 6;
 
 /// Refits of the local repair before the global time scale when the caller does not say
-/// (`PlanOptions::max_repair_rounds`, Python's `max_repair_rounds`).
-pub const MAX_REPAIR_ROUNDS: usize = 4;
+/// (`PlanOptions::max_repair_rounds`, Python's `max_repair_rounds`). On the corpus (both
+/// profiles, 0.5 and 0.1 mm, pieces graded by `GRADE_RATIO`) one path of 56 took more than 2
+/// refits with 4 allowed: a sketch whose third refit took its global scale from 1.0053 to
+/// 1.0015, for two more fits and certifications; with 2 no scale is above 1.0053.
+pub const MAX_REPAIR_ROUNDS: usize = 2;
 
 // ── Kinematics ──────────────────────────────────────────────────────────────────────────────
 

@@ -31,7 +31,7 @@ use crate::path::{count_planned_points, point_error, scan_points, Point};
 use crate::profile::ProfileKind;
 use crate::subdivide::tolerance_piece;
 use crate::tolerances::{
-    LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, ROUNDING_TURN_CAP_RAD, TOLERANCE_RANGE,
+    GRADE_RATIO, LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, ROUNDING_TURN_CAP_RAD, TOLERANCE_RANGE,
 };
 
 /// Every problem of planning `points` on `robot` with `opts`, without IK (see [`ik_problems`]).
@@ -136,8 +136,17 @@ fn scan_length(lengths: &[f64], opts: &PlanOptions, found: &mut Found) {
     // The tolerance's pieces next to a vertex (`subdivide`), at their smallest (the sharpest
     // turn), graded back to hmax by 1.5x per piece, on both sides.
     let h_tol = tolerance_piece(opts.tolerance, ROUNDING_TURN_CAP_RAD);
-    let extra = if h_tol < hmax { 2.0 * ((hmax / h_tol).ln() / 1.5f64.ln()).ceil() } else { 0.0 };
-    count_planned_points(found, lengths, hmax, extra);
+    let per_vertex = if h_tol < hmax { 2.0 * ((hmax / h_tol).ln() / 1.5f64.ln()).ceil() } else { 0.0 };
+    // The grading across input points: a short segment next to a long one splits the long
+    // one's end into pieces doubling up to its size.
+    let graded: f64 = lengths
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (w[0].min(hmax), w[1].min(hmax));
+            (a.max(b) / a.min(b)).log(GRADE_RATIO).ceil()
+        })
+        .sum();
+    count_planned_points(found, lengths, hmax, per_vertex * lengths.len().saturating_sub(1) as f64 + graded);
 }
 
 #[cfg(test)]
