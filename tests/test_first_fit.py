@@ -64,17 +64,23 @@ def test_jagged_strokes_need_few_refits_and_little_scale(kw):
         holds(traj, points, 0.5)
         refits.append(len(traj.repair_rounds) - 1)
         assert traj.time_scale <= 1.01, (seed, traj.time_scale)
-    # Measured with the points smoothed within half the tolerance and the stretch tapered over
-    # 6 segments: jerk_limited 1, 1, 1, 1, 1, 1, 0, 1, 1, 1 (unsmoothed 4, 2, 3, 3, 3, 3, 4, 3,
-    # 4, 3: the kinks' jerk at speed, first fits 1.5-4x over); paper 1, 1, 1, 1, 3, 2, 2, 2, 1,
-    # 2, scales up to 1.003 (unsmoothed 1, 1, 2, 1, 1, 2, 1, 2, 1, 2; smoothed with the taper
-    # over 4 segments, seed 14 took 4 refits and 1.029: where the smoothed stroke is fast
-    # enough for the acceleration to bind over many spans, a short taper speeds up again at its
-    # end and the worst span moves on downstream).
-    if kw:
-        assert max(refits) <= 2, refits
-    else:
-        assert np.median(refits) <= 2 and max(refits) <= 3, refits
+    # Measured with the points smoothed within half the tolerance, the stretch tapered over 6
+    # segments and the pieces graded across input points: jerk_limited 1 refit each, paper 1, 1,
+    # 1, 1, 1, 2, 1, 2, 1, 1, scales up to 1.003 (ungraded, with 4 refits allowed, paper 1, 1, 1,
+    # 1, 3, 2, 2, 2, 1, 2; unsmoothed jerk_limited 4, 2, 3, 3, 3, 3, 4, 3, 4, 3: the kinks'
+    # jerk at speed, first fits 1.5-4x over; smoothed with the taper over 4 segments, seed 14
+    # took 4 refits and 1.029). The refits are capped at MAX_REPAIR_ROUNDS; the scale is not.
+    assert np.median(refits) <= 1 and max(refits) <= 2, refits
+
+
+def test_a_sketch_with_short_pieces_beside_a_long_segment_needs_no_large_scale():
+    """The corpus's longest sketch walk (800 points): 0.24 mm pieces next to a 1.32 mm segment
+    made the fit ring to 1.16 a_m, the refit moved the violation upstream, and the global time
+    scale was 1.077; with the pieces graded across input points it is 1.003."""
+    points = dict((n, p) for n, p in corpus._sketch())["walk4"]
+    traj = ct.plan(points, ARM, 200.0, 100.0, tolerance=0.5)
+    holds(traj, points, 0.5)
+    assert len(traj.repair_rounds) - 1 <= 2 and traj.time_scale <= 1.01, (traj.repair_rounds, traj.time_scale)
 
 
 def arcs_then_line(sweep: float, chords: int) -> np.ndarray:
