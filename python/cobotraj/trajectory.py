@@ -299,7 +299,7 @@ def plan(
         ``j_max`` (which it requires): trapezoidal acceleration up to the limits
         (docs/pages/timing.md).
     max_repair_rounds : int
-        Refits of the local repair before the global time scale (default 4).
+        Refits of the local repair before the global time scale (default ``MAX_REPAIR_ROUNDS``, 2).
     allow_singular : bool
         Plan through points near a singularity instead of raising ``SingularityError``.
 
