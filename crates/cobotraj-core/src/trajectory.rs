@@ -137,7 +137,7 @@ impl Trajectory {
         &self.parts.lookahead_speeds
     }
     /// The certificate of the final trajectory (the planner's; for one rebuilt from parts,
-    /// certified now if not yet, with the default options).
+    /// certified now if not yet).
     pub fn certificate(&self) -> Result<&Certificate> {
         if let Some(c) = self.certificate.get() {
             return Ok(c);
@@ -145,8 +145,8 @@ impl Trajectory {
         let c = self.verify()?;
         Ok(self.certificate.get_or_init(|| c))
     }
-    /// Certify the final trajectory again, from its spline, robot and limits (the default
-    /// options): what Python's `Trajectory.verify()` reports.
+    /// Certify the final trajectory again, from its spline, robot and limits: what Python's
+    /// `Trajectory.verify()` reports.
     pub fn verify(&self) -> Result<Certificate> {
         certify(&self.parts.spline, 1.0, &self.parts.robot, &self.parts.limits)
     }

@@ -6,7 +6,7 @@
 //! `COBOTRAJ_CERTIFY_SWEEP` sets the number of random splines of the sweep (default 4).
 
 use super::roots::horner;
-use super::tool::{derivative_bound, derivative_polys, deviation_hull};
+use super::tool::{derivative_bound, derivative_polys, deviation_hull, Near};
 use super::*;
 use crate::bspline::{fit_quintic, fit_quintic_at_rest};
 use crate::cartesian::CartesianPlan;
@@ -616,7 +616,7 @@ fn corridor_bounds_enclose_bezier_curves_past_vertices() {
             pts.windows(2).map(|s| crate::path::distance_to_segment(x, &s[0], &s[1])).fold(f64::INFINITY, f64::min)
         };
         let sampled = (0..=10_000).map(|i| dist(&at(i as f64 / 1e4))).fold(0.0, f64::max);
-        let bound = deviation_hull(&c, [dist(&c[0]), dist(&c[3])], &pts, 1.0 / tol);
+        let bound = deviation_hull(&c, [dist(&c[0]), dist(&c[3])], &Near::new(&pts), 1.0 / tol);
         assert!(bound >= sampled * (1.0 - 1e-12), "case {case}: bound {bound} < sampled {sampled}");
         assert!(bound <= sampled * 1.05 + 1e-3 * tol, "case {case}: bound {bound}, sampled {sampled}");
         worst = worst.max((bound - 1e-3 * tol) / sampled);

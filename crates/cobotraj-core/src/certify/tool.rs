@@ -153,9 +153,16 @@ impl<'a> ToolPass<'a> {
         let rem: [f64; 4] = std::array::from_fn(|q| self.reach * bell[KINDS[q].1 + 4]);
         let mut best = [Best { ratio: f64::NEG_INFINITY, tau: 0.0 }; 4];
         let mut jets = 2;
+        // The segments the span may be near and their vertices' bisector planes, once per span.
+        let near = self.limits.corridor.as_ref().filter(|_| self.active[3]).map(|corridor| {
+            let pts = &corridor.points;
+            let last = pts.len() - 2;
+            let (lo, hi) = (span.min(last).saturating_sub(1), (span + 1).min(last));
+            Near::new(&pts[lo..=hi + 1])
+        });
         self.stack.push((self.node(span, polys, 0.0), self.node(span, polys, h), 0));
         while let Some((a, b, depth)) = self.stack.pop() {
-            let bounds = self.bounds(span, &a, &b, &rem);
+            let bounds = self.bounds(&a, &b, &rem, near.as_ref());
             let loose = bounds.iter().enumerate().any(|(q, e)| e.bound - e.ends > allowed_gap(q, e.bound, e.ends));
             if loose && depth < MAX_BISECTIONS && jets < MAX_SPAN_JETS {
                 let mid = self.node(span, polys, 0.5 * (a.tau + b.tau));
@@ -212,9 +219,10 @@ impl<'a> ToolPass<'a> {
         Node { tau, jet, value }
     }
 
-    /// The enclosure of every active quantity on `[a, b]` (inactive ones: `-inf`).
+    /// The enclosure of every active quantity on `[a, b]` (inactive ones: `-inf`), the
+    /// deviation's from the segments `near`.
     #[inline]
-    fn bounds(&self, span: usize, a: &Node, b: &Node, rem: &[f64; 4]) -> [Enclosure; 4] {
+    fn bounds(&self, a: &Node, b: &Node, rem: &[f64; 4], near: Option<&Near>) -> [Enclosure; 4] {
         let h = b.tau - a.tau;
         let h4 = h * h * h * h / 384.0;
         let none = Enclosure { bound: f64::NEG_INFINITY, ends: f64::NEG_INFINITY, later: false };
@@ -228,14 +236,11 @@ impl<'a> ToolPass<'a> {
             let (e0, e1) = (a.value[q], b.value[q]);
             out[q] = Enclosure { bound: (hull + h4 * rem[q]) * self.inv[q], ends: e0.max(e1) * self.inv[q], later: e1 > e0 };
         }
-        if let Some(corridor) = self.limits.corridor.as_ref().filter(|_| self.active[3]) {
-            let pts = &corridor.points;
-            let last = pts.len() - 2;
-            let (lo, hi) = (span.min(last).saturating_sub(1), (span + 1).min(last));
+        if let Some(near) = near {
             let (x0, x1) = (&a.jet[0], &b.jet[0]);
             let c = [*x0, axpy(h / 3.0, &a.jet[1], x0), axpy(-h / 3.0, &b.jet[1], x1), *x1];
             let (e0, e1) = (a.value[3], b.value[3]);
-            let hull = deviation_hull(&c, [e0, e1], &pts[lo..=hi + 1], self.inv[3]);
+            let hull = deviation_hull(&c, [e0, e1], near, self.inv[3]);
             out[3] = Enclosure { bound: (hull + h4 * rem[3]) * self.inv[3], ends: e0.max(e1) * self.inv[3], later: e1 > e0 };
         }
         out
@@ -265,23 +270,41 @@ const CORRIDOR_SPLITS: usize = 6;
 /// the interval.
 const CROSSING_STEPS: usize = 30;
 
-/// An upper bound (mm) of the distance from the polyline `pts` (2 to 4 points) of the cubic
-/// Bézier curve with control points `c`, whose ends are `ends` (mm) from it.
+/// A span's piece of the corridor: 2 to 4 points, and the normals of its inner vertices'
+/// bisector planes (through the vertex, normal to the sum of the two segments' directions: the
+/// points as far from both segments' lines).
+pub(super) struct Near<'a> {
+    pts: &'a [Point],
+    normals: [[f64; 3]; 2],
+}
+
+impl<'a> Near<'a> {
+    pub(super) fn new(pts: &'a [Point]) -> Self {
+        debug_assert!((2..=4).contains(&pts.len()), "a span's corridor piece has 2 to 4 points");
+        let mut normals = [[0.0; 3]; 2];
+        for (v, normal) in (1..pts.len() - 1).zip(normals.iter_mut()) {
+            let (u, w) = (unit(&sub(&pts[v], &pts[v - 1])), unit(&sub(&pts[v + 1], &pts[v])));
+            *normal = [u[0] + w[0], u[1] + w[1], u[2] + w[2]];
+        }
+        Near { pts, normals }
+    }
+}
+
+/// An upper bound (mm) of the distance from the polyline `near` of the cubic Bézier curve with
+/// control points `c`, whose ends are `ends` (mm) from it.
 ///
-/// The curve is first cut where it crosses the bisector plane of an inner vertex (through the
-/// vertex, normal to the sum of the two segments' directions: the points as far from both
-/// segments' lines), so that each piece lies by one segment; each piece is then bounded by the
+/// The curve is first cut where it crosses the bisector plane of an inner vertex, so that each
+/// piece lies by one segment; each piece is then bounded by the
 /// least, over the segments, largest distance of its control points (the piece lies in their
 /// hull, and the distance from a segment is convex), halved further ([`hull_distance`]) where
 /// that is still loose.
-pub(super) fn deviation_hull(c: &[[f64; 3]; 4], ends: [f64; 2], pts: &[Point], inv: f64) -> f64 {
+pub(super) fn deviation_hull(c: &[[f64; 3]; 4], ends: [f64; 2], near: &Near, inv: f64) -> f64 {
+    let pts = near.pts;
     let mut cuts = [0.0; 4];
     let mut n = 0;
-    for v in 1..pts.len() - 1 {
-        let (u, w) = (unit(&sub(&pts[v], &pts[v - 1])), unit(&sub(&pts[v + 1], &pts[v])));
-        let normal = [u[0] + w[0], u[1] + w[1], u[2] + w[2]];
+    for (v, normal) in (1..pts.len() - 1).zip(&near.normals) {
         // sigma(t) = normal . (B(t) - vertex): a cubic with these Bernstein coefficients.
-        let sigma: [f64; 4] = std::array::from_fn(|i| dot(&normal, &sub(&c[i], &pts[v])));
+        let sigma: [f64; 4] = std::array::from_fn(|i| dot(normal, &sub(&c[i], &pts[v])));
         if sigma[0].signum() != sigma[3].signum() && sigma[0] != 0.0 && sigma[3] != 0.0 {
             cuts[n] = crossing(&sigma);
             n += 1;
