@@ -109,3 +109,27 @@ def test_a_dense_arc_meets_a_tight_tolerance(sweep, chords):
         traj = ct.plan(points, ARM, 20.0, 20.0, tolerance=tolerance)
         t = np.linspace(0.0, traj.duration, int(np.ceil(traj.duration * 10000)) + 1)
         assert path_deviation(ARM.fk(traj.to_scipy()(t)), points) <= tolerance * (1 + 1e-9)
+
+
+# A glyph's start (timesr:Plan#9 of the corpus): a 2.6 mm square of right angles, then a 45° and
+# an 18° turn that the 0.5 mm tolerance rounds; and a 3-point stroke that turns by 164° (just short
+# of a reversal). mm, on the paper arm's table.
+GLYPH_START = np.array(
+    [[331.30952381, -31.07142857, 0.0], [331.30952381, -33.69047619, 0.0], [328.69047619, -33.69047619, 0.0],
+     [328.69047619, -31.07142857, 0.0], [331.30952381, -28.45238095, 0.0], [336.54761905, -25.83333333, 0.0],
+     [347.02380952, -25.83333333, 0.0]]
+)
+SHARP_STROKE = np.array([[362.44294767, -73.67683684, 0.0], [364.43928112, -64.74469005, 0.0], [352.05032514, -87.88436989, 0.0]])
+
+
+@pytest.mark.parametrize("points", [GLYPH_START, SHARP_STROKE], ids=["rounded_after_a_corner", "164_degree_turn"])
+def test_jerk_limited_first_fit_is_nearly_certified_at_slow_corners(points):
+    """The first jerk-limited fit was 1.68 a_m (normal) on the glyph: the timing took the curve
+    the tolerance rounds right after the square's corner as straight. And 1.13 a_m at the 164°
+    turn, passed at 0.7 mm/s with a 2 mm piece on each side (0.19 s each)."""
+    kw = dict(profile="jerk_limited", j_max=2000.0, tolerance=0.5)
+    first = ct.plan(points, ARM, 200.0, 100.0, max_repair_rounds=0, **kw)
+    assert first.repair_rounds[0][1] <= 1.08, first.repair_rounds
+    traj = ct.plan(points, ARM, 200.0, 100.0, **kw)
+    holds(traj, points, 0.5)
+    assert len(traj.repair_rounds) - 1 <= 1 and traj.time_scale <= 1.01

@@ -6,7 +6,9 @@
 //!  points    (Polyline)           min(neighbouring lengths, l_step),        graded from both ends
 //!                                 v_max²/(8 a_max) at the ends and at       (growth ≤ 1.5x), the
 //!                                 sharp corners, 0.05 mm at reversals,      middle shared evenly
-//!                                 and what the path tolerance allows
+//!                                 1 mm at corners of 106° and more
+//!                                 (jerk_limited), and what the path
+//!                                 tolerance allows
 //!  ──► graded across the input points (neighbouring pieces within 2x)
 //! ```
 //! **The path tolerance.** The fit rounds a vertex by about `ROUNDING_PER_MM_RAD · min(turn,
@@ -23,9 +25,10 @@
 use crate::error::{PlanError, Result};
 use crate::options::PlanOptions;
 use crate::path::{Point, Polyline};
+use crate::profile::ProfileKind;
 use crate::tolerances::{
-    CORNER_K, DUPLICATE_MM, GRADE_BISECTIONS, GRADE_RATIO, MAX_PIECE_MM, PIECE_COUNT_SLACK, REVERSAL_K,
-    REVERSAL_PIECE_MM, ROUNDING_PER_MM_RAD, ROUNDING_TURN_CAP_RAD,
+    CORNER_K, DUPLICATE_MM, GRADE_BISECTIONS, GRADE_RATIO, MAX_PIECE_MM, PAPER_STOP_K, PIECE_COUNT_SLACK, REVERSAL_K,
+    REVERSAL_PIECE_MM, ROUNDING_PER_MM_RAD, ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM,
 };
 
 /// The planned polyline and its maps to and from the input points.
@@ -231,6 +234,9 @@ fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result
         };
         if k >= CORNER_K {
             h = h.min(h_speed_change.max(floor));
+        }
+        if k >= PAPER_STOP_K && k.is_finite() && opts.profile == ProfileKind::JerkLimited {
+            h = h.min(SLOW_CORNER_PIECE_MM).max(floor);
         }
         if k >= REVERSAL_K && k.is_finite() {
             h = h.min(REVERSAL_PIECE_MM).min(l_in.min(l_out) / 4.0).max(floor);

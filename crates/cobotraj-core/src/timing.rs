@@ -18,8 +18,9 @@
 //!    smooth stretches: the spline reproduces the ringing at line-to-arc joins that the joint
 //!    fit later shows. `kappa_i` is its largest curvature on segment i (sampled), 0 next to
 //!    sharp corners and within `RINGING_SPANS` segments of a right angle or sharper (where the
-//!    path spline rings and the fit, slowed to the corner cap, does not); a point's curvature is
-//!    the larger of its two segments'.
+//!    path spline rings and the fit, slowed to the corner cap, does not); there the curvature
+//!    of the circle through either end and its neighbours (unless that end is a sharp corner)
+//!    stands in, which the fit follows; a point's curvature is the larger of its two segments'.
 //! 2. **Caps per point on v²**: `v_m²`; `share · a_m / kappa` (centripetal); for every joint
 //!    `(omega_j / |q'_j|)²` and `A_j / |q''_j|` with `q' = dq/ds`, `q'' = d²q/ds²` and
 //!    `A_j = 2/3 alpha_j`: the joint limits as caps on the path speed.
@@ -220,10 +221,23 @@ impl Geometry {
         // The path spline rings for a few segments after a right angle or a sharper corner; the
         // fit in time, slowed down to the corner cap there, does not.
         let ringing = |i: usize| (i.saturating_sub(RINGING_SPANS)..=(i + 1 + RINGING_SPANS).min(n - 1)).any(|m| k[m] >= RINGING_K);
+        // Where the path spline's curvature is left out, the points' own turning stands in: the
+        // curvature of the circle through a point and its neighbours (`2 sin(turn) / chord`),
+        // at either end of the segment that is not a sharp corner.
+        let circle = |i: usize| {
+            if i == 0 || i == n - 1 || corner[i] {
+                return 0.0;
+            }
+            let (u, w) = (&path.units[i - 1], &path.units[i]);
+            let c = [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]];
+            let sin = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+            let d: [f64; 3] = std::array::from_fn(|a| path.points[i + 1][a] - path.points[i - 1][a]);
+            2.0 * sin / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+        };
         let mut curv = spline_curvature(path, &s, CURVATURE_SAMPLES)?;
         for (i, c) in curv.iter_mut().enumerate() {
             if near(i) || near(i + 1) || ringing(i) {
-                *c = (0.0, 0.0); // corners get rule 3 instead
+                *c = (circle(i).max(circle(i + 1)), 0.0); // corners get rule 3 instead
             }
         }
         let kappa: Vec<f64> = curv.iter().map(|c| c.0).collect();

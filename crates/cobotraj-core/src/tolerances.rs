@@ -18,6 +18,16 @@ pub const MAX_PIECE_MM: f64 = 2.0;
 /// the stop with the slope of its neighbours, so it overshoots by a fraction of the spacing.
 pub const REVERSAL_PIECE_MM: f64 = 0.05;
 
+/// `jerk_limited`: piece length (mm) at most next to a corner with `K` at least
+/// [`PAPER_STOP_K`] (106° and sharper). The tool passes such a corner at a few mm/s, so a
+/// 2 mm piece lasts ~0.2 s, and the fit, seeing only its ends, takes the braking into the turn
+/// as one parabola of the acceleration vector: 1.10-1.17 a_m on the corpus's short strokes and
+/// stars. On the corpus from 2 mm to this: first fits without a refit 22 -> 25 of 56 at 0.5 mm
+/// (median duration / TOPP-RA 1.022 -> 1.023, worst 1.146 -> 1.138), 17 -> 18 at 0.1 mm
+/// (1.109 -> 1.111, worst 1.397 -> 1.406). With 0.7 mm, or from `K` 1.4, the median or the
+/// worst grew by 1-1.5 %; at the path's ends too (from rest), 9 of 56 first fits held.
+pub const SLOW_CORNER_PIECE_MM: f64 = 1.0;
+
 /// Relative slack when counting the pieces of a segment (`ceil(l / h - PIECE_COUNT_SLACK)`):
 /// a segment a rounding error longer than `k h` gets `k` pieces, not `k + 1` tiny-ended ones.
 pub const PIECE_COUNT_SLACK: f64 = 1e-9;

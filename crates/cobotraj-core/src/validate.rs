@@ -31,7 +31,8 @@ use crate::path::{count_planned_points, point_error, scan_points, Point};
 use crate::profile::ProfileKind;
 use crate::subdivide::tolerance_piece;
 use crate::tolerances::{
-    GRADE_RATIO, LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, ROUNDING_TURN_CAP_RAD, TOLERANCE_RANGE,
+    GRADE_RATIO, LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM,
+    TOLERANCE_RANGE,
 };
 
 /// Every problem of planning `points` on `robot` with `opts`, without IK (see [`ik_problems`]).
@@ -134,8 +135,12 @@ fn scan_length(lengths: &[f64], opts: &PlanOptions, found: &mut Found) {
     }
     let hmax = opts.l_step.unwrap_or(MAX_PIECE_MM);
     // The tolerance's pieces next to a vertex (`subdivide`), at their smallest (the sharpest
-    // turn), graded back to hmax by 1.5x per piece, on both sides.
-    let h_tol = tolerance_piece(opts.tolerance, ROUNDING_TURN_CAP_RAD);
+    // turn; with `jerk_limited` at most the slow corners' pieces), graded back to hmax by 1.5x
+    // per piece, on both sides.
+    let mut h_tol = tolerance_piece(opts.tolerance, ROUNDING_TURN_CAP_RAD);
+    if opts.profile == ProfileKind::JerkLimited {
+        h_tol = h_tol.min(SLOW_CORNER_PIECE_MM);
+    }
     let per_vertex = if h_tol < hmax { 2.0 * ((hmax / h_tol).ln() / 1.5f64.ln()).ceil() } else { 0.0 };
     // The grading across input points: a short segment next to a long one splits the long
     // one's end into pieces doubling up to its size.
