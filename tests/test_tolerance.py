@@ -33,8 +33,10 @@ def test_corners_stay_within_the_tolerance(name, points, tolerance):
     certified = rep["limit_ratios"]["path_deviation"] * tolerance
     dev = sampled_deviation(traj, points)
     assert certified <= tolerance and dev <= tolerance * (1 + 1e-9), (certified, dev)
-    # The certificate bounds the dense check from above (segments k-1..k+1 only), and closely.
-    assert dev <= certified * (1 + 2e-3) and certified <= dev * 1.05 + 1e-9, (certified, dev)
+    # The certificate bounds the dense check from above (segments k-1..k+1 only), and closely:
+    # within 1 % of the value or of the tolerance (ENCLOSURE_REL_GAP, ENCLOSURE_ABS_GAP), plus
+    # what 10 kHz sampling misses.
+    assert dev <= certified * (1 + 2e-3) and certified <= dev * 1.05 + 0.01 * tolerance + 1e-9, (certified, dev)
     r = independent_check(traj, ARM, 200.0, 100.0)
     assert r["qd"] <= 1 + 1e-9 and r["qdd"] <= 1 + 1e-9 and r["v"] <= 1 + 1e-3 and r["a"] <= 1 + 1e-3, r
     # Every input point is still passed, within the smoothing's share of the tolerance.

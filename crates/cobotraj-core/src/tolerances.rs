@@ -265,12 +265,14 @@ pub const ENCLOSURE_GAP: f64 = 2e-4;
 
 /// Bounds from this fraction of their limit on (dimensionless) are made tight to
 /// [`ENCLOSURE_GAP`] of the limit; below it to [`ENCLOSURE_REL_GAP`] of their value, or
-/// [`ENCLOSURE_ABS_GAP`] of the limit if that is more. Far from the limit nothing is decided
-/// (the repair acts above 1, the compression on the binding limit, above 0.9 before it): there
-/// the certificate is a close report, 1 % of the value, not a tight one.
-pub const ENCLOSURE_TIGHT_FROM: f64 = 0.5;
+/// [`ENCLOSURE_ABS_GAP`] of the limit if that is more. Below it nothing is decided (the repair
+/// acts above 1, the compression on the binding limit, above 0.9 before it): there the
+/// certificate is a close report, within 1 % of the value or of the limit, not a tight one.
+/// From 0.5 and 1e-3 to these, `plan()` of a 150-point sketch took 6.0 ms instead of 7.6 ms,
+/// the same trajectory to the bit.
+pub const ENCLOSURE_TIGHT_FROM: f64 = 0.9;
 pub const ENCLOSURE_REL_GAP: f64 = 1e-2;
-pub const ENCLOSURE_ABS_GAP: f64 = 1e-3;
+pub const ENCLOSURE_ABS_GAP: f64 = 1e-2;
 
 /// The allowance for floating-point rounding added to every tool ratio (a fraction of the
 /// limit). The jets are sums of at most a few hundred products per link, each bounded by the
