@@ -266,9 +266,13 @@ fn allowed_gap(q: usize, bound: f64, ends: f64) -> f64 {
 /// distance from the corridor is still loose after the split at the vertices (below).
 const CORRIDOR_SPLITS: usize = 6;
 
-/// Bisection steps for the time at which a curve crosses a vertex's bisector plane: 2^-30 of
-/// the interval.
-const CROSSING_STEPS: usize = 30;
+/// Bisection steps, then Newton steps kept inside the bracket, for the parameter at which a
+/// curve crosses a vertex's bisector plane. The cut needs no precision for the bound to hold
+/// (any piece's control points bound it, [`hull_distance`]), only for it to be tight: after
+/// 2^-6 the cubic is nearly linear in the bracket, and three Newton steps take its error far
+/// below 2^-30 of the interval.
+const CROSSING_BISECTIONS: usize = 6;
+const CROSSING_NEWTON: usize = 3;
 
 /// A span's piece of the corridor: 2 to 4 points, and the normals of its inner vertices'
 /// bisector planes (through the vertex, normal to the sum of the two segments' directions: the
@@ -329,15 +333,19 @@ pub(super) fn deviation_hull(c: &[[f64; 3]; 4], ends: [f64; 2], near: &Near, inv
 }
 
 /// The parameter in `[0, 1]` where the cubic with Bernstein coefficients `sigma` (of opposite
-/// signs at the ends) changes sign, by bisection.
+/// signs at the ends) changes sign: bisection, then Newton inside the bracket.
 fn crossing(sigma: &[f64; 4]) -> f64 {
     let at = |t: f64| {
         let s = 1.0 - t;
         sigma[0] * s * s * s + 3.0 * sigma[1] * s * s * t + 3.0 * sigma[2] * s * t * t + sigma[3] * t * t * t
     };
+    let slope = |t: f64| {
+        let s = 1.0 - t;
+        3.0 * ((sigma[1] - sigma[0]) * s * s + 2.0 * (sigma[2] - sigma[1]) * s * t + (sigma[3] - sigma[2]) * t * t)
+    };
     let (mut lo, mut hi) = (0.0, 1.0);
     let negative_first = sigma[0] < 0.0;
-    for _ in 0..CROSSING_STEPS {
+    for _ in 0..CROSSING_BISECTIONS {
         let mid = 0.5 * (lo + hi);
         if (at(mid) < 0.0) == negative_first {
             lo = mid;
@@ -345,7 +353,17 @@ fn crossing(sigma: &[f64; 4]) -> f64 {
             hi = mid;
         }
     }
-    0.5 * (lo + hi)
+    let mut t = 0.5 * (lo + hi);
+    for _ in 0..CROSSING_NEWTON {
+        let d = slope(t);
+        let next = t - at(t) / d;
+        // A flat or wild step stays in the bracket's middle.
+        if !(next > lo && next < hi) {
+            break;
+        }
+        t = next;
+    }
+    t
 }
 
 /// The bound of [`deviation_hull`] on one piece: the least largest control-point distance, and
