@@ -96,6 +96,18 @@ def test_verify_samples_densely_below_the_certificate(profile, j_max):
         traj.verify(density_hz=-1.0)
 
 
+def test_a_stretched_trajectory_certifies_again():
+    """The global stretch leaves the binding limit the same headroom as the compression: a new
+    certification (``verify()``) bisects elsewhere and reads up to 2e-4 higher. Found by the
+    property tests: with 1e-6 this reversal's tool jerk was certified 0.999997, verified
+    1.000002."""
+    points = np.array([[330.0, 0.0, 0.0], [331.0, 0.0, 0.0], [331.00000316, 0.0, 0.0], [331.0, 0.0, 0.0]])
+    traj = ct.plan(points, ct.Robot.paper_arm(), 1.0, 1.0, j_max=1.0, max_repair_rounds=0)
+    assert traj.time_scale > 1.0
+    assert traj.verify()["ok"]
+    assert max(traj.report()["limit_ratios"].values()) >= 0.998
+
+
 def test_pickle_round_trip(reference):
     _, traj = reference
     blob = pickle.dumps(traj)

@@ -27,7 +27,7 @@ use crate::error::{PlanError, Result};
 use crate::kinematics::Robot;
 use crate::lookahead::CartesianLimits;
 use crate::timing::{Geometry, Timing};
-use crate::tolerances::{COMPRESS_HEADROOM, REPAIR_SHARE, REPAIR_THRESHOLD, SCALE_HEADROOM, STRETCH_SPANS};
+use crate::tolerances::{REPAIR_SHARE, REPAIR_THRESHOLD, SCALE_HEADROOM, STRETCH_SPANS};
 use crate::trajectory::RepairRound;
 
 /// The best fit of the local repair (the shortest after the global time scale it still needs):
@@ -134,7 +134,7 @@ pub fn global_time_scale(fitted: &Fitted, robot: &Robot) -> Result<(QuinticSplin
         // Nothing over: the timing's shares and the fit left every limit below its bound, so
         // compress until the binding one binds. Every ratio scales by `s^order`, so the scaled
         // certificate is exact and none can pass 1.
-        let scale = needed * (1.0 + COMPRESS_HEADROOM);
+        let scale = needed * (1.0 + SCALE_HEADROOM);
         return Ok((scaled(scale)?, fitted.cert.time_scaled(scale), scale));
     }
     let mut scale = 1.0f64;

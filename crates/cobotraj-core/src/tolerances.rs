@@ -260,7 +260,7 @@ pub const ROTATION_TOL: f64 = 1e-9;
 /// more than this. The end values
 /// are true values, so a certified maximum is within this of the true one (where it matters,
 /// [`ENCLOSURE_TIGHT_FROM`]); it is below the compression's headroom
-/// ([`COMPRESS_HEADROOM`]), so that a compressed trajectory certified again stays within 1.
+/// ([`SCALE_HEADROOM`]), so that a scaled trajectory certified again stays within 1.
 pub const ENCLOSURE_GAP: f64 = 2e-4;
 
 /// Bounds from this fraction of their limit on (dimensionless) are made tight to
@@ -294,18 +294,14 @@ pub const MAX_SPAN_JETS: usize = 4096;
 /// what matters, and it is stationary there, so the root's error enters it squared.
 pub const ROOT_TOL_X: f64 = 4.0 * f64::EPSILON;
 
-/// Relative headroom of the compression that makes the binding limit bind (dimensionless): the
-/// compressed certificate is the fit's scaled, and a new certification of the compressed spline
+/// Relative headroom of the global time scale, compressing or stretching (dimensionless): the
+/// scaled certificate is the fit's scaled, and a new certification of the scaled spline
 /// (`Trajectory::verify`) bisects elsewhere, so its bounds differ by up to [`ENCLOSURE_GAP`].
-/// With `SCALE_HEADROOM` alone, under the sampled certificate that came before the enclosures,
-/// a UR5 circle compressed to a certified 0.999998 read 1.0000004 in `verify()`; at 5e-4 the
+/// With 1e-6, under the sampled certificate that came before the enclosures, a UR5 circle
+/// compressed to a certified 0.999998 read 1.0000004 in `verify()`, and with the enclosures a
+/// 4-point reversal stretched to a certified tool jerk of 0.999997 read 1.000002. At 5e-4 the
 /// binding ratio lands at 0.9995 (speed) to 0.9985 (jerk).
-pub const COMPRESS_HEADROOM: f64 = 5e-4;
-
-/// Relative headroom of each global time-scale step (dimensionless): the scale that would put
-/// the worst ratio exactly at 1 is stretched by `1 + SCALE_HEADROOM` so that rounding cannot
-/// leave it a hair above.
-pub const SCALE_HEADROOM: f64 = 1e-6;
+pub const SCALE_HEADROOM: f64 = 5e-4;
 
 // ── The numeric envelope: inputs outside it are an error, never an answer ───────────────────
 
