@@ -2,7 +2,7 @@
 //! of every joint, span by span, from the extrema of each span's quintic (the roots of the next
 //! derivative, [`super::roots`]) and the span ends, the values taken by B-spline evaluation.
 
-use super::tool::ToolPass;
+use super::tool::{derivative_bound, ToolPass};
 use super::{roots, LimitKind, Peak, Tally, INV_FACT};
 use crate::bspline::QuinticSpline;
 use crate::error::{PlanError, Result};
@@ -12,6 +12,10 @@ use crate::tolerances::RANGE_SLACK_RAD;
 /// Spans per chunk of the exact joint pass (the candidate buffer holds at most
 /// `10 p JOINT_CHUNK_SPANS` interior times).
 const JOINT_CHUNK_SPANS: usize = 256;
+
+/// Relative allowance for the rounding of a Bernstein bound (a few dozen flops), so that a
+/// level is skipped only when its bound is below the worst by more than that.
+const BOUND_ROUNDING: f64 = 1e-12;
 
 /// Reject a non-finite value of the spline or the kinematics: an overflow somewhere, reported
 /// rather than certified.
@@ -100,12 +104,35 @@ pub(super) fn joint_pass(
         // The interior candidates of span s0 + k: times[starts[k]..starts[k + 1]].
         times.clear();
         starts.clear();
+        // A level whose Bernstein bound on a span is not above the worst it will have anyway
+        // (so far, or at this chunk's breakpoints, true values), nor above 1, needs no roots:
+        // its extrema would change neither the worst nor the violations.
+        let mut floor = [f64::INFINITY; 4];
+        for (r, floor_r) in floor.iter_mut().enumerate().take(max_d + 1) {
+            let mut worst = tally.worst_ratio(kinds[r]);
+            for i in 0..nb {
+                for j in 0..p {
+                    let v = ends[(r * nb + i) * p + j];
+                    worst = worst.max((if r == 0 { v - mid[j] } else { v }).abs() / scaled[r][j]);
+                }
+            }
+            *floor_r = worst.min(1.0);
+        }
         for (k, span) in (s0..s1).enumerate() {
             starts.push(times.len());
             let (t0, h) = (b[span], b[span + 1] - b[span]);
             for j in 0..p {
                 let c: [f64; 6] = std::array::from_fn(|r| ends[(r * nb + k) * p + j] * INV_FACT[r]);
-                roots::extremum_candidates(&c, h, with_jerk, |x| times.push(t0 + x * h));
+                let mut bound = [0.0; 4];
+                for (r, bound_r) in bound.iter_mut().enumerate().take(max_d + 1).skip(1) {
+                    *bound_r = derivative_bound(&c, r, h);
+                }
+                // |S - mid| from the ends and the speed bound: the two ends' reaches meet.
+                let (e0, e1) = ((ends[k * p + j] - mid[j]).abs(), (ends[(k + 1) * p + j] - mid[j]).abs());
+                bound[0] = 0.5 * (e0 + e1 + h * bound[1]);
+                let need: [bool; 4] =
+                    std::array::from_fn(|r| r <= max_d && bound[r] / scaled[r][j] * (1.0 + BOUND_ROUNDING) > floor[r]);
+                roots::extremum_candidates(&c, h, need, |x| times.push(t0 + x * h));
             }
         }
         starts.push(times.len());

@@ -310,6 +310,11 @@ impl Tally {
         Tally { worst: [None; N_LIMIT_KINDS], violations: Vec::new(), nan: false }
     }
 
+    /// The worst ratio of `kind` so far (`-inf` before the first).
+    pub(super) fn worst_ratio(&self, kind: LimitKind) -> f64 {
+        self.worst[kind as usize].map_or(f64::NEG_INFINITY, |w| w.ratio)
+    }
+
     /// The worst peak of one (span, kind, joint).
     pub(super) fn offer(&mut self, peak: Peak) {
         if peak.ratio.is_nan() {

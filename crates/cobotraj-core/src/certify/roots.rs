@@ -108,10 +108,14 @@ fn polish(c: &[f64], a: f64, b: f64, neg_at_a: bool) -> f64 {
 
 /// The candidate extremum points of one column on one span, in the normalised variable
 /// `x = tau / h` of `[0, 1]`, from the span's monomial coefficients `c` in `tau` (as
-/// `QuinticSpline::span_polynomial` gives them): the roots of `S'` (extrema of the position), of
-/// `S''` (velocity), of `S'''` (acceleration) and, if `with_jerk`, of `S''''` (jerk). Each is
-/// pushed through `push`; the span ends are the caller's.
-pub(super) fn extremum_candidates(c: &[f64; 6], h: f64, with_jerk: bool, mut push: impl FnMut(f64)) {
+/// `QuinticSpline::span_polynomial` gives them): where `need[r]`, the extrema of `S^(r)`, i.e.
+/// the roots of `S'` (position), `S''` (velocity), `S'''` (acceleration), `S''''` (jerk). The
+/// chain is followed only as far down as the lowest level needed. Each is pushed through
+/// `push`; the span ends are the caller's.
+pub(super) fn extremum_candidates(c: &[f64; 6], h: f64, need: [bool; 4], mut push: impl FnMut(f64)) {
+    let Some(lowest) = need.iter().position(|&n| n) else {
+        return;
+    };
     // Coefficients in x: a_k = c_k h^k (x on [0, 1] keeps every root-finding tolerance absolute).
     let mut a = [0.0; 6];
     let mut hk = 1.0;
@@ -119,18 +123,22 @@ pub(super) fn extremum_candidates(c: &[f64; 6], h: f64, with_jerk: bool, mut pus
         *ak = ck * hk;
         hk *= h;
     }
-    // d^r/dx^r of sum a_k x^k, ascending coefficients.
-    let p1 = [a[1], 2.0 * a[2], 3.0 * a[3], 4.0 * a[4], 5.0 * a[5]];
-    let p2 = [2.0 * a[2], 6.0 * a[3], 12.0 * a[4], 20.0 * a[5]];
-    let p3 = [6.0 * a[3], 24.0 * a[4], 60.0 * a[5]];
-    let p4 = [24.0 * a[4], 120.0 * a[5]];
-    let r4 = sign_changes(&p4, &[]);
-    let r3 = sign_changes(&p3, r4.as_slice());
-    let r2 = sign_changes(&p2, r3.as_slice());
-    let r1 = sign_changes(&p1, r2.as_slice());
-    let jerk = if with_jerk { r4.as_slice() } else { &[] };
-    for &x in r1.as_slice().iter().chain(r2.as_slice()).chain(r3.as_slice()).chain(jerk) {
-        push(x);
+    // d^r/dx^r of sum a_k x^k, ascending coefficients; roots[r]: the extrema of S^(r).
+    let mut roots = [Roots::default(); 4];
+    roots[3] = sign_changes(&[24.0 * a[4], 120.0 * a[5]], &[]);
+    if lowest <= 2 {
+        roots[2] = sign_changes(&[6.0 * a[3], 24.0 * a[4], 60.0 * a[5]], roots[3].as_slice());
+    }
+    if lowest <= 1 {
+        roots[1] = sign_changes(&[2.0 * a[2], 6.0 * a[3], 12.0 * a[4], 20.0 * a[5]], roots[2].as_slice());
+    }
+    if lowest == 0 {
+        roots[0] = sign_changes(&[a[1], 2.0 * a[2], 3.0 * a[3], 4.0 * a[4], 5.0 * a[5]], roots[1].as_slice());
+    }
+    for (r, found) in roots.iter().enumerate() {
+        if need[r] {
+            found.as_slice().iter().for_each(|&x| push(x));
+        }
     }
 }
 
