@@ -90,6 +90,7 @@ pub(super) fn joint_pass(
     let mut times = Vec::with_capacity(JOINT_CHUNK_SPANS * 10 * p);
     let mut starts = Vec::with_capacity(JOINT_CHUNK_SPANS + 1);
     let mut vals = Vec::new();
+    let mut bounds: Vec<[f64; 6]> = Vec::with_capacity(JOINT_CHUNK_SPANS * p);
     for s0 in own.clone().step_by(JOINT_CHUNK_SPANS) {
         let s1 = (s0 + JOINT_CHUNK_SPANS).min(own.end);
         // Derivatives 0..5 at the chunk's breakpoints, once: at b[span] they are the span's
@@ -100,7 +101,17 @@ pub(super) fn joint_pass(
         ends.resize(6 * nb * p, 0.0);
         spline.eval_many_derivs(&b[s0..=s1], 5, &mut ends)?;
         check_finite("joint derivative", &ends)?;
-        tool.spans(s0, s1, &ends, nb, tally)?;
+        // Per span and joint, the Bernstein bounds of max |S^(r)|, r = 1..=5: the tool pass's
+        // remainders and the levels of this pass that cannot matter (below).
+        bounds.clear();
+        for (k, span) in (s0..s1).enumerate() {
+            let h = b[span + 1] - b[span];
+            for j in 0..p {
+                let c: [f64; 6] = std::array::from_fn(|r| ends[(r * nb + k) * p + j] * INV_FACT[r]);
+                bounds.push(std::array::from_fn(|r| if r == 0 { 0.0 } else { derivative_bound(&c, r, h) }));
+            }
+        }
+        tool.spans(s0, s1, &ends, nb, &bounds, tally)?;
         // The interior candidates of span s0 + k: times[starts[k]..starts[k + 1]].
         times.clear();
         starts.clear();
@@ -123,10 +134,7 @@ pub(super) fn joint_pass(
             let (t0, h) = (b[span], b[span + 1] - b[span]);
             for j in 0..p {
                 let c: [f64; 6] = std::array::from_fn(|r| ends[(r * nb + k) * p + j] * INV_FACT[r]);
-                let mut bound = [0.0; 4];
-                for (r, bound_r) in bound.iter_mut().enumerate().take(max_d + 1).skip(1) {
-                    *bound_r = derivative_bound(&c, r, h);
-                }
+                let mut bound: [f64; 4] = std::array::from_fn(|r| bounds[k * p + j][r]);
                 // |S - mid| from the ends and the speed bound: the two ends' reaches meet.
                 let (e0, e1) = ((ends[k * p + j] - mid[j]).abs(), (ends[(k + 1) * p + j] - mid[j]).abs());
                 bound[0] = 0.5 * (e0 + e1 + h * bound[1]);

@@ -125,8 +125,9 @@ impl<'a> ToolPass<'a> {
     }
 
     /// Enclose spans `s0..s1`, whose start derivatives 0..5 are rows `0..s1-s0` of `ends` (six
-    /// blocks of `nb x p`).
-    pub(super) fn spans(&mut self, s0: usize, s1: usize, ends: &[f64], nb: usize, tally: &mut Tally) -> Result<()> {
+    /// blocks of `nb x p`) and whose Bernstein bounds of `max |S_j^(r)|` are `bounds[k p + j][r]`
+    /// (`r = 1..=5`, span `s0 + k`).
+    pub(super) fn spans(&mut self, s0: usize, s1: usize, ends: &[f64], nb: usize, bounds: &[[f64; 6]], tally: &mut Tally) -> Result<()> {
         let p = self.p;
         // polys[j][r]: the ascending coefficients of S_j^(r) in local time, r = 0..=4.
         let mut polys = [[[0.0; 6]; JET_LEN]; MAX_DOF];
@@ -137,7 +138,7 @@ impl<'a> ToolPass<'a> {
                 let c: [f64; 6] = std::array::from_fn(|r| ends[(r * nb + k) * p + j] * INV_FACT[r]);
                 *poly = derivative_polys(&c);
                 for (r, sum) in sums.iter_mut().enumerate().take(6).skip(1) {
-                    *sum += derivative_bound(&c, r, h);
+                    *sum += bounds[k * p + j][r];
                 }
             }
             let bell = bell(&sums);
