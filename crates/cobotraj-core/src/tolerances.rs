@@ -195,11 +195,13 @@ pub const CURVATURE_SAMPLES: usize = 8;
 pub const REPAIR_SHARE: f64 = 0.995;
 
 /// Violations that a global time scale of at most this (dimensionless; `ratio^(1/order)`: an
-/// acceleration 0.6 % over, a jerk 0.9 %) would remove are left to it: a refit costs a whole
-/// fit and certification, this scale 0.3 % of the duration. Measured on the corpus
-/// (jerk_limited, 0.5 mm): from a ratio threshold of 1.002 to this, paths without a refit went
-/// from 8 to 17 of 56 and the median duration did not change.
-pub const REPAIR_THRESHOLD: f64 = 1.003;
+/// acceleration 1.6 % over, a jerk 2.4 %) would remove are left to it: a refit costs a whole
+/// fit and certification, this scale 0.8 % of the duration at most (with [`SCALE_HEADROOM`],
+/// under the 1 % a demanding user accepts). Measured on the corpus (0.5 mm): from a ratio
+/// threshold of 1.002 to 1.003, paths without a refit went from 8 to 17 of 56 (jerk_limited);
+/// from 1.003 to this, from 25 to 30 (jerk_limited) and 38 to 40 (paper), the medians of
+/// duration / TOPP-RA 1.023 -> 1.024 and 1.070 -> 1.070, the worst global scale 1.0059 -> 1.0088.
+pub const REPAIR_THRESHOLD: f64 = 1.008;
 
 /// Segments on each side of a violating span over which the repair's local time stretch falls
 /// back to 1 (a raised cosine; a count). Measured on the corpus (0.5 mm): with 4, no path
