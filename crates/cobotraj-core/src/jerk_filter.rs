@@ -211,19 +211,24 @@ pub fn filtered_times(segments: &[Segment], v: &[f64], tau: f64) -> Result<Vec<f
             }
             k += 1;
         }
-        let pos = |x: f64| -> f64 {
+        // The position at `x` in the last piece that starts at or before it, searched from
+        // piece `from` on (the window's first and last pieces are at hand).
+        let pos = |x: f64, from: usize| -> f64 {
             if x <= 0.0 {
                 return 0.0;
             }
             if x >= u_end {
                 return s_end;
             }
-            let k = pieces.partition_point(|p| p.u0 <= x).max(1) - 1;
+            let mut k = from;
+            while k + 1 < pieces.len() && pieces[k + 1].u0 <= x {
+                k += 1;
+            }
             let p = &pieces[k];
             let d = x - p.u0;
             p.s0 + p.v0 * d + 0.5 * p.a * d * d
         };
-        (g, pos(hi) - pos(lo))
+        (g, pos(hi, k.saturating_sub(1)) - pos(lo, *k0))
     };
     let mut times = Vec::with_capacity(m + 1);
     let mut hint = 0usize;
