@@ -62,30 +62,44 @@ pub fn dilate_caps(cap2: &[f64], s: &[f64], tau: f64) -> Vec<f64> {
 
 /// The middle speed `v_m` (mm/s) of the three-phase profile `v0 -> v_m` (at acceleration `a`),
 /// cruise at `v_m`, `v_m -> v1` that covers `l` mm in `dt` s, or `None` if none does at `a`
-/// (its length grows with `v_m`: bisection over the speeds whose ramps fit in `dt`).
+/// (its length grows with `v_m`: Newton's method on the piecewise quadratic length, kept
+/// inside the bracket of the speeds whose ramps fit in `dt`, bisection where a step leaves it).
 fn middle_speed(l: f64, dt: f64, v0: f64, v1: f64, a: f64) -> Option<f64> {
+    // The length and its derivative in v_m.
     let length = |vm: f64| {
         let (t1, t3) = ((vm - v0).abs() / a, (vm - v1).abs() / a);
-        let t2 = (dt - t1 - t3).max(0.0);
-        0.5 * (v0 + vm) * t1 + vm * t2 + 0.5 * (vm + v1) * t3
+        let (d1, d3) = ((vm - v0).signum() / a, (vm - v1).signum() / a);
+        let (t2, d2) = if dt - t1 - t3 > 0.0 { (dt - t1 - t3, -d1 - d3) } else { (0.0, 0.0) };
+        let len = 0.5 * (v0 + vm) * t1 + vm * t2 + 0.5 * (vm + v1) * t3;
+        let slope = 0.5 * t1 + 0.5 * (v0 + vm) * d1 + t2 + vm * d2 + 0.5 * t3 + 0.5 * (vm + v1) * d3;
+        (len, slope)
     };
     let mut lo = (0.5 * (v0 + v1 - a * dt)).max(0.0);
     let mut hi = 0.5 * (v0 + v1 + a * dt);
-    if length(lo) > l * (1.0 + 1e-12) || length(hi) < l * (1.0 - 1e-12) {
+    if length(lo).0 > l * (1.0 + 1e-12) || length(hi).0 < l * (1.0 - 1e-12) {
         return None;
     }
+    let mut vm = 0.5 * (lo + hi);
     for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
+        let (len, slope) = length(vm);
+        if len == l {
             break;
         }
-        if length(mid) < l {
-            lo = mid;
+        if len < l {
+            lo = vm;
         } else {
-            hi = mid;
+            hi = vm;
+        }
+        let newton = vm - (len - l) / slope;
+        // Also catches a zero slope (the step is then inf or NaN, and the comparison false).
+        let next = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+        let done = (next - vm).abs() <= 1e-15 * (1.0 + vm) || hi - lo <= 1e-15 * (1.0 + vm);
+        vm = next;
+        if done {
+            break;
         }
     }
-    Some(0.5 * (lo + hi))
+    Some(vm)
 }
 
 /// The unfiltered law of one segment (from `v0` to `v1` mm/s) appended to `out`, starting at
