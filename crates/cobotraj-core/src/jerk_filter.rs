@@ -171,6 +171,10 @@ fn piece_integral(p: &Piece, x0: f64, x1: f64, target: f64) -> f64 {
     (p.s0 - target) * (b - a) + p.v0 * 0.5 * (b * b - a * a) + p.a * (b * b * b - a * a * a) / 6.0
 }
 
+/// Newton's step on the window integral below which a point's filtered time is taken (relative
+/// to `1 + t`, s): the step converges quadratically, so the time is then far closer than this.
+const NEWTON_TOL_S: f64 = 1e-12;
+
 /// The filtered times (s, from 0) of the points of a path with `segments` and speeds `v` at the
 /// points (mm/s; 0 at both ends), for the box width `tau` (s). Interior points with `v = 0`
 /// get a dwell of `tau`. The last time is the unfiltered law's end plus `tau`.
@@ -263,8 +267,15 @@ pub fn filtered_times(segments: &[Segment], v: &[f64], tau: f64) -> Result<Vec<f
                 b = t;
             }
             let newton = if dg > 0.0 { t - g / dg } else { f64::NAN };
+            let tol = NEWTON_TOL_S * (1.0 + t.abs());
+            // Converged before the bracket is asked: at the root the rounding of `g` can put
+            // the step a hair outside it, and bisecting from there cost some 30 steps.
+            if (newton - t).abs() <= tol {
+                t = newton;
+                break;
+            }
             let next = if newton > a && newton < b { newton } else { 0.5 * (a + b) };
-            if (next - t).abs() <= 1e-15 * (1.0 + t.abs()) || b - a <= 1e-15 * (1.0 + t.abs()) {
+            if b - a <= tol {
                 t = next;
                 break;
             }
