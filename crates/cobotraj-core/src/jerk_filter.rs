@@ -248,9 +248,12 @@ pub fn filtered_times(segments: &[Segment], v: &[f64], tau: f64) -> Result<Vec<f
         };
         (g, pos(hi, k.saturating_sub(1)) - pos(lo, *k0))
     };
+    // The ends exactly, at rest (the filter's window would only find them within its
+    // rounding, in some 60 steps each); the inner points by Newton on the window integral.
     let mut times = Vec::with_capacity(m + 1);
+    times.push(0.0);
     let mut hint = 0usize;
-    for i in 0..=m {
+    for i in 1..m {
         let target = s_point[i];
         // The root lies in [t_i - tau/2, t_i + tau/2]: the window is then wholly before or
         // after the point's unfiltered time.
@@ -283,9 +286,7 @@ pub fn filtered_times(segments: &[Segment], v: &[f64], tau: f64) -> Result<Vec<f
         }
         times.push(t + half);
     }
-    // Both ends exactly (the filter's window leaves the rest at ±tau/2).
-    times[0] = 0.0;
-    times[m] = u_end + tau;
+    times.push(u_end + tau);
     for i in 1..=m {
         if !(times[i] > times[i - 1] && times[i].is_finite()) {
             return Err(PlanError::internal(format!(
