@@ -228,9 +228,8 @@ impl Geometry {
             if i == 0 || i == n - 1 || corner[i] {
                 return 0.0;
             }
-            let (u, w) = (&path.units[i - 1], &path.units[i]);
-            let c = [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]];
-            let sin = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+            // From the point's K = 2 sin(turn / 2) (Eq. 6): sin(turn) = K sqrt(1 - K² / 4).
+            let sin = k[i] * (1.0 - 0.25 * k[i] * k[i]).max(0.0).sqrt();
             let d: [f64; 3] = std::array::from_fn(|a| path.points[i + 1][a] - path.points[i - 1][a]);
             2.0 * sin / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
         };
