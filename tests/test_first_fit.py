@@ -133,3 +133,17 @@ def test_jerk_limited_first_fit_is_nearly_certified_at_slow_corners(points):
     traj = ct.plan(points, ARM, 200.0, 100.0, **kw)
     holds(traj, points, 0.5)
     assert len(traj.repair_rounds) - 1 <= 1 and traj.time_scale <= 1.01
+
+
+def test_jerk_limited_first_fit_from_rest_sees_the_jerk_ramp():
+    """From rest, a 2 mm first piece lasted 3-5x its neighbour and the fit rounded the jerk ramp
+    into an acceleration 1.119 a_m (this path: 10 mm of line, then a 45° turn); the first and
+    last pieces are now a_max³ / j_max² (0.25 mm here), and the first fit stays within 2 %."""
+    a = np.radians(45.0)
+    points = np.array([[300.0, -50.0, 0.0], [310.0, -50.0, 0.0], [310.0 + 30.0 * np.cos(a), -50.0 + 30.0 * np.sin(a), 0.0]])
+    kw = dict(profile="jerk_limited", j_max=2000.0, tolerance=0.5)
+    first = ct.plan(points, ARM, 200.0, 100.0, max_repair_rounds=0, **kw)
+    assert first.repair_rounds[0][1] <= 1.02, first.repair_rounds
+    steps = np.linalg.norm(np.diff(first.planned_points, axis=0), axis=1)
+    assert abs(steps[0] - 0.25) < 0.01 and abs(steps[-1] - 0.25) < 0.01, steps  # smoothed points
+    holds(ct.plan(points, ARM, 200.0, 100.0, **kw), points, 0.5)

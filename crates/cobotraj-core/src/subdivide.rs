@@ -7,6 +7,7 @@
 //!                                 v_max²/(8 a_max) at the ends and at       (growth ≤ 1.5x), the
 //!                                 sharp corners, 0.05 mm at reversals,      middle shared evenly
 //!                                 1 mm at corners of 106° and more
+//!                                 and a_max³/j_max² at the ends
 //!                                 (jerk_limited), and what the path
 //!                                 tolerance allows
 //!  ──► graded across the input points (neighbouring pieces within 2x)
@@ -27,7 +28,7 @@ use crate::options::PlanOptions;
 use crate::path::{Point, Polyline};
 use crate::profile::ProfileKind;
 use crate::tolerances::{
-    CORNER_K, DUPLICATE_MM, GRADE_BISECTIONS, GRADE_RATIO, MAX_PIECE_MM, PAPER_STOP_K, PIECE_COUNT_SLACK, REVERSAL_K,
+    CORNER_K, DUPLICATE_MM, END_PIECE_TURN_K, GRADE_BISECTIONS, GRADE_RATIO, MAX_PIECE_MM, PAPER_STOP_K, PIECE_COUNT_SLACK, REVERSAL_K,
     REVERSAL_PIECE_MM, ROUNDING_PER_MM_RAD, ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM,
 };
 
@@ -247,6 +248,14 @@ fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result
         if turn > 0.0 {
             h_tol[i] = tolerance_piece(factor[i] * opts.tolerance, turn).max(floor);
             h = h.min(h_tol[i]);
+        }
+        // jerk_limited, at the ends (at rest): the first piece lasts about two jerk ramps.
+        if let (false, ProfileKind::JerkLimited, Some(j)) = (k.is_finite(), opts.profile, opts.j_max) {
+            let other = if i == 0 { 1 } else { m - 1 };
+            let turns = other > 0 && other < m && poly.turn_at(other) >= END_PIECE_TURN_K;
+            if !turns || l_in.min(l_out) >= 2.0 * h {
+                h = h.min(opts.a_max.powi(3) / (j * j)).max(floor);
+            }
         }
         h_point[i] = h;
     }

@@ -28,6 +28,17 @@ pub const REVERSAL_PIECE_MM: f64 = 0.05;
 /// worst grew by 1-1.5 %; at the path's ends too (from rest), 9 of 56 first fits held.
 pub const SLOW_CORNER_PIECE_MM: f64 = 1.0;
 
+/// `jerk_limited`: the first and last pieces are `a_max³ / j_max²` mm (6x the distance of the
+/// jerk ramp from rest, so they last about twice that ramp; 0.25 mm at the corpus's limits)
+/// unless the end segment is shorter than two pieces and turns at its other end by `K` at least
+/// this (dimensionless): the grading from the short piece would shorten the pieces at that turn,
+/// and slow it. A 2 mm piece from rest lasts 3-5x its neighbour, and the fit, seeing only its
+/// ends, rounds the ramp into one 3-10 % over the limit. On the corpus, first fits without a
+/// refit 30 -> 34 of 56 at 0.5 mm (median duration / TOPP-RA 1.024 -> 1.019, worst 1.138 ->
+/// 1.134), 21 -> 24 at 0.1 mm (1.114 -> 1.113, worst 1.410 -> 1.420); with the turn's exception
+/// at `K` 0.1 or 0.25 the same, without it a 3-point stroke took 1.179x TOPP-RA's time.
+pub const END_PIECE_TURN_K: f64 = 0.25;
+
 /// Relative slack when counting the pieces of a segment (`ceil(l / h - PIECE_COUNT_SLACK)`):
 /// a segment a rounding error longer than `k h` gets `k` pieces, not `k + 1` tiny-ended ones.
 pub const PIECE_COUNT_SLACK: f64 = 1e-9;

@@ -31,7 +31,7 @@ use crate::path::{count_planned_points, point_error, scan_points, Point};
 use crate::profile::ProfileKind;
 use crate::subdivide::tolerance_piece;
 use crate::tolerances::{
-    GRADE_RATIO, LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM,
+    DUPLICATE_MM, GRADE_RATIO, LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM,
     TOLERANCE_RANGE,
 };
 
@@ -142,6 +142,12 @@ fn scan_length(lengths: &[f64], opts: &PlanOptions, found: &mut Found) {
         h_tol = h_tol.min(SLOW_CORNER_PIECE_MM);
     }
     let per_vertex = if h_tol < hmax { 2.0 * ((hmax / h_tol).ln() / 1.5f64.ln()).ceil() } else { 0.0 };
+    // jerk_limited: the ends' short pieces (`a_max³ / j_max²`), graded the same way.
+    let h_end = match (opts.profile, opts.j_max) {
+        (ProfileKind::JerkLimited, Some(j)) => (opts.a_max.powi(3) / (j * j)).max(4.0 * DUPLICATE_MM),
+        _ => hmax,
+    };
+    let ends = if h_end < hmax { 2.0 * ((hmax / h_end).ln() / 1.5f64.ln()).ceil() } else { 0.0 };
     // The grading across input points: a short segment next to a long one splits the long
     // one's end into pieces doubling up to its size.
     let graded: f64 = lengths
@@ -151,7 +157,7 @@ fn scan_length(lengths: &[f64], opts: &PlanOptions, found: &mut Found) {
             (a.max(b) / a.min(b)).log(GRADE_RATIO).ceil()
         })
         .sum();
-    count_planned_points(found, lengths, hmax, per_vertex * lengths.len().saturating_sub(1) as f64 + graded);
+    count_planned_points(found, lengths, hmax, per_vertex * lengths.len().saturating_sub(1) as f64 + graded + ends);
 }
 
 #[cfg(test)]
