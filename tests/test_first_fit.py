@@ -147,3 +147,18 @@ def test_jerk_limited_first_fit_from_rest_sees_the_jerk_ramp():
     steps = np.linalg.norm(np.diff(first.planned_points, axis=0), axis=1)
     assert abs(steps[0] - 0.25) < 0.01 and abs(steps[-1] - 0.25) < 0.01, steps  # smoothed points
     holds(ct.plan(points, ARM, 200.0, 100.0, **kw), points, 0.5)
+
+
+def test_jerk_limited_corners_need_no_refit():
+    """Three 30 mm legs turning 60° twice: the pieces at the corners last 2-4x the pieces before
+    them, and the fit overshot the braking into each turn to 1.036 a_m, which took a refit; the
+    segments next to sharp corners now ramp at CORNER_ACCEL_SHARE of the acceleration."""
+    p, heading = [np.array([300.0, -60.0, 0.0])], 0.0
+    for turn in (0.0, 60.0, 60.0):
+        heading += np.radians(turn)
+        p.append(p[-1] + 30.0 * np.array([np.cos(heading), np.sin(heading), 0.0]))
+    points = np.array(p)
+    traj = ct.plan(points, ARM, 200.0, 100.0, profile="jerk_limited", j_max=2000.0, tolerance=0.5)
+    assert traj.repair_rounds[0][1] <= 1.016 and len(traj.repair_rounds) == 1, traj.repair_rounds
+    assert traj.time_scale <= 1.01
+    holds(traj, points, 0.5)

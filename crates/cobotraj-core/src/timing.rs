@@ -57,7 +57,7 @@ use crate::lookahead::{passes_v2, two_pass_v2, CartesianLimits};
 use crate::path::Polyline;
 use crate::profile::{segment_time, ProfileKind};
 use crate::tolerances::{
-    ACCEL_SHARE, ARC_SPEED_FLOOR, CORNER_FACTOR, CORNER_K, CORNER_LOW_SHARE, CURVATURE_SAMPLES, CURVATURE_SHARE,
+    ACCEL_SHARE, ARC_SPEED_FLOOR, CORNER_ACCEL_SHARE, CORNER_FACTOR, CORNER_K, CORNER_LOW_SHARE, CURVATURE_SAMPLES, CURVATURE_SHARE,
     DQ_DS_FLOOR_RAD_MM, JERK_ACCEL_SHARE, JERK_CORNER_SPANS, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, PAPER_STOP_K, REVERSAL_K, RINGING_K,
     RINGING_SPANS, ROUNDING_REL,
     STRAIGHT_KAPPA_PER_MM,
@@ -343,11 +343,20 @@ impl Geometry {
         })
     }
 
+    /// The ramp acceleration on segment `i` (mm/s²): `tool_accel`, with `jerk_limited`
+    /// [`CORNER_ACCEL_SHARE`] of it next to a sharp corner.
+    fn ramp_accel(&self, i: usize) -> f64 {
+        match self.tau.is_some() && (self.corner[i] || self.corner[i + 1]) {
+            true => CORNER_ACCEL_SHARE * self.tool_accel,
+            false => self.tool_accel,
+        }
+    }
+
     /// Rule 5: the largest `x` (v² at the larger end of segment i) with `x - y <= 2 l A_i(x)`,
     /// given `y` (v² at the other end) and the length `l` (mm) the ramp has (the segment's,
     /// less any holds).
     fn step(&self, cart: &CartesianLimits, mu: f64, y: f64, i: usize, l: f64) -> f64 {
-        let mut x = y + 2.0 * l * self.tool_accel;
+        let mut x = y + 2.0 * l * self.ramp_accel(i);
         let kap = self.kappa[i];
         if kap > 0.0 {
             // (x - y)² <= 4 l² (a² - kappa² x²), the root of the quadratic in x.
@@ -450,7 +459,7 @@ impl Geometry {
         for i in 0..n - 1 {
             let l = self.lengths[i];
             let hi = v2[i].max(v2[i + 1]);
-            let mut a = self.tool_accel;
+            let mut a = self.ramp_accel(i);
             let budget = (cart.a_max * mu).powi(2) - (self.kappa[i] * hi).powi(2);
             a = a.min(budget.max(0.0).sqrt());
             for j in 0..p {

@@ -159,6 +159,16 @@ pub const ACCEL_SHARE: f64 = 0.995;
 /// the acceleration has kinks.
 pub const JERK_ACCEL_SHARE: f64 = 0.97;
 
+/// `jerk_limited`: the share of the ramp acceleration `A` on the segments next to a sharp corner
+/// (`K >= CORNER_K`; dimensionless). The corner's speed cap goes with its pieces' length, so
+/// they last 2-4x the pieces before them, and the fit, seeing only their ends, rounds the braking
+/// into the turn and the speed-up out of it into 2-14 % over the limit, 1 mm from the corner. On
+/// the corpus, first fits without a refit 34 -> 45 of 56 at 0.5 mm (median duration / TOPP-RA
+/// 1.019 -> 1.019, worst 1.134 -> 1.134), 24 -> 37 at 0.1 mm (1.113 -> 1.120, worst 1.420 ->
+/// 1.427); 0.95 left a global scale of 1.0102, 0.9 took the medians to 1.020 and 1.125.
+/// The paper profile's pieces each ramp from rest; there 0.93 slowed the reference path by 0.25 %.
+pub const CORNER_ACCEL_SHARE: f64 = 0.93;
+
 /// `jerk_limited`: the share of the tool jerk limit the filtered law keeps, tangentially (the
 /// filter's width) and normally (`v³ dκ/ds`). The quintic through the filtered law overshoots
 /// its jerk by ~11 % on a straight line; a wider filter costs only its width per stop.
