@@ -86,3 +86,21 @@ def test_random_paths_stay_within_the_tolerance(pts, tolerance, v_max, a_max):
     assert_passes_input_points(traj, ARM, pts, tolerance)
     r = independent_check(traj, ARM, v_max, a_max)
     assert r["qd"] <= 1 + 1e-9 and r["qdd"] <= 1 + 1e-9 and r["v"] <= 1 + 1e-3 and r["a"] <= 1 + 1e-3, r
+
+
+@pytest.mark.parametrize("kw", [dict(), dict(profile="jerk_limited", j_max=2000.0)], ids=["paper", "jerk_limited"])
+def test_two_close_turns_are_planned_once(kw):
+    """Turns of 41° and 25° 1.9 mm apart (a glyph's): with 2 mm pieces the fit rounded them as one,
+    0.2 mm off at a 0.1 mm tolerance, and the tolerance loop planned again with 0.5 mm pieces
+    there. Their pieces are now half as long from the start (PAIR_PIECE_SHARE): no re-plan."""
+    p, heading = [np.array([300.0, -60.0, 0.0])], 0.0
+    for length, turn in ((10.0, 0.0), (1.9, 41.0), (10.0, 25.0)):
+        heading += np.radians(turn)
+        p.append(p[-1] + length * np.array([np.cos(heading), np.sin(heading), 0.0]))
+    points = np.array(p)
+    traj = ct.plan(points, ARM, 200.0, 100.0, tolerance=0.1, **kw)
+    steps = np.linalg.norm(np.diff(traj.planned_points, axis=0), axis=1)
+    near = np.linalg.norm(traj.planned_points[:-1] - points[1], axis=1) < 4.0
+    assert steps[near].min() >= 0.9, steps  # the re-plan made them 0.5 mm
+    t = np.linspace(0.0, traj.duration, int(np.ceil(traj.duration * 10000)) + 1)
+    assert path_deviation(ARM.fk(traj.to_scipy()(t)), points) <= 0.1

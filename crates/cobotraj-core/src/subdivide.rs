@@ -28,7 +28,7 @@ use crate::options::PlanOptions;
 use crate::path::{Point, Polyline};
 use crate::profile::ProfileKind;
 use crate::tolerances::{
-    CORNER_K, DUPLICATE_MM, END_PIECE_TURN_K, GRADE_BISECTIONS, GRADE_RATIO, MAX_PIECE_MM, PAPER_STOP_K, PIECE_COUNT_SLACK, REVERSAL_K,
+    CORNER_K, DUPLICATE_MM, END_PIECE_TURN_K, GRADE_BISECTIONS, GRADE_RATIO, MAX_PIECE_MM, PAIR_PIECES, PAIR_PIECE_SHARE, PAPER_STOP_K, PIECE_COUNT_SLACK, REVERSAL_K,
     REVERSAL_PIECE_MM, ROUNDING_PER_MM_RAD, ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM,
 };
 
@@ -102,6 +102,15 @@ impl PlannedPath {
 /// the sharpest the model counts) that keep the fit's rounding within `tolerance` (mm).
 pub fn tolerance_piece(tolerance: f64, turn: f64) -> f64 {
     tolerance / (ROUNDING_PER_MM_RAD * turn.min(ROUNDING_TURN_CAP_RAD))
+}
+
+/// The turn (rad) at interior point `i` of `poly`, from its `K = 2 sin(turn / 2)` (Eq. 6); 0 at
+/// the ends.
+fn vertex_turn(poly: &Polyline, i: usize) -> f64 {
+    match i > 0 && i < poly.n_segments() {
+        true => 2.0 * (0.5 * poly.turn_at(i)).min(1.0).asin(),
+        false => 0.0,
+    }
 }
 
 /// Positions (from 0, excluding `l`) of the pieces of a segment of length `l` whose pieces start
@@ -244,9 +253,14 @@ fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result
         }
         // The tolerance's piece size (module docs); at the ends, where the tool is at rest,
         // only once the certificate asked for it.
-        let turn = if k.is_finite() { 2.0 * (0.5 * k).min(1.0).asin() } else if factor[i] < 1.0 { ROUNDING_TURN_CAP_RAD } else { 0.0 };
+        let turn = if k.is_finite() { vertex_turn(&poly, i) } else if factor[i] < 1.0 { ROUNDING_TURN_CAP_RAD } else { 0.0 };
         if turn > 0.0 {
             h_tol[i] = tolerance_piece(factor[i] * opts.tolerance, turn).max(floor);
+            // Two turns within two pieces of each other: their roundings add up.
+            let pair = |j: usize, l: f64| vertex_turn(&poly, j) >= ROUNDING_TURN_CAP_RAD && l <= PAIR_PIECES * h_tol[i];
+            if turn >= ROUNDING_TURN_CAP_RAD && ((i > 0 && pair(i - 1, l_in)) || (i < m && pair(i + 1, l_out))) {
+                h_tol[i] = (PAIR_PIECE_SHARE * h_tol[i]).max(floor);
+            }
             h = h.min(h_tol[i]);
         }
         // jerk_limited, at the ends (at rest): the first piece lasts about two jerk ramps.

@@ -360,6 +360,17 @@ pub const TOLERANCE_RANGE: std::ops::RangeInclusive<f64> = 1e-4..=1e3;
 pub const ROUNDING_PER_MM_RAD: f64 = 0.25;
 pub const ROUNDING_TURN_CAP_RAD: f64 = 0.2;
 
+/// A vertex turning by at least [`ROUNDING_TURN_CAP_RAD`] whose neighbouring input point also
+/// does, within this many of its tolerance pieces (a count), gets pieces this share as long
+/// (dimensionless): the fit rounds the two turns as one, and the cap's 0.05 per mm, measured
+/// at single corners, no longer holds (turns of 41° and 25° 1.9 mm apart, 2 mm pieces: 0.22 mm
+/// off at a 0.1 mm tolerance). On the corpus at 0.1 mm, paths the tolerance loop planned again
+/// 7 -> 3 of 56 (paper), 6 -> 1 (jerk_limited); median duration / TOPP-RA 1.164 -> 1.165 and
+/// 1.120 -> 1.123, worst 1.286 -> 1.241 and 1.427 -> 1.326. Shares of 0.4 and 0.6, or within 1.5
+/// or 3 pieces, left more re-plans or a worse median; at 0.5 mm the pieces stay at `l_step`.
+pub const PAIR_PIECES: f64 = 2.0;
+pub const PAIR_PIECE_SHARE: f64 = 0.5;
+
 /// Where the certified deviation exceeds the tolerance by the ratio `r`, the next plan's pieces
 /// there are `TIGHTEN_SHARE / r` times as long.
 pub const TIGHTEN_SHARE: f64 = 0.8;

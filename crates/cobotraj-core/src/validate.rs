@@ -31,7 +31,7 @@ use crate::path::{count_planned_points, point_error, scan_points, Point};
 use crate::profile::ProfileKind;
 use crate::subdivide::tolerance_piece;
 use crate::tolerances::{
-    DUPLICATE_MM, GRADE_RATIO, LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM,
+    DUPLICATE_MM, GRADE_RATIO, LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, PAIR_PIECE_SHARE, ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM,
     TOLERANCE_RANGE,
 };
 
@@ -135,9 +135,9 @@ fn scan_length(lengths: &[f64], opts: &PlanOptions, found: &mut Found) {
     }
     let hmax = opts.l_step.unwrap_or(MAX_PIECE_MM);
     // The tolerance's pieces next to a vertex (`subdivide`), at their smallest (the sharpest
-    // turn; with `jerk_limited` at most the slow corners' pieces), graded back to hmax by 1.5x
-    // per piece, on both sides.
-    let mut h_tol = tolerance_piece(opts.tolerance, ROUNDING_TURN_CAP_RAD);
+    // turn, next to another; with `jerk_limited` at most the slow corners' pieces), graded back
+    // to hmax by 1.5x per piece, on both sides.
+    let mut h_tol = PAIR_PIECE_SHARE * tolerance_piece(opts.tolerance, ROUNDING_TURN_CAP_RAD);
     if opts.profile == ProfileKind::JerkLimited {
         h_tol = h_tol.min(SLOW_CORNER_PIECE_MM);
     }
