@@ -122,6 +122,7 @@ def plan_row(points, robot, kw: dict, tolerance: float, ref_points: np.ndarray |
         plan_s, ref_s, traj = time_interleaved(lambda: ct.plan(points, robot, V_MAX, A_MAX, **kw), ref)
     except Exception as e:  # noqa: BLE001 - a failed plan is a result of the bench
         return {"error": f"{type(e).__name__}: {e}"}
+    ref_planned = None if ref is None else len(ref().planned_points)
     rep = traj.report()
     ratios = rep["limit_ratios"]
     binding = max(ratios, key=ratios.get)
@@ -130,7 +131,9 @@ def plan_row(points, robot, kw: dict, tolerance: float, ref_points: np.ndarray |
             "time_scale": traj.time_scale, "binding": binding, "binding_ratio": ratios[binding],
             "certified_dev_mm": None if dev is None else dev * tolerance,
             "max_dev_mm": rep["max_deviation_mm"], "plan_s": plan_s,
-            "per_point_ratio": None if ref_s is None else (plan_s / len(points)) / (ref_s / n_ref)}
+            "per_point_ratio": None if ref_s is None else (plan_s / len(points)) / (ref_s / n_ref),
+            "planned": len(traj.planned_points),
+            "per_planned_ratio": None if ref_s is None else (plan_s / len(traj.planned_points)) / (ref_s / ref_planned)}
 
 
 def toppra_reference(points, robot) -> dict:
@@ -224,6 +227,7 @@ def summary(rows: list[dict], s: Setting) -> dict:
         "scale_worst": worst(done, "time_scale"),
         "binding_fewest": worst(done, "binding_ratio", min),
         "per_point_worst": worst([(r, p) for r, p in done if r["points"] >= LONG_PATH], "per_point_ratio"),
+        "per_planned_worst": worst([(r, p) for r, p in done if r["points"] >= LONG_PATH], "per_planned_ratio"),
         "max_dev_worst": worst(done, "max_dev_mm"),
         "certified_dev_worst": worst(done, "certified_dev_mm"),
     }
@@ -264,24 +268,26 @@ def markdown(res: dict) -> str:
         "Columns: T = cobotraj's duration; ratio = T / TOPP-RA's; refits = `len(repair_rounds) - 1`; "
         "scale = `time_scale`; binding = the largest of `report()[\"limit_ratios\"]` and its ratio; "
         "t/pt = planning time per point / the reference path's (medians, same setting, the two timed "
-        "alternately); plan ms = median planning time; "
+        "alternately); planned = `len(planned_points)`; t/planned = planning time per planned point / the "
+        "reference path's; plan ms = median planning time; "
         "cert. dev = `limit_ratios[\"path_deviation\"]` x tolerance; max dev = `report()[\"max_deviation_mm\"]`.",
         "",
         "## Summary",
         "",
         "| setting | planned | errors | ratio median | ratio worst | refits 0/1/2/>2 | worst scale | "
-        f"fewest binding ratio | worst t/pt (>= {LONG_PATH} points) | worst max dev mm | worst cert. dev mm |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        f"fewest binding ratio | worst t/pt (>= {LONG_PATH} points) | worst t/planned (>= {LONG_PATH} points) | "
+        "worst max dev mm | worst cert. dev mm |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for s, (kw, note) in plans.items():
         if kw is None:
-            out.append(f"| {s.label} | {note} |" + " n/a |" * 9)
+            out.append(f"| {s.label} | {note} |" + " n/a |" * 10)
             continue
         m = summary(rows, s)
         out.append(f"| {s.label}{' (' + note + ')' if note else ''} | {m['planned']} | {m['errors']} | "
                    f"{fmt(m['ratio_median'])} | {_at(m['ratio_worst'])} | {'/'.join(map(str, m['refits']))} | "
                    f"{_at(m['scale_worst'], '.4f')} | {_at(m['binding_fewest'])} | {_at(m['per_point_worst'], '.2f')} | "
-                   f"{_at(m['max_dev_worst'])} | {_at(m['certified_dev_worst'])} |")
+                   f"{_at(m['per_planned_worst'], '.2f')} | {_at(m['max_dev_worst'])} | {_at(m['certified_dev_worst'])} |")
     top = [r["toppra"] for r in rows if "skipped" not in r["toppra"]]
     if not top:
         out += ["", f"TOPP-RA skipped: {rows[0]['toppra']['skipped']}." if rows else ""]
@@ -299,17 +305,18 @@ def markdown(res: dict) -> str:
         if note:
             out += [f"({note})", ""]
         out += ["| category | path | N | length mm | T s | TOPP-RA s | ratio | refits | scale | binding | ratio | "
-                "t/pt | plan ms | cert. dev mm | max dev mm |",
-                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                "t/pt | planned | t/planned | plan ms | cert. dev mm | max dev mm |",
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             p = r["plans"][s]
             lead = f"| {r['category']} | {r['name']} | {r['points']} | {r['length_mm']:.1f} |"
             if "error" in p:
-                out.append(f"{lead} error: {p['error'].replace('|', '/')} |" + " |" * 10)
+                out.append(f"{lead} error: {p['error'].replace('|', '/')} |" + " |" * 12)
                 continue
             out.append(f"{lead} {p['duration_s']:.3f} | {fmt(r['toppra'].get('duration_s'))} | "
                        f"{fmt(p['ratio_toppra'])} | {p['refits']} | {p['time_scale']:.4f} | {p['binding']} | "
-                       f"{p['binding_ratio']:.4f} | {fmt(p['per_point_ratio'], '.2f')} | {p['plan_s'] * 1e3:.2f} | "
+                       f"{p['binding_ratio']:.4f} | {fmt(p['per_point_ratio'], '.2f')} | {p['planned']} | "
+                       f"{fmt(p['per_planned_ratio'], '.2f')} | {p['plan_s'] * 1e3:.2f} | "
                        f"{fmt(p['certified_dev_mm'], '.4f')} | {p['max_dev_mm']:.4f} |")
     out += ["", "## TOPP-RA", "",
             f"Points: the path's with edges over {TOPPRA_STEP_MM:g} mm subdivided. Grids: gridpoints: duration s "
