@@ -14,10 +14,10 @@ import numpy as np
 import cobotraj as ct
 
 # Planned on the paper arm (60 mm pen), v_max 200 mm/s, a_max 100 mm/s².
-DURATION_HEX = "0x1.16e5c3dcc89b9p+4"  # 17.43109499209979 s
-TIME_SCALE_HEX = "0x1.ff19e36f8a041p-1"
-KNOTS_SHA256 = "0fa83339355c4d2783f0fd6a5aed207b302d00bab8611c991bf62cc519e36d6e"  # (696,)
-CONTROL_POINTS_SHA256 = "d4a0e2289fe56b659cc853274786b6497b3e6263e4f040d88ca480ab0c9f109b"  # (690, 4)
+DURATION_HEX = "0x1.16e4eb0174c7ap+4"  # 17.430888181389015 s
+TIME_SCALE_HEX = "0x1.ff184b9a51850p-1"
+KNOTS_SHA256 = "4a6004218182a1d36bea307fe177069e4efbc1df6b638b38699f75ffb8653fba"  # (696,)
+CONTROL_POINTS_SHA256 = "cca10577605fc61947578bcccb07d157459d844a0be13433172951cff835bb1c"  # (690, 4)
 
 
 def digest(a: np.ndarray) -> str:

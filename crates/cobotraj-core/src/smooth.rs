@@ -57,7 +57,8 @@ fn smooth_piece(y: &[Point], budget: f64) -> Vec<Point> {
     let (mut lo, mut hi) = (0.01 * shortest, total);
     let mut best: Option<Vec<Point>> = None;
     let even = vec![1.0; y.len()];
-    if let Some(z) = solve(y, &h, hi, &even).filter(|z| moved(z) <= budget) {
+    let normal = Normal::new(y, &h);
+    if let Some(z) = normal.solve(hi, &even).filter(|z| moved(z) <= budget) {
         return z;
     }
     for _ in 0..SMOOTH_BISECTIONS {
@@ -65,7 +66,7 @@ fn smooth_piece(y: &[Point], budget: f64) -> Vec<Point> {
             break;
         }
         let mid = (lo * hi).sqrt();
-        match solve(y, &h, mid, &even).filter(|z| moved(z) <= budget) {
+        match normal.solve(mid, &even).filter(|z| moved(z) <= budget) {
             Some(z) => {
                 lo = mid;
                 best = Some(z);
@@ -85,7 +86,7 @@ fn smooth_piece(y: &[Point], budget: f64) -> Vec<Point> {
             break;
         }
         for _ in 0..SMOOTH_REWEIGHTS {
-            let Some(z) = solve(y, &h, ell, &weight) else { break 'longer };
+            let Some(z) = normal.solve(ell, &weight) else { break 'longer };
             let mut over = false;
             for (k, (a, b)) in y.iter().zip(&z).enumerate() {
                 let d = distance(a, b);
@@ -128,107 +129,124 @@ fn roughness(z: &[Point], h: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The normal equations `(W Ω + λ Dᵀ W D) z = W Ω y` of one piece for the smoothing length
-/// `ell` (mm), `Ω` the data `weight`s, over its free points `1..m` (the two ends are fixed and
-/// move to the right-hand side): a symmetric positive definite pentadiagonal system, solved by
-/// `L D Lᵀ` without pivoting, one factorisation for the three coordinates. O(m): this runs a
-/// few dozen times per piece. `None` if a pivot is not positive (rounding, at smoothing lengths
-/// many orders of magnitude above the segments' lengths).
-fn solve(y: &[Point], h: &[f64], ell: f64, weight: &[f64]) -> Option<Vec<Point>> {
-    let m = y.len() - 1;
-    let f = m - 1; // free points 1..m, index i = k - 1
-    let lambda = ell.powi(4);
-    // The matrix's diagonal and its first and second superdiagonals, and the right-hand sides.
-    let (mut a0, mut a1, mut a2) = (vec![0.0; f], vec![0.0; f], vec![0.0; f]);
-    let mut b = vec![[0.0f64; 3]; f];
-    for k in 1..m {
-        let w = 0.5 * (h[k - 1] + h[k]) * weight[k];
-        a0[k - 1] += w;
-        b[k - 1] = std::array::from_fn(|c| w * y[k][c]);
-    }
-    // λ w D^T D for a second difference D over the points `k - 1, k, k + 1` (`k` may be one past
-    // either end for the clamps); a fixed point goes to the right-hand side.
-    let mut term = |k: usize, d: [f64; 3], w: f64, fixed: &[Option<Point>; 3]| {
-        for (p, (&dp, fp)) in d.iter().zip(fixed).enumerate() {
-            if fp.is_some() {
-                continue;
-            }
-            let i = k + p - 2; // free index of point k - 1 + p
-            for (q, (&dq, fq)) in d.iter().zip(fixed).enumerate() {
-                match fq {
-                    Some(v) => (0..3).for_each(|c| b[i][c] -= lambda * w * dp * dq * v[c]),
-                    None if q == p => a0[i] += lambda * w * dp * dq,
-                    None if q == p + 1 => a1[i] += lambda * w * dp * dq,
-                    None if q == p + 2 => a2[i] += lambda * w * dp * dq,
-                    None => {} // the lower triangle: symmetric
+/// The normal equations `(W Ω + λ Dᵀ W D) z = W Ω y` of one piece, over its free points `1..m`
+/// (the two ends are fixed and move to the right-hand side): a symmetric positive definite
+/// pentadiagonal system. The penalty `Dᵀ W D` and its right-hand side depend on the points
+/// alone, so they are assembled once per piece; each solve (a few dozen per piece) scales them
+/// by `λ = ℓ⁴`, adds the data weights, and factorises by `L D Lᵀ` without pivoting, one
+/// factorisation for the three coordinates. O(m) each.
+struct Normal<'a> {
+    y: &'a [Point],
+    /// `W`: the mean segment length at every free point (mm).
+    w: Vec<f64>,
+    /// `Dᵀ W D`: its diagonal and first and second superdiagonals, and what the fixed points
+    /// (the ends and the clamps' virtual points) put on the right-hand side.
+    p0: Vec<f64>,
+    p1: Vec<f64>,
+    p2: Vec<f64>,
+    pb: Vec<Point>,
+}
+
+impl<'a> Normal<'a> {
+    fn new(y: &'a [Point], h: &[f64]) -> Normal<'a> {
+        let m = y.len() - 1;
+        let f = m - 1; // free points 1..m, index i = k - 1
+        let w = (1..m).map(|k| 0.5 * (h[k - 1] + h[k])).collect();
+        let (mut p0, mut p1, mut p2) = (vec![0.0; f], vec![0.0; f], vec![0.0; f]);
+        let mut pb = vec![[0.0f64; 3]; f];
+        // w D^T D for a second difference D over the points `k - 1, k, k + 1` (`k` may be one
+        // past either end for the clamps); a fixed point goes to the right-hand side.
+        let mut term = |k: usize, d: [f64; 3], w: f64, fixed: &[Option<Point>; 3]| {
+            for (p, (&dp, fp)) in d.iter().zip(fixed).enumerate() {
+                if fp.is_some() {
+                    continue;
+                }
+                let i = k + p - 2; // free index of point k - 1 + p
+                for (q, (&dq, fq)) in d.iter().zip(fixed).enumerate() {
+                    match fq {
+                        Some(v) => (0..3).for_each(|c| pb[i][c] -= w * dp * dq * v[c]),
+                        None if q == p => p0[i] += w * dp * dq,
+                        None if q == p + 1 => p1[i] += w * dp * dq,
+                        None if q == p + 2 => p2[i] += w * dp * dq,
+                        None => {} // the lower triangle: symmetric
+                    }
                 }
             }
+        };
+        let fixed_at = |k: usize| if k == 0 || k == m { Some(y[k]) } else { None };
+        for k in 1..m {
+            let (w, d0, d2) = second_difference(h, k);
+            term(k, [d0, -(d0 + d2), d2], w, &[fixed_at(k - 1), fixed_at(k), fixed_at(k + 1)]);
         }
-    };
-    let fixed_at = |k: usize| if k == 0 || k == m { Some(y[k]) } else { None };
-    for k in 1..m {
-        let (w, d0, d2) = second_difference(h, k);
-        term(k, [d0, -(d0 + d2), d2], w, &[fixed_at(k - 1), fixed_at(k), fixed_at(k + 1)]);
+        // Both ends clamped: a virtual fixed point continues the first and the last segment
+        // beyond the piece (the reflection of the next point through the end), and the second
+        // difference there is penalised too, so that the piece leaves a pinned corner along its
+        // leg instead of turning at it (which left the corner a spike between moved neighbours).
+        if m >= 2 {
+            let d = 1.0 / (h[0] * h[0]);
+            let virt: Point = std::array::from_fn(|c| 2.0 * y[0][c] - y[1][c]);
+            term(0, [d, -2.0 * d, d], h[0], &[Some(virt), Some(y[0]), None]);
+            let d = 1.0 / (h[m - 1] * h[m - 1]);
+            let virt: Point = std::array::from_fn(|c| 2.0 * y[m][c] - y[m - 1][c]);
+            term(m, [d, -2.0 * d, d], h[m - 1], &[None, Some(y[m]), Some(virt)]);
+        }
+        Normal { y, w, p0, p1, p2, pb }
     }
-    // Both ends clamped: a virtual fixed point continues the first and the last segment beyond
-    // the piece (the reflection of the next point through the end), and the second difference
-    // there is penalised too, so that the piece leaves a pinned corner along its leg instead of
-    // turning at it (which left the corner a spike between moved neighbours).
-    if m >= 2 {
-        let d = 1.0 / (h[0] * h[0]);
-        let virt: Point = std::array::from_fn(|c| 2.0 * y[0][c] - y[1][c]);
-        term(0, [d, -2.0 * d, d], h[0], &[Some(virt), Some(y[0]), None]);
-        let d = 1.0 / (h[m - 1] * h[m - 1]);
-        let virt: Point = std::array::from_fn(|c| 2.0 * y[m][c] - y[m - 1][c]);
-        term(m, [d, -2.0 * d, d], h[m - 1], &[None, Some(y[m]), Some(virt)]);
-    }
-    // L D Lᵀ: d_i, and L's two subdiagonals l1_i = L[i+1][i], l2_i = L[i+2][i].
-    let (mut dd, mut l1, mut l2) = (vec![0.0; f], vec![0.0; f], vec![0.0; f]);
-    for i in 0..f {
-        let (p1, p2) = (i.checked_sub(1), i.checked_sub(2));
-        let mut di = a0[i];
-        if let Some(j) = p1 {
-            di -= l1[j] * l1[j] * dd[j];
-        }
-        if let Some(j) = p2 {
-            di -= l2[j] * l2[j] * dd[j];
-        }
-        if !(di > 0.0 && di.is_finite()) {
-            return None; // rounding at a length far beyond the segments': too long
-        }
-        dd[i] = di;
-        l1[i] = (a1[i] - p1.map_or(0.0, |j| l2[j] * l1[j] * dd[j])) / di;
-        l2[i] = a2[i] / di;
-    }
-    for i in 0..f {
-        for c in 0..3 {
-            let mut u = b[i][c];
+
+    /// The smoothed piece for the smoothing length `ell` (mm) and the data `weight`s (`Ω`, per
+    /// point of the piece). `None` if a pivot is not positive (rounding, at smoothing lengths
+    /// many orders of magnitude above the segments' lengths).
+    fn solve(&self, ell: f64, weight: &[f64]) -> Option<Vec<Point>> {
+        let (y, f) = (self.y, self.w.len());
+        let lambda = ell.powi(4);
+        // L D Lᵀ: d_i, and L's two subdiagonals l1_i = L[i+1][i], l2_i = L[i+2][i]; the
+        // right-hand side solved forward in the same sweep.
+        let (mut dd, mut inv_d, mut l1, mut l2) = (vec![0.0; f], vec![0.0; f], vec![0.0; f], vec![0.0; f]);
+        let mut b = vec![[0.0f64; 3]; f];
+        for i in 0..f {
+            let wi = self.w[i] * weight[i + 1];
+            let mut di = wi + lambda * self.p0[i];
+            let mut u: Point = std::array::from_fn(|c| wi * y[i + 1][c] + lambda * self.pb[i][c]);
+            let mut a1 = lambda * self.p1[i];
             if i >= 1 {
-                u -= l1[i - 1] * b[i - 1][c];
+                let j = i - 1;
+                di -= l1[j] * l1[j] * dd[j];
+                a1 -= l2[j] * l1[j] * dd[j];
+                (0..3).for_each(|c| u[c] -= l1[j] * b[j][c]);
             }
             if i >= 2 {
-                u -= l2[i - 2] * b[i - 2][c];
+                let j = i - 2;
+                di -= l2[j] * l2[j] * dd[j];
+                (0..3).for_each(|c| u[c] -= l2[j] * b[j][c]);
             }
-            b[i][c] = u;
+            if !(di > 0.0 && di.is_finite()) {
+                return None; // rounding at a length far beyond the segments': too long
+            }
+            let inv = 1.0 / di;
+            dd[i] = di;
+            inv_d[i] = inv;
+            l1[i] = a1 * inv;
+            l2[i] = lambda * self.p2[i] * inv;
+            b[i] = u;
         }
-    }
-    for i in (0..f).rev() {
-        for c in 0..3 {
-            let mut x = b[i][c] / dd[i];
-            if i + 1 < f {
-                x -= l1[i] * b[i + 1][c];
+        for i in (0..f).rev() {
+            for c in 0..3 {
+                let mut x = b[i][c] * inv_d[i];
+                if i + 1 < f {
+                    x -= l1[i] * b[i + 1][c];
+                }
+                if i + 2 < f {
+                    x -= l2[i] * b[i + 2][c];
+                }
+                b[i][c] = x;
             }
-            if i + 2 < f {
-                x -= l2[i] * b[i + 2][c];
-            }
-            b[i][c] = x;
         }
+        let mut z = Vec::with_capacity(f + 2);
+        z.push(y[0]);
+        z.extend_from_slice(&b);
+        z.push(y[f + 1]);
+        Some(z)
     }
-    let mut z = Vec::with_capacity(m + 1);
-    z.push(y[0]);
-    z.extend_from_slice(&b);
-    z.push(y[m]);
-    Some(z)
 }
 
 #[cfg(test)]
