@@ -31,8 +31,8 @@ use crate::path::{count_planned_points, point_error, scan_points, Point};
 use crate::profile::ProfileKind;
 use crate::subdivide::tolerance_piece;
 use crate::tolerances::{
-    DUPLICATE_MM, GRADE_RATIO, LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, PAIR_PIECE_SHARE, ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM,
-    TOLERANCE_RANGE,
+    DUPLICATE_MM, GRADE_RATIO, LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, PAIR_PIECE_SHARE,
+    ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM, TOLERANCE_RANGE,
 };
 
 /// Every problem of planning `points` on `robot` with `opts`, without IK (see [`ik_problems`]).
