@@ -162,3 +162,18 @@ def test_jerk_limited_corners_need_no_refit():
     assert traj.repair_rounds[0][1] <= 1.016 and len(traj.repair_rounds) == 1, traj.repair_rounds
     assert traj.time_scale <= 1.01
     holds(traj, points, 0.5)
+
+
+def test_paper_corners_short_of_a_stop_need_no_refit():
+    """30 mm, a 100° turn, 30 mm: the paper's cubic ramp reaches such a corner still slowing
+    down, and the fit overshot the acceleration to 1.034 a_m there, which took a refit; corners
+    of 81-106° now get PAPER_CORNER_SHARE of their cap on v² (below 106° the tool does not stop)."""
+    p, heading = [np.array([300.0, -60.0, 0.0])], 0.0
+    for turn in (0.0, 100.0):
+        heading += np.radians(turn)
+        p.append(p[-1] + 30.0 * np.array([np.cos(heading), np.sin(heading), 0.0]))
+    points = np.array(p)
+    traj = ct.plan(points, ARM, 200.0, 100.0, tolerance=0.5)
+    assert traj.repair_rounds[0][1] <= 1.0 and len(traj.repair_rounds) == 1, traj.repair_rounds
+    assert traj.time_scale <= 1.01
+    holds(traj, points, 0.5)

@@ -14,10 +14,10 @@ import numpy as np
 import cobotraj as ct
 
 # Planned on the paper arm (60 mm pen), v_max 200 mm/s, a_max 100 mm/s².
-DURATION_HEX = "0x1.16e4eb0174c7ap+4"  # 17.430888181389015 s
-TIME_SCALE_HEX = "0x1.ff184b9a51850p-1"
-KNOTS_SHA256 = "4a6004218182a1d36bea307fe177069e4efbc1df6b638b38699f75ffb8653fba"  # (696,)
-CONTROL_POINTS_SHA256 = "cca10577605fc61947578bcccb07d157459d844a0be13433172951cff835bb1c"  # (690, 4)
+DURATION_HEX = "0x1.178e2a4870015p+4"  # 17.47220829292208 s
+TIME_SCALE_HEX = "0x1.ff184bc2f417ep-1"
+KNOTS_SHA256 = "23f1d8af9d9a4822eaccfff3d37cab2c11b1002899eae4d595a76e5bf20b2e13"  # (696,)
+CONTROL_POINTS_SHA256 = "1765b52fd962bff2a8dc76fda27863b167fee01d26a011518d1481441f03ba77"  # (690, 4)
 
 
 def digest(a: np.ndarray) -> str:

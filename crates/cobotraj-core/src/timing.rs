@@ -59,7 +59,8 @@ use crate::profile::{segment_time, ProfileKind};
 use crate::tolerances::{
     ACCEL_SHARE, ARC_SPEED_FLOOR, CORNER_ACCEL_SHARE, CORNER_FACTOR, CORNER_K, CORNER_LOW_SHARE, CURVATURE_SAMPLES,
     CURVATURE_SHARE,
-    DQ_DS_FLOOR_RAD_MM, JERK_ACCEL_SHARE, JERK_CORNER_SPANS, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, PAPER_STOP_K, REVERSAL_K, RINGING_K,
+    DQ_DS_FLOOR_RAD_MM, JERK_ACCEL_SHARE, JERK_CORNER_SPANS, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, PAPER_CORNER_K,
+    PAPER_CORNER_SHARE, PAPER_STOP_K, REVERSAL_K, RINGING_K,
     RINGING_SPANS, ROUNDING_REL,
     STRAIGHT_KAPPA_PER_MM,
 };
@@ -299,6 +300,9 @@ impl Geometry {
             }
             if corner[i] {
                 *c = c.min(cart.a_max * l[i - 1] / (k[i] * CORNER_FACTOR));
+                if profile == ProfileKind::Paper && k[i] >= PAPER_CORNER_K {
+                    *c *= PAPER_CORNER_SHARE;
+                }
                 if k[i] >= stop_k {
                     *c = 0.0;
                 }
@@ -554,8 +558,9 @@ mod tests {
         let t = g.timing(&cart, robot.limits()).unwrap();
         let total = *t.times.last().unwrap();
         // docs/research/timing-prototype/final.py, variant B: 17.7791 s; rule 1 leaving out the
-        // path spline's ringing next to the two right angles (`RINGING_K`) takes 0.014 s off.
-        assert!((total - 17.7655).abs() < 0.005, "duration {total}");
+        // path spline's ringing next to the two right angles (`RINGING_K`) takes 0.014 s off,
+        // their lower cap (`PAPER_CORNER_SHARE`) adds 0.041 s.
+        assert!((total - 17.8068).abs() < 0.005, "duration {total}");
         eprintln!("reference duration {total:.5} s, joint-bound segments {}", t.joint_bound_segments);
         assert!(t.speeds.iter().all(|&v| v <= 200.0 + 1e-9));
         assert_eq!(t.speeds[0], 0.0);

@@ -137,6 +137,19 @@ pub const REVERSAL_K: f64 = 1.992;
 /// (its dwell costs `tau` per stop: median 1.184 -> 1.209 when it stopped from 120°).
 pub const PAPER_STOP_K: f64 = 1.6;
 
+/// With the paper profile, a corner with `K` at least this (a turn of 81°, up to
+/// [`PAPER_STOP_K`]; dimensionless) gets this share of its corner cap on `v²` (dimensionless):
+/// the same ramp still decelerating at the corner, milder, took the fit 4-19 % over the
+/// acceleration limit at the corners of 90-106° of the corpus's drawings, about 5 mm/s through
+/// each, and each took a refit. On the corpus, first fits without a refit 40 -> 47 of 56 at
+/// 0.5 mm (median duration / TOPP-RA 1.070 -> 1.069) and 40 -> 43 at 0.1 mm (1.165 -> 1.153);
+/// the reference path's two right angles cost 0.04 s (17.431 -> 17.473 s). With 0.8 or 0.5,
+/// or from `K` 1.1 or 1.4, fewer first fits held or a median was worse; with `jerk_limited`,
+/// whose ramps are gentler next to corners already ([`CORNER_ACCEL_SHARE`]), 0.8 and 0.65 took
+/// its first fits without a refit from 45 to 44 of 56.
+pub const PAPER_CORNER_K: f64 = 1.3;
+pub const PAPER_CORNER_SHARE: f64 = 0.65;
+
 /// `jerk_limited`: the unfiltered law passes a sharp corner at its cap less `A tau / 4`, what
 /// the filter's average adds there, but not below this share of the cap (dimensionless); below
 /// it the law holds the corner speed, as long as the average needs. Holding for `tau/2` on each
