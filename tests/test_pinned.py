@@ -14,10 +14,10 @@ import numpy as np
 import cobotraj as ct
 
 # Planned on the paper arm (60 mm pen), v_max 200 mm/s, a_max 100 mm/s².
-DURATION_HEX = "0x1.178e2a4870015p+4"  # 17.47220829292208 s
-TIME_SCALE_HEX = "0x1.ff184bc2f417ep-1"
-KNOTS_SHA256 = "23f1d8af9d9a4822eaccfff3d37cab2c11b1002899eae4d595a76e5bf20b2e13"  # (696,)
-CONTROL_POINTS_SHA256 = "1765b52fd962bff2a8dc76fda27863b167fee01d26a011518d1481441f03ba77"  # (690, 4)
+DURATION_HEX = "0x1.178c5f753b086p+4"  # 17.471770723278063 s
+TIME_SCALE_HEX = "0x1.ff180357976c3p-1"
+KNOTS_SHA256 = "e1dfe1aad8df107be49ad949f15630767444ca4741603b084938b10343a90959"  # (696,)
+CONTROL_POINTS_SHA256 = "f5882cea206ee3843314e76b93ce6a614180921c5531444d8ce8708ea3c75e23"  # (690, 4)
 
 
 def digest(a: np.ndarray) -> str:

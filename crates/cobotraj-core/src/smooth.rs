@@ -23,7 +23,9 @@
 //! tool must crawl through, while the timing's corner rule passes it in a short dip.
 
 use crate::path::{distance, Point};
-use crate::tolerances::{SMOOTH_BISECTIONS, SMOOTH_LENGTH_RATIO, SMOOTH_LONGER_FACTOR, SMOOTH_LONGER_STEPS, SMOOTH_REWEIGHTS};
+use crate::tolerances::{
+    SMOOTH_BISECTIONS, SMOOTH_LENGTH_RATIO, SMOOTH_LONGER_FACTOR, SMOOTH_LONGER_STEPS, SMOOTH_MAX_SEGMENTS, SMOOTH_REWEIGHTS,
+};
 
 /// The points `y` (mm) smoothed (module docs): `pinned[k]` keeps point `k` where it is (the
 /// first and last are always kept); every other point moves by at most `budget` mm.
@@ -48,13 +50,14 @@ pub fn smooth(y: &[Point], pinned: &[bool], budget: f64) -> Vec<Point> {
 
 /// One piece (its two ends pinned): the smoothest `z` within `budget` of `y`, by bisection on
 /// the smoothing length `ℓ` between a hundredth of the shortest segment (hardly any smoothing)
-/// and the piece's length.
+/// and the piece's length, or [`SMOOTH_MAX_SEGMENTS`] mean segments if that is shorter.
 fn smooth_piece(y: &[Point], budget: f64) -> Vec<Point> {
     let h: Vec<f64> = y.windows(2).map(|w| distance(&w[0], &w[1])).collect();
     let total: f64 = h.iter().sum();
     let shortest = h.iter().copied().fold(f64::INFINITY, f64::min);
     let moved = |z: &[Point]| y.iter().zip(z).map(|(a, b)| distance(a, b)).fold(0.0, f64::max);
-    let (mut lo, mut hi) = (0.01 * shortest, total);
+    let longest = total.min(SMOOTH_MAX_SEGMENTS * total / h.len() as f64);
+    let (mut lo, mut hi) = (0.01 * shortest, longest);
     let mut best: Option<Vec<Point>> = None;
     let even = vec![1.0; y.len()];
     let normal = Normal::new(y, &h);
@@ -82,7 +85,7 @@ fn smooth_piece(y: &[Point], budget: f64) -> Vec<Point> {
     let mut weight = even;
     'longer: for _ in 0..SMOOTH_LONGER_STEPS {
         ell *= SMOOTH_LONGER_FACTOR;
-        if ell > total {
+        if ell > longest {
             break;
         }
         for _ in 0..SMOOTH_REWEIGHTS {
