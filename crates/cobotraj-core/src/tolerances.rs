@@ -106,7 +106,7 @@ pub const SMOOTH_BISECTIONS: usize = 16;
 
 /// The smoothing length is at most this many mean segment lengths of its piece (a count). The
 /// normal equations' condition grows as `(ℓ / h)⁴` (about 1e10 here), and beyond it rounding
-/// decides the bisection: on the 10⁶-point spiral (one piece, 5 µm segments) two solvers equal
+/// decides the bisection: on the 10⁶-point spiral (one piece, 4-9 µm segments) two solvers equal
 /// in exact arithmetic smoothed it 0.077 mm apart, and one of the fits needed a refit (65.9 s
 /// instead of 64.1 s, `plan()` 3.8 s instead of 3.4 s). With this cap the corpus is the same to
 /// 3 decimals (100 segments: one median 0.001 higher) and the spiral plans without a refit.
