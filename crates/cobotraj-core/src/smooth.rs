@@ -60,7 +60,7 @@ fn smooth_piece(y: &[Point], budget: f64) -> Vec<Point> {
     let (mut lo, mut hi) = (0.01 * shortest, longest);
     let mut best: Option<Vec<Point>> = None;
     let even = vec![1.0; y.len()];
-    let normal = Normal::new(y, &h);
+    let mut normal = Normal::new(y, &h);
     if let Some(z) = normal.solve(hi, &even).filter(|z| moved(z) <= budget) {
         return z;
     }
@@ -148,6 +148,12 @@ struct Normal<'a> {
     p1: Vec<f64>,
     p2: Vec<f64>,
     pb: Vec<Point>,
+    /// Scratch of [`Normal::solve`], reused from solve to solve: the factor's `d_i`, `1 / d_i`
+    /// and two subdiagonals.
+    dd: Vec<f64>,
+    inv_d: Vec<f64>,
+    l1: Vec<f64>,
+    l2: Vec<f64>,
 }
 
 impl<'a> Normal<'a> {
@@ -193,19 +199,22 @@ impl<'a> Normal<'a> {
             let virt: Point = std::array::from_fn(|c| 2.0 * y[m][c] - y[m - 1][c]);
             term(m, [d, -2.0 * d, d], h[m - 1], &[None, Some(y[m]), Some(virt)]);
         }
-        Normal { y, w, p0, p1, p2, pb }
+        Normal { y, w, p0, p1, p2, pb, dd: vec![0.0; f], inv_d: vec![0.0; f], l1: vec![0.0; f], l2: vec![0.0; f] }
     }
 
     /// The smoothed piece for the smoothing length `ell` (mm) and the data `weight`s (`Ω`, per
     /// point of the piece). `None` if a pivot is not positive (rounding, at smoothing lengths
     /// many orders of magnitude above the segments' lengths).
-    fn solve(&self, ell: f64, weight: &[f64]) -> Option<Vec<Point>> {
+    fn solve(&mut self, ell: f64, weight: &[f64]) -> Option<Vec<Point>> {
         let (y, f) = (self.y, self.w.len());
         let lambda = ell.powi(4);
         // L D Lᵀ: d_i, and L's two subdiagonals l1_i = L[i+1][i], l2_i = L[i+2][i]; the
-        // right-hand side solved forward in the same sweep.
-        let (mut dd, mut inv_d, mut l1, mut l2) = (vec![0.0; f], vec![0.0; f], vec![0.0; f], vec![0.0; f]);
-        let mut b = vec![[0.0f64; 3]; f];
+        // right-hand side solved forward in the same sweep, in place in `z` (free point i is
+        // z[i + 1]).
+        let (dd, inv_d, l1, l2) = (&mut self.dd, &mut self.inv_d, &mut self.l1, &mut self.l2);
+        let mut z = vec![y[0]; f + 2];
+        z[f + 1] = y[f + 1];
+        let b = &mut z[1..=f];
         for i in 0..f {
             let wi = self.w[i] * weight[i + 1];
             let mut di = wi + lambda * self.p0[i];
@@ -244,10 +253,6 @@ impl<'a> Normal<'a> {
                 b[i][c] = x;
             }
         }
-        let mut z = Vec::with_capacity(f + 2);
-        z.push(y[0]);
-        z.extend_from_slice(&b);
-        z.push(y[f + 1]);
         Some(z)
     }
 }

@@ -105,6 +105,16 @@ pub fn tolerance_piece(tolerance: f64, turn: f64) -> f64 {
     tolerance / (ROUNDING_PER_MM_RAD * turn.min(ROUNDING_TURN_CAP_RAD))
 }
 
+/// `jerk_limited`: the first and last pieces' length (mm), `a_max³ / j_max²`: six times the
+/// distance of the jerk ramp from rest, so the piece lasts about two ramps
+/// ([`END_PIECE_TURN_K`] says where it is not used). `None` for the paper profile.
+pub fn end_piece(opts: &PlanOptions) -> Option<f64> {
+    match (opts.profile, opts.j_max) {
+        (ProfileKind::JerkLimited, Some(j)) => Some(opts.a_max.powi(3) / (j * j)),
+        _ => None,
+    }
+}
+
 /// The turn (rad) at interior point `i` of `poly`, from its `K = 2 sin(turn / 2)` (Eq. 6); 0 at
 /// the ends.
 fn vertex_turn(poly: &Polyline, i: usize) -> f64 {
@@ -265,11 +275,11 @@ fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result
             h = h.min(h_tol[i]);
         }
         // jerk_limited, at the ends (at rest): the first piece lasts about two jerk ramps.
-        if let (false, ProfileKind::JerkLimited, Some(j)) = (k.is_finite(), opts.profile, opts.j_max) {
+        if let (false, Some(h_end)) = (k.is_finite(), end_piece(opts)) {
             let other = if i == 0 { 1 } else { m - 1 };
             let turns = other > 0 && other < m && poly.turn_at(other) >= END_PIECE_TURN_K;
             if !turns || l_in.min(l_out) >= 2.0 * h {
-                h = h.min(opts.a_max.powi(3) / (j * j)).max(floor);
+                h = h.min(h_end).max(floor);
             }
         }
         h_point[i] = h;

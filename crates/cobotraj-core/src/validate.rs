@@ -29,7 +29,7 @@ use crate::kinematics::Robot;
 use crate::options::PlanOptions;
 use crate::path::{count_planned_points, point_error, scan_points, Point};
 use crate::profile::ProfileKind;
-use crate::subdivide::tolerance_piece;
+use crate::subdivide::{end_piece, tolerance_piece};
 use crate::tolerances::{
     DUPLICATE_MM, GRADE_RATIO, LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, PAIR_PIECE_SHARE,
     ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM, TOLERANCE_RANGE,
@@ -143,10 +143,7 @@ fn scan_length(lengths: &[f64], opts: &PlanOptions, found: &mut Found) {
     }
     let per_vertex = if h_tol < hmax { 2.0 * ((hmax / h_tol).ln() / 1.5f64.ln()).ceil() } else { 0.0 };
     // jerk_limited: the ends' short pieces (`a_max³ / j_max²`), graded the same way.
-    let h_end = match (opts.profile, opts.j_max) {
-        (ProfileKind::JerkLimited, Some(j)) => (opts.a_max.powi(3) / (j * j)).max(4.0 * DUPLICATE_MM),
-        _ => hmax,
-    };
+    let h_end = end_piece(opts).map_or(hmax, |h| h.max(4.0 * DUPLICATE_MM));
     let ends = if h_end < hmax { 2.0 * ((hmax / h_end).ln() / 1.5f64.ln()).ceil() } else { 0.0 };
     // The grading across input points: a short segment next to a long one splits the long
     // one's end into pieces doubling up to its size.
