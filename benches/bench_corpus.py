@@ -112,6 +112,10 @@ def time_interleaved(fn: Callable[[], ct.Trajectory], ref: Callable[[], object] 
     return statistics.median(ts), statistics.median(rs) if rs else None, obj
 
 
+# The reference path's planned-point count per setting (`repr` of its keywords), planned once.
+_REF_PLANNED: dict[str, int] = {}
+
+
 def plan_row(points, robot, kw: dict, tolerance: float, ref_points: np.ndarray | None) -> dict:
     """One setting on one path: what the trajectory reports, and its planning time per point
     relative to the reference path's (`ref_points`; None when that does not plan)."""
@@ -122,7 +126,10 @@ def plan_row(points, robot, kw: dict, tolerance: float, ref_points: np.ndarray |
         plan_s, ref_s, traj = time_interleaved(lambda: ct.plan(points, robot, V_MAX, A_MAX, **kw), ref)
     except Exception as e:  # noqa: BLE001 - a failed plan is a result of the bench
         return {"error": f"{type(e).__name__}: {e}"}
-    ref_planned = None if ref is None else len(ref().planned_points)
+    key = repr(sorted(kw.items()))
+    if ref is not None and key not in _REF_PLANNED:
+        _REF_PLANNED[key] = len(ref().planned_points)
+    ref_planned = _REF_PLANNED.get(key)
     rep = traj.report()
     ratios = rep["limit_ratios"]
     binding = max(ratios, key=ratios.get)
