@@ -22,6 +22,7 @@ nav:
   - Reference path: reference-path.md
   - Envelope and errors: envelope.md
   - Reliability: reliability.md
+  - Real robots: robots.md
   - Command line: cli.md
   - Batch and Dask: batch.md
   - Benchmarks: benchmarks.md

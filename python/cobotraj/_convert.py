@@ -75,6 +75,14 @@ def as_vector(value: Any, name: str, p: int, what: str = "one value per joint") 
     return arr.tolist()
 
 
+def as_configuration(value: Any, name: str, p: int) -> list[float]:
+    """One joint configuration: exactly ``p`` real values (rad); finite and in range are checked in the core."""
+    arr = as_array(value, name)
+    if arr.shape != (p,):
+        raise invalid(f"{name} must have shape ({p},), one angle per joint (rad), got shape {arr.shape}")
+    return arr.tolist()
+
+
 def as_flag(value: Any, name: str) -> bool:
     """A Python bool from True/False (numpy's bool too, and the ints 0 and 1). Anything else is
     rejected rather than read by truthiness: ``allow_singular="no"`` would otherwise mean True."""
@@ -118,12 +126,13 @@ def plan_arguments(
     points: Any = _NO_POINTS,
     allow_empty: bool = False,
     found: list[str] | None = None,
+    q_start: Any = None,
 ) -> tuple[Any, np.ndarray | None, Any]:
     """``plan``'s arguments as the core takes them: ``(robot core, points, PlanOptions)``.
 
     ``points`` (mm) is converted to (N, 3) if given (``allow_empty``: an empty path is let
     through, for the core to report), else ``None`` comes back. Units: mm/s, mm/s², mm/s³ for the tool limits, rad/s³
-    for ``joint_j_max``, mm for ``l_step`` and ``tolerance``.
+    for ``joint_j_max``, mm for ``l_step`` and ``tolerance``, rad for ``q_start``.
 
     Without ``found`` the first bad argument raises its :class:`InvalidInput`. With a list,
     every bad argument's message is appended to it (robot, points, then the order of the
@@ -157,6 +166,9 @@ def plan_arguments(
     tol = read(as_float, tolerance, "tolerance")
     prof = read(as_profile, profile)
     rounds = read(as_count, max_repair_rounds, "max_repair_rounds", 0)
+    qs = None
+    if q_start is not None and core is not None:
+        qs = read(as_configuration, q_start, "q_start", robot.dof)
     if found is not None and len(found) > before:
         return None, None, None
-    return core, pts, _core.PlanOptions(vm, am, jm, jj, ls, tol, prof, rounds, as_flag(allow_singular, "allow_singular"))
+    return core, pts, _core.PlanOptions(vm, am, jm, jj, ls, tol, prof, rounds, as_flag(allow_singular, "allow_singular"), qs)

@@ -136,7 +136,24 @@ class RobotCore:
         j_max: list[float] | None,
         tool: npt.NDArray[np.float64],
         base: npt.NDArray[np.float64],
+        joint_names: list[str] | None = None,
     ) -> RobotCore: ...
+    @staticmethod
+    def urdf_chain(xml: str, base_link: str | None = None, tip_link: str | None = None) -> dict[str, Any]: ...
+    @staticmethod
+    def from_urdf(
+        xml: str,
+        base_link: str | None,
+        tip_link: str | None,
+        range_lo: list[float],
+        range_hi: list[float],
+        v_max: list[float | None],
+        a_max: list[float | None],
+        j_max: list[float] | None,
+        tool: npt.NDArray[np.float64],
+    ) -> RobotCore: ...
+    @property
+    def joint_names(self) -> list[str]: ...
     @property
     def dof(self) -> int: ...
     @property
@@ -146,9 +163,9 @@ class RobotCore:
     @property
     def pitch(self) -> float | None: ...
     @property
-    def convention(self) -> str: ...
+    def convention(self) -> str | None: ...
     @property
-    def dh(self) -> npt.NDArray[np.float64]: ...
+    def dh(self) -> npt.NDArray[np.float64] | None: ...
     @property
     def joint_ranges(self) -> npt.NDArray[np.float64]: ...
     @property
@@ -269,6 +286,7 @@ class PlanOptions:
         profile: str,
         max_repair_rounds: int,
         allow_singular: bool,
+        q_start: list[float] | None = None,
     ) -> PlanOptions: ...
 
 def plan(points: npt.NDArray[np.float64], robot: RobotCore, options: PlanOptions) -> TrajectoryCore: ...

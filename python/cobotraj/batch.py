@@ -62,6 +62,7 @@ def plan_batch(
     allow_singular: bool = False,
     threads: int | None = None,
     errors: Literal["raise", "return"] = "raise",
+    q_start: Any = None,
 ) -> list[Any]:
     """Plan every path of ``paths`` on ``robot`` with the same limits, in parallel.
 
@@ -97,6 +98,8 @@ def plan_batch(
         ``"raise"``: raise the error of the first path that failed (lowest index), after the
         whole batch ran. ``"return"``: a failed path's slot holds its exception object (a
         :class:`PlanningError`); the others hold their :class:`Trajectory`.
+    q_start : array_like, shape (p,), optional
+        The robot's joints at the start of every path (rad), as :func:`cobotraj.plan` takes them.
 
     Returns
     -------
@@ -107,7 +110,7 @@ def plan_batch(
     """
     if errors not in ("raise", "return"):
         raise invalid(f'errors must be "raise" or "return", got {errors!r}')
-    core, _, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, max_repair_rounds, allow_singular)
+    core, _, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, max_repair_rounds, allow_singular, q_start=q_start)
     n_threads = None if threads is None else as_count(threads, "threads", 1)
     out, good, where = read_paths(paths)
     for k, r in zip(where, _core.plan_batch(good, core, options, n_threads)):

@@ -3,7 +3,8 @@
 ``cobotraj plan [PATH.csv]`` plans a path (default: the reference path) end to end and prints its
 report (beside the paper's figures where they apply: the reference path on the paper's arm at the
 paper's limits); with ``--out DIR`` it writes the sampled trajectory
-(``trajectory.csv``), ``report.json`` and the plots. ``cobotraj batch DIR_OR_GLOB --out DIR``
+(``trajectory.csv``), ``report.json``, the ROS 2 JointTrajectory (``joint_trajectory.yaml``
+and the MCAP bag ``joint_trajectory_bag/``, with the ``ros`` extra) and the plots. ``cobotraj batch DIR_OR_GLOB --out DIR``
 plans many CSV files in parallel. ``cobotraj cartesian [PATH.csv]`` plans only stages 1-2
 (look-ahead and ACC/DEC profiles). Units: mm, rad, s.
 
@@ -18,6 +19,7 @@ import glob
 import json
 import math
 import os
+import shutil
 import sys
 from pathlib import Path
 from typing import Any
@@ -27,7 +29,7 @@ import numpy as np
 from . import _core
 from .cartesian import cartesian_plan, reference_path
 from .errors import PlanningError
-from .robot import Robot
+from .robot import Robot, _read_toml
 from .trajectory import Trajectory, plan
 
 # The paper's own figures on its path (§4): execution time, mean tool acceleration, time above
@@ -121,58 +123,38 @@ def read_points(path: str) -> tuple[np.ndarray, list[int]]:
     return np.asarray(rows, dtype=np.float64), line_of
 
 
-def _load_toml(path: str) -> dict[str, Any]:
-    try:
-        import tomllib as toml  # Python >= 3.11
-    except ModuleNotFoundError:  # pragma: no cover - Python 3.10
-        try:
-            import tomli as toml  # type: ignore[no-redef]
-        except ModuleNotFoundError:
-            raise CliError("--robot FILE.toml needs Python >= 3.11 or the tomli package (pip install tomli)") from None
-    try:
-        with open(path, "rb") as fh:
-            return dict(toml.load(fh))
-    except FileNotFoundError:
-        raise CliError(f"{path}: no such file") from None
-    except OSError as exc:
-        raise CliError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    except toml.TOMLDecodeError as exc:
-        raise CliError(f"{path}: not valid TOML: {exc}") from None
-
-
-_ROBOT_KEYS = {"name", "convention", "dh", "joint_ranges", "v_max", "a_max", "j_max", "tool", "base"}
-
-
-def load_robot(spec: str, tool_length: float | None) -> tuple[Robot, str]:
-    """The robot of ``--robot``: ``paper`` (the paper's arm with a pen of ``tool_length`` mm) or a
-    TOML file with a D-H table and limits (format in ``docs/pages/cli.md``). Returns it and a description."""
+def load_robot(spec: str, tool_length: float | None, args: argparse.Namespace | None = None) -> tuple[Robot, str]:
+    """The robot of ``--robot``: ``paper`` (the paper's arm with a pen of ``tool_length`` mm), a
+    URDF (``.urdf``: its acceleration limits from ``--joint-limits``, a ``joint_limits.yaml``
+    beside it, or ``--joint-a-max``) or a TOML robot file (format in ``docs/pages/cli.md``).
+    Returns it and a description."""
     if spec == "paper":
         tl = 60.0 if tool_length is None else tool_length
         return Robot.paper_arm(tool_length=tl), f"paper arm (pen {tl:g} mm)"
     if tool_length is not None:
         raise CliError("--tool-length applies to the paper arm only; give the tool transform in the robot file")
-    doc = _load_toml(spec)
-    unknown = sorted(set(doc) - _ROBOT_KEYS)
-    if unknown:
-        raise CliError(f"{spec}: unknown key {unknown[0]!r} (known: {', '.join(sorted(_ROBOT_KEYS))})")
-    for key in ("dh", "joint_ranges", "v_max", "a_max"):
-        if key not in doc:
-            raise CliError(f"{spec}: missing key {key!r} (a robot file needs dh, joint_ranges, v_max, a_max)")
+    if not Path(spec).is_file():
+        raise CliError(f"{spec}: no such file (--robot takes 'paper', a .urdf or a .toml file)")
     try:
-        robot = Robot.from_dh(
-            doc["dh"],
-            convention=doc.get("convention", "standard"),
-            joint_ranges=doc["joint_ranges"],
-            v_max=doc["v_max"],
-            a_max=doc["a_max"],
-            j_max=doc.get("j_max"),
-            tool=doc.get("tool"),
-            base=doc.get("base"),
-        )
+        if spec.lower().endswith(".urdf"):
+            limits = getattr(args, "joint_limits", None)
+            beside = Path(spec).with_name("joint_limits.yaml")
+            if limits is None and beside.is_file():
+                limits = str(beside)
+            a_max = getattr(args, "joint_a_max", None)
+            if limits is None and a_max is None:
+                raise CliError(f"{spec}: a URDF carries no acceleration limits: give --joint-limits joint_limits.yaml "
+                               "(MoveIt's format), put one beside the URDF, or give --joint-a-max RAD_S2")
+            robot = Robot.from_urdf(spec, base_link=getattr(args, "base_link", None), tip_link=getattr(args, "tip_link", None),
+                                    a_max=a_max, joint_limits=limits)
+            chain = robot._spec[1]
+            return robot, f"{Path(spec).name} ({robot.dof} joints, URDF {chain['base_link']} to {chain['tip_link']})"
+        robot = Robot.from_toml(spec)
+        name = _read_toml(spec).get("name", Path(spec).name)
     except PlanningError as exc:
-        raise CliError(f"{spec}: {exc}") from None
-    name = doc.get("name", Path(spec).name)
-    return robot, f"{name} ({robot.dof} joints, {robot.convention} D-H)"
+        raise CliError(str(exc) if str(exc).startswith(spec) else f"{spec}: {exc}") from None
+    kind = f"{robot.convention} D-H" if robot.convention else f"URDF {robot._spec[1]['base_link']} to {robot._spec[1]['tip_link']}"
+    return robot, f"{name} ({robot.dof} joints, {kind})"
 
 
 # --- output ---------------------------------------------------------------------------------
@@ -246,11 +228,32 @@ def write_plots(traj: Trajectory, out: Path, dpi: int = 80) -> list[Path] | None
     return written
 
 
-def write_outputs(traj: Trajectory, doc: dict[str, Any], out: Path, rate_hz: float, with_plots: bool = True) -> list[Path]:
+def write_controller(traj: Trajectory, out: Path, rate_hz: float) -> list[Path]:
+    """The ROS 2 JointTrajectory as ``joint_trajectory.yaml`` and as the rosbag2 bag
+    ``joint_trajectory_bag/`` (MCAP); each skipped, with a note on stderr, without the ``ros``
+    extra."""
+    from . import ros
+
+    msg = traj.to_joint_trajectory(rate_hz)
+    written = []
+    try:
+        written.append(ros.write_yaml(msg, out / "joint_trajectory.yaml"))
+        bag = out / "joint_trajectory_bag"
+        if bag.exists():
+            shutil.rmtree(bag)
+        written.append(ros.write_bag(msg, bag))
+    except ModuleNotFoundError as exc:
+        print(f"cobotraj: {exc}; skipped", file=sys.stderr)
+    return written
+
+
+def write_outputs(traj: Trajectory, doc: dict[str, Any], out: Path, rate_hz: float, with_plots: bool = True, controller_hz: float | None = None) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     write_trajectory_csv(traj, out / "trajectory.csv", rate_hz)
     (out / "report.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
     files = [out / "trajectory.csv", out / "report.json"]
+    if controller_hz is not None:
+        files += write_controller(traj, out, controller_hz)
     if with_plots:
         files += write_plots(traj, out) or []
     return files
@@ -308,14 +311,25 @@ def print_table(rep: dict[str, Any], name: str, n_points: int, robot_desc: str, 
     print(f"  repair rounds: {rep['repair_rounds']}, global time scale: {rep['time_scale']:.6f}")
 
 
+def _q_start(text: str | None) -> list[float] | None:
+    """``--q-start``: comma- or space-separated joint angles, rad."""
+    if text is None:
+        return None
+    try:
+        return [float(v) for v in text.replace(",", " ").split()]
+    except ValueError:
+        raise CliError(f"--q-start must be the robot's joint angles in rad, separated by commas, got {text!r}") from None
+
+
 def _limits(args: argparse.Namespace) -> dict[str, Any]:
-    return {"v_max": args.v_max, "a_max": args.a_max, "j_max": args.j_max, "l_step": args.l_step, "tolerance": args.tolerance, "profile": args.profile}
+    return {"v_max": args.v_max, "a_max": args.a_max, "j_max": args.j_max, "l_step": args.l_step, "tolerance": args.tolerance,
+            "profile": args.profile, "q_start": _q_start(args.q_start)}
 
 
 def _plan(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.rate) and args.rate > 0):
         raise CliError(f"--rate must be a finite number > 0 (Hz), got {args.rate:g}")
-    robot, robot_desc = load_robot(args.robot, args.tool_length)
+    robot, robot_desc = load_robot(args.robot, args.tool_length, args)
     if args.path is None:
         points, line_of, name = reference_path(), None, "reference path"
     else:
@@ -332,7 +346,7 @@ def _plan(args: argparse.Namespace) -> int:
         print_table(rep, name, len(points), robot_desc, args)
     if args.out is not None:
         out = Path(args.out)
-        files = write_outputs(traj, doc, out, args.rate)
+        files = write_outputs(traj, doc, out, args.rate, controller_hz=args.controller_rate)
         where = sys.stderr if args.json else sys.stdout
         print(f"  wrote {', '.join(f.name for f in files)} to {out}", file=where)
     return 0
@@ -389,7 +403,7 @@ def _batch(args: argparse.Namespace) -> int:
 
     if not (math.isfinite(args.rate) and args.rate > 0):
         raise CliError(f"--rate must be a finite number > 0 (Hz), got {args.rate:g}")
-    robot, robot_desc = load_robot(args.robot, args.tool_length)
+    robot, robot_desc = load_robot(args.robot, args.tool_length, args)
     files = expand_inputs(args.inputs)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -432,7 +446,7 @@ def _batch(args: argparse.Namespace) -> int:
             try:
                 rep = res.report(rate_hz=args.rate)
                 doc = report_document(res, rep, str(files[i]), len(pts), robot_desc, args)
-                write_outputs(res, doc, dirs[i], args.rate, with_plots=args.plots)
+                write_outputs(res, doc, dirs[i], args.rate, with_plots=args.plots, controller_hz=args.controller_rate)
             except (PlanningError, OSError) as exc:
                 fail(i, f"{files[i]}: {' '.join(str(exc).split())}")
                 continue
@@ -465,7 +479,13 @@ def _add_limits(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tolerance", type=float, default=_core.DEFAULT_TOLERANCE_MM, help="path tolerance: largest distance of the tool from the polyline, mm (default 0.1)")
     p.add_argument("--profile", choices=("paper", "jerk_limited"), default="paper", help="speed changes: the paper's cubic ramps (default) or the jerk-limited S-curve (needs --j-max)")
     p.add_argument("--tool-length", type=float, default=None, help="pen length of the paper arm, mm (default 60)")
-    p.add_argument("--robot", default="paper", help="'paper' (the paper's arm, default) or a TOML file with a D-H table and limits")
+    p.add_argument("--robot", default="paper", help="'paper' (the paper's arm, default), a URDF (.urdf) or a TOML robot file (a D-H table and limits, or a URDF's)")
+    p.add_argument("--joint-limits", default=None, metavar="YAML", help="a URDF's acceleration (and jerk) limits: MoveIt's joint_limits.yaml (default: joint_limits.yaml beside the URDF); needs PyYAML")
+    p.add_argument("--joint-a-max", type=float, default=None, metavar="RAD_S2", help="a URDF's joint acceleration limit, every joint (rad/s^2), instead of --joint-limits")
+    p.add_argument("--base-link", default=None, help="a URDF's chain starts here (default: the tree's root)")
+    p.add_argument("--tip-link", default=None, help="a URDF's chain ends here (default: the deepest leaf)")
+    p.add_argument("--q-start", default=None, metavar="Q0,Q1,...", help="the robot's joints at the start, rad (point 0 must be where they put the tool, within the tolerance)")
+    p.add_argument("--controller-rate", type=float, default=100.0, metavar="HZ", help="points per second of the JointTrajectory written with --out (default 100)")
     p.add_argument("--rate", type=float, default=1000.0, help="sampling rate of the outputs and the report's figures, Hz (default 1000)")
 
 
@@ -481,7 +501,7 @@ def main(argv: list[str] | None = None) -> int:
     pl = sub.add_parser("plan", help="plan a path end to end and print its report beside the paper's figures")
     pl.add_argument("path", nargs="?", help="CSV of x,y,z in mm (default: the reference path)")
     _add_limits(pl)
-    pl.add_argument("--out", default=None, help="write trajectory.csv, report.json and PNG plots to this directory")
+    pl.add_argument("--out", default=None, help="write trajectory.csv, report.json, the ROS 2 JointTrajectory (joint_trajectory.yaml, joint_trajectory_bag/ as MCAP: the ros extra) and PNG plots to this directory")
     pl.add_argument("--json", action="store_true", help="print the report as JSON instead of the table")
     pl.set_defaults(run=_plan)
     ba = sub.add_parser("batch", help="plan many CSV files in parallel; one result folder each and summary.csv")

@@ -188,6 +188,18 @@ class Trajectory:
         self._sample_count(rate_hz)
         return dict(self._core.report(as_float(rate_hz, "rate_hz")))
 
+    def to_joint_trajectory(self, rate_hz: float = 100.0, frame_id: str = "") -> dict[str, Any]:
+        """The trajectory as the fields of ROS 2's ``trajectory_msgs/msg/JointTrajectory``, the
+        message a joint trajectory controller takes: ``header``, ``joint_names`` (the robot's:
+        a URDF's, or ``Robot.from_dh(joint_names=...)``), and ``points`` sampled at ``rate_hz``
+        from 0 to ``duration`` (both included), each with ``positions`` (rad), ``velocities``
+        (rad/s), ``accelerations`` (rad/s²), ``effort`` (empty) and ``time_from_start``
+        (``sec``, ``nanosec``). Plain lists and ints: ``json``, ``yaml`` and
+        ``cobotraj.ros.write_bag`` (MCAP) take it as is."""
+        from .ros import joint_trajectory
+
+        return joint_trajectory(self, rate_hz, frame_id)
+
     def verify(self, density_hz: float | None = None) -> dict[str, Any]:
         """Run the certification again on the final trajectory: ``ok``, ``limit_ratios``,
         ``binding`` (as in :meth:`report`), ``enclosure_rounding`` and the number of violations
@@ -268,6 +280,7 @@ def plan(
     profile: str = "paper",
     max_repair_rounds: int = _core.MAX_REPAIR_ROUNDS,
     allow_singular: bool = False,
+    q_start: Any = None,
 ) -> Trajectory:
     """Plan a certified, jerk-continuous trajectory of the tool through ``points``.
 
@@ -302,11 +315,17 @@ def plan(
         Refits of the local repair before the global time scale (default ``MAX_REPAIR_ROUNDS``, 2).
     allow_singular : bool
         Plan through points near a singularity instead of raising ``SingularityError``.
+    q_start : array_like, shape (p,), optional
+        The robot's joints at the start (rad), e.g. its current ones. Point 0's IK starts from
+        them, so the plan keeps their branch (elbow, wrist) and starts at them when they put the
+        tool on point 0 (``points[0] = robot.fk(q_start)``); a point 0 farther than ``tolerance``
+        from where they put the tool is :class:`InvalidInput` saying by how much. Default: zeros
+        clamped into the ranges.
 
     Raises
     ------
     InvalidInput, UnreachablePoint, JointRangeError, SingularityError
         With ``index`` the input point's index.
     """
-    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, max_repair_rounds, allow_singular, points=points)
+    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, max_repair_rounds, allow_singular, points=points, q_start=q_start)
     return Trajectory._wrap(_core.plan(pts, core, options), robot)

@@ -52,6 +52,7 @@ def problems(
     profile: str = "paper",
     allow_singular: bool = False,
     ik: bool = True,
+    q_start: Any = None,
 ) -> list[Problem]:
     """Every problem of planning ``points`` on ``robot`` with these limits; empty if none.
 
@@ -78,6 +79,9 @@ def problems(
         (docs/pages/timing.md).
     allow_singular : bool
         Accept points near a singularity.
+    q_start : array_like, shape (p,), optional
+        The robot's joints at the start (rad), as :func:`cobotraj.plan` takes them: checked, and
+        the IK check starts from them.
     ik : bool
         Also solve the inverse kinematics of every point (seeded from the previous solved one),
         listing every point that is unreachable, reachable only outside the joint ranges, or
@@ -95,7 +99,7 @@ def problems(
     fail later (e.g. the fitted spline leaving a joint range between two points).
     """
     found: list[str] = []
-    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, allow_singular=allow_singular, points=points, allow_empty=True, found=found)
+    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, allow_singular=allow_singular, points=points, allow_empty=True, found=found, q_start=q_start)
     if found:
         return [Problem("argument", message, None) for message in found]
     return [Problem(k, m, i) for k, m, i in _core.problems(pts, core, options, as_flag(ik, "ik"))]
@@ -113,6 +117,7 @@ def validate(
     profile: str = "paper",
     allow_singular: bool = False,
     ik: bool = True,
+    q_start: Any = None,
 ) -> None:
     """Raise the first of :func:`problems` as its :class:`PlanningError` subclass; return
     ``None`` if there is none. Same arguments as :func:`problems`.
@@ -122,5 +127,5 @@ def validate(
     InvalidInput, UnreachablePoint, JointRangeError, SingularityError
         With ``index`` the offending point (or element), or ``None``.
     """
-    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, allow_singular=allow_singular, points=points, allow_empty=True)
+    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, allow_singular=allow_singular, points=points, allow_empty=True, q_start=q_start)
     _core.validate(pts, core, options, as_flag(ik, "ik"))

@@ -27,6 +27,10 @@ pub struct PlanOptions {
     pub ik: IkOptions,
     /// Refits of the local repair before the global time scale.
     pub max_repair_rounds: usize,
+    /// The robot's joints at the start (rad; `None`: zeros clamped into the ranges). Point 0's
+    /// IK starts from them, so the plan keeps their branch, and starts at them when they put
+    /// the tool on point 0; point 0 farther than `tolerance` from where they put it is refused.
+    pub q_start: Option<Vec<f64>>,
 }
 
 impl PlanOptions {
@@ -42,6 +46,7 @@ impl PlanOptions {
             profile: ProfileKind::Paper,
             ik: IkOptions::default(),
             max_repair_rounds: MAX_REPAIR_ROUNDS,
+            q_start: None,
         }
     }
 

@@ -137,7 +137,7 @@ fn smoothed(on_path: &PlannedPath, points: &[Point], tighten: &[f64], opts: &Pla
 /// the input point before it: the input points alone say which input point is at fault, and if
 /// none is, the straight segment between two of them leaves the workspace.
 fn joint_path(points: &[Point], planned: &PlannedPath, robot: &Robot, opts: &PlanOptions) -> Result<Vec<f64>> {
-    let e = match robot.ik_path(&planned.path.points, None, &opts.ik) {
+    let e = match robot.ik_path(&planned.path.points, opts.q_start.as_deref(), &opts.ik) {
         Ok(q) => return Ok(q),
         Err(e) => e,
     };
@@ -145,7 +145,7 @@ fn joint_path(points: &[Point], planned: &PlannedPath, robot: &Robot, opts: &Pla
     if planned.is_input_point(k) {
         return Err(planned.at_input(e));
     }
-    robot.ik_path(points, None, &opts.ik)?;
+    robot.ik_path(points, opts.q_start.as_deref(), &opts.ik)?;
     Err(PlanError::UnreachablePoint {
         message: format!(
             "the straight segment from point {} to the next input point leaves the reachable workspace: its linear point {}",

@@ -32,7 +32,7 @@ use crate::profile::ProfileKind;
 use crate::subdivide::{end_piece, tolerance_piece};
 use crate::tolerances::{
     DUPLICATE_MM, GRADE_RATIO, LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, PAIR_PIECE_SHARE,
-    ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM, TOLERANCE_RANGE,
+    RANGE_SLACK_RAD, ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM, TOLERANCE_RANGE,
 };
 
 /// Every problem of planning `points` on `robot` with `opts`, without IK (see [`ik_problems`]).
@@ -57,7 +57,7 @@ pub fn validate(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<(
 /// envelope, out of reach) are left out; an invalid IK option is one `Argument` problem.
 pub fn ik_problems(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Vec<Problem> {
     let skip = |i: usize| point_error(i, &points[i]).is_some() || robot.reach_error(i, &points[i], &opts.ik).is_some();
-    match robot.ik_failures(points, &opts.ik, skip) {
+    match robot.ik_failures(points, opts.q_start.as_deref(), &opts.ik, skip) {
         Ok(errors) => errors.into_iter().map(|e| Problem { kind: ProblemKind::of(&e), error: e }).collect(),
         Err(e) => vec![Problem { kind: ProblemKind::Argument, error: e }],
     }
@@ -65,12 +65,16 @@ pub fn ik_problems(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Vec<P
 
 fn scan_request(points: &[Point], robot: &Robot, opts: &PlanOptions, found: &mut Found) {
     let limits_ok = scan_options(opts, robot.dof(), found);
+    let start_ok = scan_start(robot, opts, found);
     if found.done() {
         return;
     }
     let Some(length) = scan_points(points, found) else { return };
     if limits_ok {
         scan_length(&length, opts, found);
+    }
+    if let (true, Some(q), Some(p0)) = (start_ok && limits_ok, &opts.q_start, points.first()) {
+        scan_start_point(robot, q, p0, opts.tolerance, found);
     }
     for (i, p) in points.iter().enumerate() {
         if found.done() {
@@ -81,6 +85,45 @@ fn scan_request(points: &[Point], robot: &Robot, opts: &PlanOptions, found: &mut
                 found.add(ProblemKind::Unreachable, e);
             }
         }
+    }
+}
+
+/// `q_start`: one finite value per joint, inside the ranges; true if it is.
+fn scan_start(robot: &Robot, opts: &PlanOptions, found: &mut Found) -> bool {
+    let Some(q) = &opts.q_start else { return true };
+    let before = found.problems.len();
+    let dof = robot.dof();
+    if q.len() != dof {
+        found.invalid(ProblemKind::Argument, None, format!("q_start has {} values, the robot has {dof} joints", q.len()));
+        return false;
+    }
+    let l = robot.limits();
+    for (j, &v) in q.iter().enumerate() {
+        if !v.is_finite() {
+            found.invalid(ProblemKind::NonFinite, Some(j), format!("q_start[{j}] = {v} is not finite (rad)"));
+        } else if v < l.range_lo[j] - RANGE_SLACK_RAD || v > l.range_hi[j] + RANGE_SLACK_RAD {
+            found.invalid(ProblemKind::Argument, Some(j), format!("q_start[{j}] = {v} rad is outside joint {j}'s range [{}, {}] rad", l.range_lo[j], l.range_hi[j]));
+        }
+    }
+    found.problems.len() == before
+}
+
+/// Point 0 within `tolerance` of where `q_start` puts the tool.
+fn scan_start_point(robot: &Robot, q: &[f64], p0: &Point, tolerance: f64, found: &mut Found) {
+    if point_error(0, p0).is_some() {
+        return;
+    }
+    let Ok(at) = robot.fk_position(q) else { return };
+    let d = ((at[0] - p0[0]).powi(2) + (at[1] - p0[1]).powi(2) + (at[2] - p0[2]).powi(2)).sqrt();
+    if d > tolerance {
+        found.invalid(
+            ProblemKind::Argument,
+            Some(0),
+            format!(
+                "point 0 ({:.6}, {:.6}, {:.6}) mm is {d:.6} mm from where q_start puts the tool, ({:.6}, {:.6}, {:.6}) mm: more than the tolerance, {tolerance} mm",
+                p0[0], p0[1], p0[2], at[0], at[1], at[2]
+            ),
+        );
     }
 }
 

@@ -17,7 +17,7 @@ pub struct PlanOptions {
 #[pymethods]
 impl PlanOptions {
     #[new]
-    #[pyo3(signature = (v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, max_repair_rounds, allow_singular))]
+    #[pyo3(signature = (v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, max_repair_rounds, allow_singular, q_start = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         v_max: f64,
@@ -29,6 +29,7 @@ impl PlanOptions {
         profile: &str,
         max_repair_rounds: usize,
         allow_singular: bool,
+        q_start: Option<Vec<f64>>,
     ) -> PyResult<Self> {
         let mut inner = CoreOptions::new(v_max, a_max);
         inner.j_max = j_max;
@@ -38,14 +39,15 @@ impl PlanOptions {
         inner.profile = ProfileKind::parse(profile).map_err(Error::from)?;
         inner.max_repair_rounds = max_repair_rounds;
         inner.ik.allow_singular = allow_singular;
+        inner.q_start = q_start;
         Ok(PlanOptions { inner })
     }
 
     fn __repr__(&self) -> String {
         let o = &self.inner;
         format!(
-            "PlanOptions(v_max={}, a_max={}, j_max={:?}, joint_j_max={:?}, l_step={:?}, tolerance={}, profile={:?}, max_repair_rounds={}, allow_singular={})",
-            o.v_max, o.a_max, o.j_max, o.joint_j_max, o.l_step, o.tolerance, o.profile.name(), o.max_repair_rounds, o.ik.allow_singular
+            "PlanOptions(v_max={}, a_max={}, j_max={:?}, joint_j_max={:?}, l_step={:?}, tolerance={}, profile={:?}, max_repair_rounds={}, allow_singular={}, q_start={:?})",
+            o.v_max, o.a_max, o.j_max, o.joint_j_max, o.l_step, o.tolerance, o.profile.name(), o.max_repair_rounds, o.ik.allow_singular, o.q_start
         )
     }
 }

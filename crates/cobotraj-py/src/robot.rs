@@ -5,7 +5,7 @@
 use crate::convert::{self, flat, to2};
 use crate::errors::{run, Result};
 use cobotraj_core::kinematics::{
-    isometry_from_matrix, Convention, DhLink, IkMethod, IkOptions, JointLimits, Robot as CoreRobot,
+    isometry_from_matrix, Convention, DhLink, IkMethod, IkOptions, JointLimits, Robot as CoreRobot, UrdfChain,
 };
 use cobotraj_core::path::Point;
 use cobotraj_core::PlanError;
@@ -53,7 +53,7 @@ impl RobotCore {
     }
 
     #[staticmethod]
-    #[pyo3(signature = (dh, modified, range_lo, range_hi, v_max, a_max, j_max, tool, base))]
+    #[pyo3(signature = (dh, modified, range_lo, range_hi, v_max, a_max, j_max, tool, base, joint_names = None))]
     #[allow(clippy::too_many_arguments)]
     fn from_dh(
         py: Python<'_>,
@@ -66,6 +66,7 @@ impl RobotCore {
         j_max: Option<Vec<f64>>,
         tool: PyReadonlyArray2<'_, f64>,
         base: PyReadonlyArray2<'_, f64>,
+        joint_names: Option<Vec<String>>,
     ) -> Result<Self> {
         let (table, cols) = flat(&dh);
         let tool = matrix4(&tool, "tool")?;
@@ -79,15 +80,69 @@ impl RobotCore {
             let links: Vec<DhLink> = table.chunks_exact(4).map(|r| DhLink::new(r[0], r[1], r[2], r[3])).collect();
             let limits = JointLimits { range_lo, range_hi, v_max, a_max, j_max };
             let convention = if modified { Convention::Modified } else { Convention::Standard };
-            CoreRobot::from_dh(
+            let robot = CoreRobot::from_dh(
                 &links,
                 convention,
                 limits,
                 isometry_from_matrix(&base).map_err(|e| PlanError::invalid(format!("base: {e}")))?,
                 isometry_from_matrix(&tool).map_err(|e| PlanError::invalid(format!("tool: {e}")))?,
-            )
+            )?;
+            match joint_names {
+                Some(names) => robot.with_joint_names(names),
+                None => Ok(robot),
+            }
         })?;
         Ok(RobotCore { inner })
+    }
+
+    /// The chain of a URDF between two links, before its limits: a dict of `robot_name`,
+    /// `base_link`, `tip_link`, `joint_names`, `range_lo`, `range_hi` (rad), `continuous`,
+    /// `v_max` (rad/s, None where the URDF has none).
+    #[staticmethod]
+    #[pyo3(signature = (xml, base_link = None, tip_link = None))]
+    fn urdf_chain<'py>(py: Python<'py>, xml: &str, base_link: Option<&str>, tip_link: Option<&str>) -> Result<Bound<'py, pyo3::types::PyDict>> {
+        let c = run(py, || UrdfChain::parse(xml, base_link, tip_link))?;
+        let d = pyo3::types::PyDict::new(py);
+        d.set_item("robot_name", &c.robot_name)?;
+        d.set_item("base_link", &c.base_link)?;
+        d.set_item("tip_link", &c.tip_link)?;
+        d.set_item("joint_names", &c.joint_names)?;
+        d.set_item("range_lo", &c.range_lo)?;
+        d.set_item("range_hi", &c.range_hi)?;
+        d.set_item("continuous", &c.continuous)?;
+        d.set_item("v_max", &c.v_max)?;
+        Ok(d)
+    }
+
+    /// The robot of a URDF's chain with its limits (one value per joint, chain order) and the
+    /// tool's pose in the tip link's frame.
+    #[staticmethod]
+    #[pyo3(signature = (xml, base_link, tip_link, range_lo, range_hi, v_max, a_max, j_max, tool))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_urdf(
+        py: Python<'_>,
+        xml: &str,
+        base_link: Option<&str>,
+        tip_link: Option<&str>,
+        range_lo: Vec<f64>,
+        range_hi: Vec<f64>,
+        v_max: Vec<f64>,
+        a_max: Vec<f64>,
+        j_max: Option<Vec<f64>>,
+        tool: PyReadonlyArray2<'_, f64>,
+    ) -> Result<Self> {
+        let tool = matrix4(&tool, "tool")?;
+        let inner = run(py, move || {
+            let chain = UrdfChain::parse(xml, base_link, tip_link)?;
+            let limits = JointLimits { range_lo, range_hi, v_max, a_max, j_max };
+            chain.robot(limits, isometry_from_matrix(&tool).map_err(|e| PlanError::invalid(format!("tool: {e}")))?)
+        })?;
+        Ok(RobotCore { inner })
+    }
+
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.inner.joint_names().to_vec()
     }
 
     #[getter]
@@ -107,17 +162,18 @@ impl RobotCore {
         self.inner.closed_form().map(|a| a.pitch_rad())
     }
     #[getter]
-    fn convention(&self) -> &'static str {
-        match self.inner.convention() {
+    fn convention(&self) -> Option<&'static str> {
+        self.inner.dh().map(|(_, c)| match c {
             Convention::Standard => "standard",
             Convention::Modified => "modified",
-        }
+        })
     }
     /// (p, 4): d (mm), a (mm), alpha (rad), offset (rad) per joint.
     #[getter]
-    fn dh<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyArray2<f64>>> {
-        let v = self.inner.links().iter().flat_map(|l| [l.d_mm, l.a_mm, l.alpha_rad, l.offset_rad]).collect();
-        to2(py, v, 4)
+    fn dh<'py>(&self, py: Python<'py>) -> Result<Option<Bound<'py, PyArray2<f64>>>> {
+        let Some((links, _)) = self.inner.dh() else { return Ok(None) };
+        let v = links.iter().flat_map(|l| [l.d_mm, l.a_mm, l.alpha_rad, l.offset_rad]).collect();
+        to2(py, v, 4).map(Some)
     }
     #[getter]
     fn joint_ranges<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyArray2<f64>>> {

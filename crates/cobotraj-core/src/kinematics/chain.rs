@@ -116,37 +116,80 @@ pub(crate) struct ChainState {
     pub tool: Frame,
 }
 
+/// The links of a chain: a D-H table, or (a robot from a URDF) for every joint the fixed frame
+/// that follows its turn. Either way joint i turns about the z axis of the frame before it.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Links {
+    Dh(Convention, Vec<LinkConst>),
+    /// `after[i]`: from joint i's frame, turned by `q_i` about its z axis, to the next joint's
+    /// frame (the last: to the frame the tool is given in).
+    Axes(Vec<Frame>),
+}
+
 /// The geometry of a chain, precomputed for the forward pass.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Chain {
-    pub convention: Convention,
-    pub links: Vec<LinkConst>,
+    pub links: Links,
     pub base: Frame,
     pub tool: Frame,
 }
 
+/// `RotZ(q) f`.
+#[inline]
+pub(crate) fn turn_then(q: f64, f: &Frame) -> Frame {
+    let (s, c) = q.sin_cos();
+    let rows = |m: &Matrix3<f64>| Matrix3::from_fn(|r, k| match r {
+        0 => c * m[(0, k)] - s * m[(1, k)],
+        1 => s * m[(0, k)] + c * m[(1, k)],
+        _ => m[(2, k)],
+    });
+    Frame {
+        r: rows(&f.r),
+        p: Vector3::new(c * f.p.x - s * f.p.y, s * f.p.x + c * f.p.y, f.p.z),
+    }
+}
+
 impl Chain {
+    /// Number of joints.
+    pub(crate) fn len(&self) -> usize {
+        match &self.links {
+            Links::Dh(_, links) => links.len(),
+            Links::Axes(after) => after.len(),
+        }
+    }
+
     /// Forward pass at `q` (`q.len()` = number of joints, checked by the caller).
     ///
-    /// Standard D-H: joint i turns about `z_(i-1)`, so its axis is read *before* link i's
-    /// transform; modified D-H: joint i turns about `z_i`, read *after*.
+    /// Standard D-H and axes: joint i turns about `z_(i-1)`, so its axis is read *before* link
+    /// i's transform; modified D-H: joint i turns about `z_i`, read *after*.
     pub(crate) fn forward(&self, q: &[f64]) -> ChainState {
         let mut st = ChainState {
-            n: self.links.len(),
+            n: self.len(),
             axis: [Vector3::zeros(); MAX_DOF],
             origin: [Vector3::zeros(); MAX_DOF],
             tool: Frame::identity(),
         };
         let mut t = self.base;
-        for (i, (link, &qi)) in self.links.iter().zip(q).enumerate() {
-            if self.convention == Convention::Standard {
-                st.axis[i] = t.r.column(2).into_owned();
-                st.origin[i] = t.p;
+        match &self.links {
+            Links::Dh(convention, links) => {
+                for (i, (link, &qi)) in links.iter().zip(q).enumerate() {
+                    if *convention == Convention::Standard {
+                        st.axis[i] = t.r.column(2).into_owned();
+                        st.origin[i] = t.p;
+                    }
+                    t = t.compose(&link.transform(*convention, qi));
+                    if *convention == Convention::Modified {
+                        st.axis[i] = t.r.column(2).into_owned();
+                        st.origin[i] = t.p;
+                    }
+                }
             }
-            t = t.compose(&link.transform(self.convention, qi));
-            if self.convention == Convention::Modified {
-                st.axis[i] = t.r.column(2).into_owned();
-                st.origin[i] = t.p;
+            Links::Axes(after) => {
+                for (i, (f, &qi)) in after.iter().zip(q).enumerate() {
+                    st.axis[i] = t.r.column(2).into_owned();
+                    st.origin[i] = t.p;
+                    t = t.compose(&turn_then(qi, f));
+                }
             }
         }
         st.tool = t.compose(&self.tool);

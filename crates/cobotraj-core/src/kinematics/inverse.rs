@@ -113,12 +113,13 @@ impl Robot {
     pub fn ik_failures(
         &self,
         points: &[Point],
+        seed: Option<&[f64]>,
         opts: &IkOptions,
         skip: impl Fn(usize) -> bool,
     ) -> Result<Vec<PlanError>> {
         opts.validate()?;
         let solver = PointSolver::new(self, opts);
-        let mut prev = self.first_seed(None)?;
+        let mut prev = self.first_seed(seed)?;
         let mut failures = Vec::new();
         for (i, p) in points.iter().enumerate() {
             if skip(i) {
@@ -136,13 +137,13 @@ impl Robot {
     /// The cheap test of reach, no IK: `Some(error)` if `p` (point `i`, mm) is certainly out of
     /// reach. For the paper's arm solved in closed form (`IkMethod::Auto`) it is exact (the
     /// wrist outside the 2R annulus for both arm postures); for any other chain a bound: farther
-    /// from the base than the sum of the link translations `sqrt(a² + d²)` and the tool offset.
+    /// from the chain's first frame than the sum of the link translations and the tool offset.
     pub fn reach_error(&self, i: usize, p: &Point, opts: &IkOptions) -> Option<PlanError> {
         if let (Some(arm), IkMethod::Auto) = (&self.closed_form, opts.method) {
             return arm.out_of_reach(p).map(|wrist_mm| out_of_reach_error(i, p, wrist_mm));
         }
-        let reach = self.links().iter().map(|l| l.a_mm.hypot(l.d_mm)).sum::<f64>() + self.tool().translation.vector.norm();
-        let dist = (Vector3::from(*p) - self.base().translation.vector).norm();
+        let reach = self.chain.max_reach();
+        let dist = (Vector3::from(*p) - self.chain.base.p).norm();
         (dist > reach * (1.0 + REACH_SLACK)).then(|| PlanError::UnreachablePoint {
             message: format!(
                 "point {i} {} is out of reach: it is {dist:.3} mm from the base, the chain reaches \

@@ -10,7 +10,7 @@
 //! `(E U)^(k) = sum_j C(k, j) E^(j) U^(k-j)`, with `E^(k+1) = i sum_j C(k, j) theta^(j+1) E^(k-j)`.
 //! The constant maps act on each order alone (the translation on order 0 only).
 
-use super::chain::{Chain, Frame, LinkConst};
+use super::chain::{Chain, Frame, LinkConst, Links};
 use super::{Convention, Robot};
 
 /// Orders in a jet: 0 (position) to 4 (snap).
@@ -103,25 +103,36 @@ impl Chain {
     fn tool_jet_n<const N: usize>(&self, q: &[[f64; JET_LEN]]) -> PointJet {
         let mut x = [[0.0; 3]; JET_LEN];
         x[0] = [self.tool.p.x, self.tool.p.y, self.tool.p.z];
-        for (l, qj) in self.links.iter().zip(q).rev() {
-            let mut theta = *qj;
-            theta[0] += l.offset();
-            let e = phase_jet::<N>(&theta);
-            let (a, d) = l.a_d();
-            match self.convention {
-                // RotZ(theta) TransZ(d) TransX(a) RotX(alpha)
-                Convention::Standard => {
-                    rotate_x::<N>(l, &mut x);
-                    x[0][0] += a;
-                    x[0][2] += d;
-                    x = rotate_z::<N>(&e, &x);
+        match &self.links {
+            Links::Dh(convention, links) => {
+                for (l, qj) in links.iter().zip(q).rev() {
+                    let mut theta = *qj;
+                    theta[0] += l.offset();
+                    let e = phase_jet::<N>(&theta);
+                    let (a, d) = l.a_d();
+                    match convention {
+                        // RotZ(theta) TransZ(d) TransX(a) RotX(alpha)
+                        Convention::Standard => {
+                            rotate_x::<N>(l, &mut x);
+                            x[0][0] += a;
+                            x[0][2] += d;
+                            x = rotate_z::<N>(&e, &x);
+                        }
+                        // RotX(alpha) TransX(a) RotZ(theta) TransZ(d)
+                        Convention::Modified => {
+                            x[0][2] += d;
+                            x = rotate_z::<N>(&e, &x);
+                            x[0][0] += a;
+                            rotate_x::<N>(l, &mut x);
+                        }
+                    }
                 }
-                // RotX(alpha) TransX(a) RotZ(theta) TransZ(d)
-                Convention::Modified => {
-                    x[0][2] += d;
-                    x = rotate_z::<N>(&e, &x);
-                    x[0][0] += a;
-                    rotate_x::<N>(l, &mut x);
+            }
+            // RotZ(q_i) after_i
+            Links::Axes(after) => {
+                for (f, qj) in after.iter().zip(q).rev() {
+                    rigid::<N>(f, &mut x);
+                    x = rotate_z::<N>(&phase_jet::<N>(qj), &x);
                 }
             }
         }
@@ -135,15 +146,31 @@ impl Chain {
     /// joint's axis, so its norm is at most `R`. Standard D-H: joint `i` turns about `z_(i-1)`,
     /// from which link `i` moves the point by `a_i` across the axis and `d_i` along it, then by
     /// at most `sqrt(a_k^2 + d_k^2)` per later link and `|tool|`; modified: joint `i` turns
-    /// about `z_i` after its own `a`, `d`. The largest is the first joint's.
+    /// about `z_i` after its own `a`, `d`; axes: by at most `|after_k|` per link from joint
+    /// `i`'s on. The largest is the first joint's.
     pub(crate) fn reach_bound(&self) -> f64 {
         let tool = self.tool.p.norm();
-        let later: f64 = self.links.iter().skip(1).map(|l| l.a_d().0.hypot(l.a_d().1)).sum();
-        let first = self.links.first().map_or(0.0, |l| match self.convention {
-            Convention::Standard => l.a_d().0.abs(),
-            Convention::Modified => 0.0,
-        });
-        first + later + tool
+        match &self.links {
+            Links::Dh(convention, links) => {
+                let later: f64 = links.iter().skip(1).map(|l| l.a_d().0.hypot(l.a_d().1)).sum();
+                let first = links.first().map_or(0.0, |l| match convention {
+                    Convention::Standard => l.a_d().0.abs(),
+                    Convention::Modified => 0.0,
+                });
+                first + later + tool
+            }
+            Links::Axes(after) => after.iter().map(|f| f.p.norm()).sum::<f64>() + tool,
+        }
+    }
+
+    /// An upper bound (mm) of the tool point's distance from the base frame's origin: the sum
+    /// of the link translations and the tool offset.
+    pub(crate) fn max_reach(&self) -> f64 {
+        let links: f64 = match &self.links {
+            Links::Dh(_, links) => links.iter().map(|l| l.a_d().0.hypot(l.a_d().1)).sum(),
+            Links::Axes(after) => after.iter().map(|f| f.p.norm()).sum(),
+        };
+        links + self.tool.p.norm()
     }
 }
 

@@ -1,5 +1,5 @@
 //! Stage 3: kinematics (paper §4, Tab. 3). Any serial chain of revolute joints from a D-H
-//! table, and the paper's 4-DOF arm in closed form.
+//! table or a URDF, and the paper's 4-DOF arm in closed form.
 //!
 //! ```text
 //!  base ─► link 0 ─► link 1 ─► ... ─► link p-1 ─► tool        (p ≤ MAX_DOF = 8 joints)
@@ -8,7 +8,8 @@
 //! | file | what |
 //! |---|---|
 //! | `robot.rs` | the model: D-H rows, joint limits, tool and base, their checks; the paper arm's constructor |
-//! | `chain.rs` | the forward pass: link transforms, joint axes, Jacobian columns, `Jdot·qdot` |
+//! | `urdf.rs` | a URDF's chain between two links (parsed by `urdf-rs`) as joint frames |
+//! | `chain.rs` | the forward pass: link transforms (D-H, or joint frames), joint axes, Jacobian columns, `Jdot·qdot` |
 //! | `forward.rs` | FK, Jacobian, tool velocities and accelerations, `J^+ v` |
 //! | `jet.rs` | the tool point's exact time derivatives up to snap, and the reach bound of its partial derivatives |
 //! | `inverse.rs` | IK along a path (seeded point to point), the reach test, the errors naming the index |
@@ -40,10 +41,12 @@ mod inverse;
 mod jet;
 mod paper_arm;
 mod robot;
+mod urdf;
 #[cfg(test)]
 mod tests;
 
 pub use jet::{bell, PointJet, JET_LEN};
 pub use inverse::{IkMethod, IkOptions, IkSolution, IK_MAX_ITERATIONS};
 pub use paper_arm::{PaperArm, PAPER_A2_MM, PAPER_A3_MM, PAPER_A4_MM, PAPER_D1_MM, PAPER_PEN_MM};
+pub use urdf::UrdfChain;
 pub use robot::{check_dh_table, check_transform, isometry_from_matrix, Convention, DhLink, JointLimits, Robot, MAX_DOF};

@@ -7,7 +7,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use nalgebra::{Isometry3, Matrix4, Rotation3, Translation3, UnitQuaternion};
 
-use super::chain::{Chain, Frame, LinkConst};
+use super::chain::{Chain, Frame, LinkConst, Links};
 use super::paper_arm::{PaperArm, PAPER_A2_MM, PAPER_A3_MM, PAPER_A4_MM, PAPER_D1_MM};
 use crate::checks::{check_non_negative, Found};
 use crate::error::{PlanError, Result};
@@ -123,16 +123,19 @@ impl JointLimits {
 }
 
 /// A serial chain of revolute joints with its limits; the paper's arm also carries its closed
-/// form. Build with [`Robot::from_dh`] or [`Robot::paper_arm`]; immutable afterwards.
+/// form. Build with [`Robot::from_dh`], [`Robot::paper_arm`] or [`UrdfChain::robot`](super::UrdfChain::robot);
+/// immutable afterwards.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
-    links: Vec<DhLink>,
+    /// The D-H table, `None` for a robot from a URDF.
+    links: Option<Vec<DhLink>>,
     base: Isometry3<f64>,
     tool: Isometry3<f64>,
     pub(super) limits: JointLimits,
     pub(super) closed_form: Option<PaperArm>,
     pub(super) chain: Chain,
     l_char: f64,
+    joint_names: Vec<String>,
 }
 
 impl Robot {
@@ -156,19 +159,75 @@ impl Robot {
             .sum::<f64>()
             + tool.translation.vector.norm();
         Ok(Robot {
-            links: links.to_vec(),
+            links: Some(links.to_vec()),
             base,
             tool,
             limits,
             closed_form: None,
             chain: Chain {
-                convention,
-                links: links.iter().map(LinkConst::new).collect(),
+                links: Links::Dh(convention, links.iter().map(LinkConst::new).collect()),
                 base: Frame::from_isometry(&base),
                 tool: Frame::from_isometry(&tool),
             },
             l_char: l_char.max(1.0),
+            joint_names: (0..links.len()).map(|j| format!("joint_{j}")).collect(),
         })
+    }
+
+    /// A chain given by its joint frames (a URDF's, through [`super::UrdfChain`]): joint i
+    /// turns about the z axis of its frame, `after[i]` leads from it, turned, to the next
+    /// joint's frame; `first` is joint 0's frame in the world, `tool` the tool's pose in the
+    /// last frame `after` leads to. Checked like [`Robot::from_dh`].
+    pub(super) fn from_axes(first: Isometry3<f64>, after: &[Isometry3<f64>], limits: JointLimits, tool: Isometry3<f64>, names: Vec<String>) -> Result<Robot> {
+        if after.is_empty() || after.len() > MAX_DOF {
+            return Err(PlanError::invalid(format!("a chain has 1 to {MAX_DOF} revolute joints, this one has {}", after.len())));
+        }
+        check_transform("base", &first)?;
+        check_transform("tool", &tool)?;
+        for (i, f) in after.iter().enumerate() {
+            check_transform(&format!("joint {i}'s link"), f)?;
+        }
+        limits.validate(after.len())?;
+        limits.check_envelope()?;
+        let l_char = after.iter().map(|f| f.translation.vector.norm()).sum::<f64>() + tool.translation.vector.norm();
+        Robot {
+            links: None,
+            base: Isometry3::identity(),
+            tool,
+            limits,
+            closed_form: None,
+            chain: Chain {
+                links: Links::Axes(after.iter().map(Frame::from_isometry).collect()),
+                base: Frame::from_isometry(&first),
+                tool: Frame::from_isometry(&tool),
+            },
+            l_char: l_char.max(1.0),
+            joint_names: Vec::new(),
+        }
+        .with_joint_names(names)
+    }
+
+    /// This robot with its joints named `names` (one per joint, distinct, not empty): the names
+    /// a controller's message carries. [`Robot::from_dh`] names them `joint_0`, `joint_1`, ...
+    pub fn with_joint_names(mut self, names: Vec<String>) -> Result<Robot> {
+        if names.len() != self.dof() {
+            return Err(PlanError::invalid(format!("joint_names has {} names, the robot has {} joints", names.len(), self.dof())));
+        }
+        for (j, name) in names.iter().enumerate() {
+            if name.trim().is_empty() {
+                return Err(PlanError::invalid_at(j, format!("joint_names[{j}] is empty")));
+            }
+            if let Some(k) = names[..j].iter().position(|other| other == name) {
+                return Err(PlanError::invalid_at(j, format!("joint_names[{j}] = {name:?} is also joint_names[{k}]")));
+            }
+        }
+        self.joint_names = names;
+        Ok(self)
+    }
+
+    /// The joints' names, in chain order.
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
     }
 
     /// The paper's arm (Tab. 3) with a pen of `tool_length_mm` along frame 4's x axis, pen
@@ -214,18 +273,19 @@ impl Robot {
 
     /// Number of joints `p`.
     pub fn dof(&self) -> usize {
-        self.links.len()
+        self.chain.len()
     }
 
-    pub fn links(&self) -> &[DhLink] {
-        &self.links
+    /// The D-H table and its convention; `None` for a robot from a URDF.
+    pub fn dh(&self) -> Option<(&[DhLink], Convention)> {
+        match (&self.links, &self.chain.links) {
+            (Some(links), Links::Dh(convention, _)) => Some((links, *convention)),
+            _ => None,
+        }
     }
 
-    pub fn convention(&self) -> Convention {
-        self.chain.convention
-    }
-
-    /// Pose of the chain's base in the world.
+    /// Pose of the chain's base in the world (identity for a robot from a URDF, whose base
+    /// link is the world).
     pub fn base(&self) -> &Isometry3<f64> {
         &self.base
     }

@@ -114,9 +114,10 @@ fn naive_fk(robot: &Robot, q: &[f64]) -> Matrix4<f64> {
     let tz = |d: f64| Matrix4::new_translation(&Vector3::new(0.0, 0.0, d));
     let tx = |a: f64| Matrix4::new_translation(&Vector3::new(a, 0.0, 0.0));
     let mut t = robot.base().to_homogeneous();
-    for (l, &qi) in robot.links().iter().zip(q) {
+    let (links, convention) = robot.dh().unwrap();
+    for (l, &qi) in links.iter().zip(q) {
         let th = qi + l.offset_rad;
-        t *= match robot.convention() {
+        t *= match convention {
             Convention::Standard => rz(th) * tz(l.d_mm) * tx(l.a_mm) * rx(l.alpha_rad),
             Convention::Modified => rx(l.alpha_rad) * tx(l.a_mm) * rz(th) * tz(l.d_mm),
         };
@@ -166,7 +167,7 @@ fn fk_matches_the_naive_product_in_both_conventions() {
             assert!(
                 (m - naive).abs().max() < 1e-9,
                 "{:?}: {m} vs {naive}",
-                robot.convention()
+                robot.dh().map(|d| d.1)
             );
             let p = robot.fk_position(&q).unwrap();
             assert!((Vector3::from(p) - naive.fixed_view::<3, 1>(0, 3)).norm() < 1e-9);
@@ -828,7 +829,7 @@ fn poly_jet(c: &[[f64; JET_LEN]], t: f64) -> Vec<[f64; JET_LEN]> {
 #[test]
 fn tool_jets_match_the_motion_and_central_differences_in_both_conventions() {
     let mut rng = Rng(0x5eed_0f_1e75);
-    for robot in [Robot::paper_arm(60.0).unwrap(), Robot::paper_arm_with_pitch(0.0, 0.3).unwrap(), ur5(), iiwa(), craig_chain()] {
+    for robot in [Robot::paper_arm(60.0).unwrap(), Robot::paper_arm_with_pitch(0.0, 0.3).unwrap(), ur5(), iiwa(), craig_chain(), odd_robot()] {
         let n = robot.dof();
         for _ in 0..200 {
             let q0 = rng.config(&robot);
@@ -863,7 +864,7 @@ fn tool_jets_match_the_motion_and_central_differences_in_both_conventions() {
 #[test]
 fn tool_derivatives_are_bounded_by_the_reach_bound_times_the_bell_polynomial() {
     let mut rng = Rng(0xbe11_bead);
-    for robot in [Robot::paper_arm(60.0).unwrap(), Robot::paper_arm_with_pitch(0.0, 0.3).unwrap(), ur5(), iiwa(), craig_chain()] {
+    for robot in [Robot::paper_arm(60.0).unwrap(), Robot::paper_arm_with_pitch(0.0, 0.3).unwrap(), ur5(), iiwa(), craig_chain(), odd_robot()] {
         let (n, reach) = (robot.dof(), robot.reach_bound());
         for _ in 0..500 {
             let q = rng.config(&robot);
@@ -886,4 +887,164 @@ fn tool_derivatives_are_bounded_by_the_reach_bound_times_the_bell_polynomial() {
             }
         }
     }
+}
+
+// ------------------------------------------------------------------------------------ URDF
+
+/// A URDF of the standard D-H table `links` (offsets 0 or not): joint i at the frame `M_(i-1)`
+/// of the row before it, `M = TransZ(d) RotZ(offset)... `: written from the definition
+/// `RotZ(q + offset) TransZ(d) TransX(a) RotX(alpha) = RotZ(q) · [translation (a cos offset,
+/// a sin offset, d), rotation RotZ(offset) RotX(alpha)]`, in metres; fixed joints at both ends.
+fn dh_as_urdf(links: &[DhLink]) -> String {
+    let m = |l: &DhLink| {
+        let (s, c) = l.offset_rad.sin_cos();
+        format!(r#"xyz="{} {} {}" rpy="{} 0 {}""#, l.a_mm * c / 1e3, l.a_mm * s / 1e3, l.d_mm / 1e3, l.alpha_rad, l.offset_rad)
+    };
+    let mut x = String::from(r#"<robot name="twin"><link name="world"/><link name="l0"/>"#);
+    x += r#"<joint name="mount" type="fixed"><parent link="world"/><child link="l0"/></joint>"#;
+    for (i, _) in links.iter().enumerate() {
+        let origin = if i == 0 { r#"xyz="0 0 0""#.to_string() } else { m(&links[i - 1]) };
+        x += &format!(
+            r#"<link name="l{}"/><joint name="j{i}" type="revolute"><parent link="l{i}"/><child link="l{}"/><origin {origin}/><axis xyz="0 0 1"/><limit lower="-6.2" upper="6.2" velocity="3" effort="1"/></joint>"#,
+            i + 1,
+            i + 1
+        );
+    }
+    let n = links.len();
+    x += &format!(r#"<link name="tool0"/><joint name="flange" type="fixed"><parent link="l{n}"/><child link="tool0"/><origin {}/></joint></robot>"#, m(&links[n - 1]));
+    x
+}
+
+/// The UR5e's D-H table as Universal Robots publish it ("DH parameters for calculations of
+/// kinematics and dynamics", UR5e: d1 162.5, a2 -425, a3 -392.2, d4 133.3, d5 99.7, d6 99.6 mm).
+fn ur5e_dh() -> Vec<DhLink> {
+    let d = [162.5, 0.0, 0.0, 133.3, 99.7, 99.6];
+    let a = [0.0, -425.0, -392.2, 0.0, 0.0, 0.0];
+    let al = [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0];
+    (0..6).map(|i| DhLink::new(d[i], a[i], al[i], 0.0)).collect()
+}
+
+fn urdf_robot(xml: &str, tool: Isometry3<f64>) -> Robot {
+    let chain = UrdfChain::parse(xml, None, None).unwrap();
+    let n = chain.dof();
+    let lim = JointLimits { range_lo: chain.range_lo.clone(), range_hi: chain.range_hi.clone(), v_max: vec![3.0; n], a_max: vec![5.0; n], j_max: None };
+    chain.robot(lim, tool).unwrap()
+}
+
+/// A chain whose axes are not z: y, -x, a diagonal, with fixed joints between and offsets in
+/// every origin, a continuous joint, a tool.
+const ODD_URDF: &str = r#"<robot name="odd">
+  <link name="base"/><link name="a"/><link name="b"/><link name="c"/><link name="d"/><link name="e"/><link name="tip"/>
+  <joint name="j0" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0.01 -0.02 0.15" rpy="0.1 -0.2 0.3"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" velocity="2" effort="1"/></joint>
+  <joint name="fix" type="fixed"><parent link="a"/><child link="b"/><origin xyz="0 0 0.3" rpy="0 0.5 0"/></joint>
+  <joint name="j1" type="continuous"><parent link="b"/><child link="c"/><origin xyz="0.25 0 0.05" rpy="1.2 0 -0.4"/><axis xyz="-1 0 0"/></joint>
+  <joint name="j2" type="revolute"><parent link="c"/><child link="d"/><origin xyz="0.0 0.2 0.0"/><axis xyz="0.6 0.8 0"/><limit lower="-2" upper="2.5" velocity="4" effort="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="d"/><child link="e"/><origin xyz="0.1 0 0.1" rpy="0 0 1.0"/><axis xyz="0 0 -2"/><limit lower="-3" upper="3" velocity="4" effort="1"/></joint>
+  <joint name="tcp" type="fixed"><parent link="e"/><child link="tip"/><origin xyz="0 0.03 0.08" rpy="0.3 0 0"/></joint>
+</robot>"#;
+
+/// ODD_URDF's FK written from URDF's definition with nalgebra's own rotations: the product of
+/// `origin · Rot(axis, q)` from the test's own numbers.
+fn odd_naive_fk(q: &[f64], tool: &Isometry3<f64>) -> Matrix4<f64> {
+    let o = |x: [f64; 3], rpy: [f64; 3]| Isometry3::from_parts(nalgebra::Translation3::new(x[0] * 1e3, x[1] * 1e3, x[2] * 1e3), nalgebra::UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]));
+    let r = |ax: [f64; 3], q: f64| Isometry3::from_parts(nalgebra::Translation3::identity(), nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(Vector3::from(ax)), q));
+    let t = o([0.01, -0.02, 0.15], [0.1, -0.2, 0.3]) * r([0.0, 1.0, 0.0], q[0])
+        * o([0.0, 0.0, 0.3], [0.0, 0.5, 0.0])
+        * o([0.25, 0.0, 0.05], [1.2, 0.0, -0.4]) * r([-1.0, 0.0, 0.0], q[1])
+        * o([0.0, 0.2, 0.0], [0.0; 3]) * r([0.6, 0.8, 0.0], q[2])
+        * o([0.1, 0.0, 0.1], [0.0, 0.0, 1.0]) * r([0.0, 0.0, -1.0], q[3])
+        * o([0.0, 0.03, 0.08], [0.3, 0.0, 0.0])
+        * tool;
+    t.to_homogeneous()
+}
+
+fn odd_tool() -> Isometry3<f64> {
+    Isometry3::new(Vector3::new(0.0, 5.0, 40.0), Vector3::new(0.2, 0.0, 0.1))
+}
+
+fn odd_robot() -> Robot {
+    urdf_robot(ODD_URDF, odd_tool())
+}
+
+#[test]
+fn urdf_chain_reads_joints_limits_and_names() {
+    let c = UrdfChain::parse(ODD_URDF, None, None).unwrap();
+    assert_eq!((c.robot_name.as_str(), c.base_link.as_str(), c.tip_link.as_str()), ("odd", "base", "tip"));
+    assert_eq!(c.joint_names, ["j0", "j1", "j2", "j3"]);
+    assert_eq!(c.continuous, [false, true, false, false]);
+    assert_eq!(c.range_lo[0], -3.0);
+    assert_eq!(c.range_hi[2], 2.5);
+    assert_eq!(c.v_max, [Some(2.0), None, Some(4.0), Some(4.0)]);
+    assert_eq!(odd_robot().joint_names(), ["j0", "j1", "j2", "j3"]);
+    assert!(odd_robot().dh().is_none());
+}
+
+#[test]
+fn urdf_fk_matches_the_urdf_definition_and_the_dh_twin() {
+    let mut rng = Rng(0x0dd_a8e5);
+    let robot = odd_robot();
+    for _ in 0..300 {
+        let q: Vec<f64> = (0..4).map(|_| rng.uniform(-3.0, 3.0)).collect();
+        let m = robot.fk_pose(&q).unwrap();
+        let naive = odd_naive_fk(&q, &odd_tool());
+        assert!((m - naive).abs().max() < 1e-9, "{m} vs {naive}");
+    }
+    // The UR5e from its D-H table and from a URDF of the same table: the same robot.
+    let dh = Robot::from_dh(&ur5e_dh(), Convention::Standard, limits(&[(-6.2, 6.2); 6]), Isometry3::identity(), Isometry3::identity()).unwrap();
+    let urdf = urdf_robot(&dh_as_urdf(&ur5e_dh()), Isometry3::identity());
+    for _ in 0..300 {
+        let q = rng.config(&dh);
+        let (a, b) = (dh.fk_pose(&q).unwrap(), urdf.fk_pose(&q).unwrap());
+        assert!((a - b).abs().max() < 1e-9, "{a} vs {b}");
+        let c: Vec<[f64; JET_LEN]> = (0..6).map(|j| std::array::from_fn(|r| if r == 0 { q[j] } else { rng.uniform(-2.0, 2.0) })).collect();
+        let (ja, jb) = (dh.tool_jet(&poly_jet(&c, 0.0), 4), urdf.tool_jet(&poly_jet(&c, 0.0), 4));
+        for k in 0..JET_LEN {
+            for r in 0..3 {
+                assert!((ja[k][r] - jb[k][r]).abs() <= 1e-9 * (1.0 + ja[k][r].abs()), "order {k}: {} vs {}", ja[k][r], jb[k][r]);
+            }
+        }
+    }
+}
+
+#[test]
+fn urdf_robots_solve_ik_and_keep_the_reach_test() {
+    let robot = urdf_robot(&dh_as_urdf(&ur5e_dh()), Isometry3::identity());
+    let q0 = [0.3, -1.2, 1.4, -1.6, -1.5, 0.2];
+    let p0 = robot.fk_position(&q0).unwrap();
+    let path: Vec<Point> = (0..20).map(|i| [p0[0] + 2.0 * i as f64, p0[1] - i as f64, p0[2]]).collect();
+    let q = robot.ik_path(&path, Some(&q0), &IkOptions::default()).unwrap();
+    for (i, p) in path.iter().enumerate() {
+        assert!(dist(&robot.fk_position(&q[6 * i..6 * i + 6]).unwrap(), p) < 1e-6);
+    }
+    assert!(robot.reach_error(0, &[0.0, 0.0, 5000.0], &IkOptions::default()).is_some());
+    assert!(robot.reach_error(0, &p0, &IkOptions::default()).is_none());
+}
+
+#[test]
+fn bad_urdfs_are_refused_naming_what_and_where() {
+    let msg = |xml: &str, base: Option<&str>, tip: Option<&str>| UrdfChain::parse(xml, base, tip).unwrap_err().message().to_string();
+    assert!(msg("<robot name='x'><link name='a'/>", None, None).contains("malformed"));
+    let prismatic = ODD_URDF.replace(r#"name="j2" type="revolute""#, r#"name="j2" type="prismatic""#);
+    let m = msg(&prismatic, None, None);
+    assert!(m.contains("'j2'") && m.contains("prismatic"), "{m}");
+    let floating = ODD_URDF.replace(r#"name="fix" type="fixed""#, r#"name="fix" type="floating""#);
+    assert!(msg(&floating, None, None).contains("'fix'"));
+    assert!(msg(ODD_URDF, Some("nowhere"), None).contains("'nowhere' is not a link"));
+    assert!(msg(ODD_URDF, Some("d"), Some("b")).contains("not below"));
+    let zero = ODD_URDF.replace(r#"<axis xyz="0.6 0.8 0"/>"#, r#"<axis xyz="0 0 0"/>"#);
+    assert!(msg(&zero, None, None).contains("'j2': its axis"));
+    let empty = ODD_URDF.replace(r#"lower="-2" upper="2.5""#, r#"lower="1" upper="1""#);
+    let e = UrdfChain::parse(&empty, None, None).unwrap_err();
+    assert!(e.message().contains("'j2'") && e.index() == Some(2), "{e:?}");
+    // Two leaves as deep: which is the tip?
+    let branch = ODD_URDF.replace("</robot>", r#"<link name="other"/><joint name="o" type="fixed"><parent link="e"/><child link="other"/></joint></robot>"#);
+    assert!(msg(&branch, None, None).contains("give tip_link"));
+    assert_eq!(UrdfChain::parse(&branch, None, Some("other")).unwrap().tip_link, "other");
+    assert!(msg(ODD_URDF, Some("e"), Some("tip")).contains("no revolute"));
+    // A limit a joint lacks names the joint by its URDF name.
+    let c = UrdfChain::parse(ODD_URDF, None, None).unwrap();
+    let mut lim = JointLimits { range_lo: c.range_lo.clone(), range_hi: c.range_hi.clone(), v_max: vec![3.0; 4], a_max: vec![5.0; 4], j_max: None };
+    lim.a_max[1] = -1.0;
+    let e = c.robot(lim, Isometry3::identity()).unwrap_err();
+    assert!(e.message().contains("'j1'") && e.index() == Some(1), "{e:?}");
 }
