@@ -177,11 +177,13 @@ a_max = [5.0, 5.0, 5.0, 8.0, 8.0, 8.0]
 def test_robot_from_toml(tmp_path):
     robot = tmp_path / "ur5.toml"
     robot.write_text(UR5_TOML)
+    # From the robot's joints (tool down), as a 6-joint arm holds its orientation there.
+    q_start = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
     th = np.linspace(0.0, 2 * np.pi, 41)
-    pts = np.column_stack([-610.0 + 50 * np.cos(th), -330.0 + 50 * np.sin(th), np.full_like(th, 340.0)])
+    pts = ct.Robot.from_toml(robot).fk(np.array(q_start)) + np.column_stack([50 * np.cos(th) - 50, 50 * np.sin(th), 0 * th])
     f = tmp_path / "circle.csv"
     np.savetxt(f, pts, delimiter=",", header="x,y,z", comments="")
-    out = run("plan", str(f), "--robot", str(robot), "--json")
+    out = run("plan", str(f), "--robot", str(robot), "--json", "--q-start", ",".join(map(str, q_start)))
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)
     assert doc["input"]["robot"].startswith("UR5 (6 joints") and doc["verify_ok"]

@@ -223,6 +223,24 @@ pub(super) fn position_condition(st: &ChainState) -> f64 {
     pinv_apply(&jt, st.n, &Vector3::zeros()).1
 }
 
+/// The condition number of the full 6 × n Jacobian with its angular rows times `l_char` (mm),
+/// so that both kinds of rows are mm/rad: what a pose task inverts (`inf` when rank-deficient
+/// or with fewer than 6 joints).
+pub(super) fn pose_condition(st: &ChainState, l_char: f64) -> f64 {
+    let mut j = st.jacobian();
+    for r in 3..6 {
+        for c in 0..st.n {
+            j[(r, c)] *= l_char;
+        }
+    }
+    let eig = (j * j.transpose()).symmetric_eigen();
+    let (lo, hi) = eig.eigenvalues.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    match lo > 0.0 && st.n >= 6 {
+        true => (hi / lo).sqrt(),
+        false => f64::INFINITY,
+    }
+}
+
 /// `J^+ v` for a 3 × `cols` matrix (columns beyond `cols` zero) via `J^T (J J^T)^+ v`, and the
 /// condition number over its `min(3, cols)` singular values (`inf` when rank-deficient).
 fn pinv_apply(

@@ -4,11 +4,11 @@
 //! errors, each naming the point's index: out of reach, reachable only outside the joint
 //! ranges, or near a singularity.
 
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::{Isometry3, Matrix3, Vector3};
 
 use super::chain::Frame;
 use super::dls::{Dls, Outcome, Target};
-use super::forward::{check_finite_rows, position_condition};
+use super::forward::{check_finite_rows, pose_condition, position_condition};
 use super::paper_arm::{PaperArm, Solution};
 use super::{Robot, MAX_DOF};
 use crate::checks::check_positive;
@@ -87,7 +87,9 @@ impl Robot {
 
     /// Joint angles (flat row-major `N × p`, rad) reaching `points` (mm) in order, each seeded
     /// with the previous point's solution; the first with `seed` (default: all zeros, the paper's
-    /// initial pose, clamped into the ranges). Errors name the point's index.
+    /// initial pose, clamped into the ranges). On a chain of 6 or more joints solved numerically
+    /// the tool also keeps one orientation: that of point 0's solution, solved for its position
+    /// from `seed` (see [`Robot::holds_orientation`]). Errors name the point's index.
     pub fn ik_path(
         &self,
         points: &[Point],
@@ -99,12 +101,28 @@ impl Robot {
         let n = self.dof();
         let solver = PointSolver::new(self, opts);
         let mut prev = self.first_seed(seed)?;
+        let mut held = None;
         let mut out = Vec::with_capacity(points.len() * n);
         for (i, p) in points.iter().enumerate() {
-            prev = solver.solve(i, p, &prev)?;
+            prev = solver.solve(i, p, &prev, held.as_ref())?;
+            if held.is_none() {
+                held = self.held_orientation(opts, &prev[..n]);
+            }
             out.extend_from_slice(&prev[..n]);
         }
         Ok(out)
+    }
+
+    /// Whether [`Robot::ik_path`] holds the tool's orientation along a position path: on a
+    /// chain of 6 or more joints solved numerically, where a position alone would leave the
+    /// orientation free to drift (a UR5e once turned its tool axis by 17° over a circle).
+    pub fn holds_orientation(&self, opts: &IkOptions) -> bool {
+        self.dof() >= 6 && !(self.closed_form.is_some() && opts.method == IkMethod::Auto)
+    }
+
+    /// The tool's orientation at `q`, if this robot holds it ([`Robot::holds_orientation`]).
+    fn held_orientation(&self, opts: &IkOptions, q: &[f64]) -> Option<Matrix3<f64>> {
+        self.holds_orientation(opts).then(|| self.chain.forward(q).tool.r)
     }
 
     /// [`Robot::ik_path`] that goes on after a failure: the error of every point that fails,
@@ -119,15 +137,22 @@ impl Robot {
     ) -> Result<Vec<PlanError>> {
         opts.validate()?;
         let solver = PointSolver::new(self, opts);
+        let n = self.dof();
         let mut prev = self.first_seed(seed)?;
+        let mut held = None;
         let mut failures = Vec::new();
         for (i, p) in points.iter().enumerate() {
             if skip(i) {
                 continue;
             }
             check_points(std::slice::from_ref(p)).map_err(|e| PlanError::invalid_at(i, e.message()))?;
-            match solver.solve(i, p, &prev) {
-                Ok(q) => prev = q,
+            match solver.solve(i, p, &prev, held.as_ref()) {
+                Ok(q) => {
+                    prev = q;
+                    if held.is_none() {
+                        held = self.held_orientation(opts, &prev[..n]);
+                    }
+                }
                 Err(e) => failures.push(e),
             }
         }
@@ -291,8 +316,9 @@ impl<'a> PointSolver<'a> {
         }
     }
 
-    /// Joint angles (the first `dof` entries) reaching point `i` at `p`; errors name `i`.
-    fn solve(&self, i: usize, p: &Point, prev: &[f64; MAX_DOF]) -> Result<[f64; MAX_DOF]> {
+    /// Joint angles (the first `dof` entries) reaching point `i` at `p`, with the tool's
+    /// orientation `held` if given (numerical only); errors name `i`.
+    fn solve(&self, i: usize, p: &Point, prev: &[f64; MAX_DOF], held: Option<&Matrix3<f64>>) -> Result<[f64; MAX_DOF]> {
         match self {
             PointSolver::ClosedForm { robot, arm, max_condition } => {
                 let (lo, hi) = (&robot.limits.range_lo[..], &robot.limits.range_hi[..]);
@@ -303,21 +329,34 @@ impl<'a> PointSolver<'a> {
                         out[..4].copy_from_slice(&q);
                         Ok(out)
                     }
-                    Solution::Singular { condition, .. } => Err(singularity_error(i, p, condition)),
+                    Solution::Singular { condition, .. } => Err(singularity_error(i, p, "position", condition)),
                     Solution::OutOfRange { joint, angle } => Err(robot.range_error(i, p, joint, angle)),
                     Solution::OutOfReach { wrist_mm } => Err(out_of_reach_error(i, p, wrist_mm)),
                 }
             }
             PointSolver::Numerical { robot, dls, opts } => {
                 let n = robot.dof();
-                let target = Target::Position(Vector3::from(*p));
+                let target = match held {
+                    Some(r) => Target::Pose(Frame { r: *r, p: Vector3::from(*p) }),
+                    None => Target::Position(Vector3::from(*p)),
+                };
+                let held_note = |e: PlanError| match (held, e) {
+                    (Some(_), PlanError::UnreachablePoint { message, index }) => PlanError::UnreachablePoint { message: format!("{message} (with the tool's orientation at point 0 held: q_start, the robot's joints at the start, chooses it)"), index },
+                    (Some(_), PlanError::JointRange { message, index, joint }) => PlanError::JointRange { message: format!("{message} (with the tool's orientation at point 0 held: q_start, the robot's joints at the start, chooses it)"), index, joint },
+                    (_, e) => e,
+                };
                 let mut sol = dls.solve(&target, &prev[..n]);
                 if !sol.converged {
-                    sol = robot.retry_without_ranges(i, p, &target, &prev[..n], opts)?;
+                    sol = robot.retry_without_ranges(i, p, &target, &prev[..n], opts).map_err(held_note)?;
                 }
-                let condition = position_condition(&robot.chain.forward(&sol.q[..n]));
+                let st = robot.chain.forward(&sol.q[..n]);
+                // Point 0 too: its orientation is the one held from there on.
+                let (condition, what) = match robot.holds_orientation(opts) {
+                    true => (pose_condition(&st, robot.characteristic_length_mm()), "full (position and orientation)"),
+                    false => (position_condition(&st), "position"),
+                };
                 if condition > SINGULAR_COND && !opts.allow_singular {
-                    return Err(singularity_error(i, p, condition));
+                    return Err(singularity_error(i, p, what, condition));
                 }
                 Ok(sol.q)
             }
@@ -344,10 +383,10 @@ fn check_points(points: &[Point]) -> Result<()> {
     check_finite_rows("point", points)
 }
 
-fn singularity_error(i: usize, p: &Point, condition: f64) -> PlanError {
+fn singularity_error(i: usize, p: &Point, what: &str, condition: f64) -> PlanError {
     PlanError::Singularity {
         message: format!(
-            "point {i} {} is at or near a singularity: the position Jacobian's condition number \
+            "point {i} {} is at or near a singularity: the {what} Jacobian's condition number \
              {condition:.3e} exceeds {SINGULAR_COND:.0e}",
             fmt_point(p)
         ),

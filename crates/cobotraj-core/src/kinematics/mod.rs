@@ -22,7 +22,8 @@
 //!   `Jdot·qdot`, so that the tool's acceleration is `a = J qdd + Jdot qd`.
 //! - Inverse kinematics of a path ([`Robot::ik_path`]): the closed form of the paper's arm
 //!   ([`PaperArm`], pen pitch fixed) when the robot is that arm, else damped least squares, each
-//!   point seeded with the previous point's solution so that the path stays on one branch. A
+//!   point seeded with the previous point's solution so that the path stays on one branch; on
+//!   a chain of 6 or more joints as a pose, with the tool's orientation at point 0 held. A
 //!   point out of reach is [`PlanError::UnreachablePoint`](crate::PlanError), one reachable only
 //!   outside the joint ranges `JointRange`, one near a singularity (condition number of the
 //!   position Jacobian above [`SINGULAR_COND`](crate::tolerances::SINGULAR_COND))

@@ -420,15 +420,16 @@ fn numerical_ik_leaves_a_stretched_singular_seed() {
 
 #[test]
 fn numerical_ik_follows_a_path_on_one_branch() {
-    // The reference path lifted into each arm's workspace.
-    for (robot, seed, dz) in [
-        (ur5(), vec![0.0, -1.2, 1.6, -1.9, -FRAC_PI_2, 0.0], 0.0),
-        (iiwa(), vec![0.0, 0.6, 0.0, -1.4, 0.0, 1.0, 0.0], 150.0),
+    // The reference path moved into each arm's workspace, where the orientation at point 0
+    // can be held all along (nearer the iiwa's base, joint 3 would leave its range).
+    for (robot, seed, off) in [
+        (ur5(), vec![0.0, -1.2, 1.6, -1.9, -FRAC_PI_2, 0.0], [0.0, 0.0, 0.0]),
+        (iiwa(), vec![0.0, 0.6, 0.0, -1.4, 0.0, 1.0, 0.0], [200.0, 0.0, 150.0]),
     ] {
         let n = robot.dof();
         let path: Vec<Point> = reference_path()
             .iter()
-            .map(|p| [p[0], p[1], p[2] + dz])
+            .map(|p| [p[0] + off[0], p[1] + off[1], p[2] + off[2]])
             .collect();
         let q = robot
             .ik_path(&path, Some(&seed), &IkOptions::default())
@@ -1047,4 +1048,30 @@ fn bad_urdfs_are_refused_naming_what_and_where() {
     lim.a_max[1] = -1.0;
     let e = c.robot(lim, Isometry3::identity()).unwrap_err();
     assert!(e.message().contains("'j1'") && e.index() == Some(1), "{e:?}");
+}
+
+#[test]
+fn six_joint_paths_hold_the_tools_orientation_and_four_joint_ones_do_not() {
+    let robot = urdf_robot(&dh_as_urdf(&ur5e_dh()), Isometry3::identity());
+    let opts = IkOptions::default();
+    assert!(robot.holds_orientation(&opts) && !Robot::paper_arm(60.0).unwrap().holds_orientation(&opts));
+    let q0 = [0.3, -1.2, 1.4, -1.6, -1.5, 0.2];
+    let r0 = robot.fk_pose(&q0).unwrap().fixed_view::<3, 3>(0, 0).into_owned();
+    let p0 = robot.fk_position(&q0).unwrap();
+    let path: Vec<Point> = (0..40).map(|i| {
+        let a = 0.15 * i as f64;
+        [p0[0] + 60.0 * (a.cos() - 1.0), p0[1] + 60.0 * a.sin(), p0[2] + i as f64]
+    }).collect();
+    let q = robot.ik_path(&path, Some(&q0), &opts).unwrap();
+    assert!(q[..6].iter().zip(&q0).all(|(a, b)| (a - b).abs() < 1e-12), "point 0 is q_start");
+    for (i, p) in path.iter().enumerate() {
+        let m = robot.fk_pose(&q[6 * i..6 * i + 6]).unwrap();
+        assert!((m.fixed_view::<3, 3>(0, 0) - r0).abs().max() < 1e-9, "point {i}");
+        assert!(dist(&[m[(0, 3)], m[(1, 3)], m[(2, 3)]], p) < 1e-9);
+    }
+    // Without a seed, point 0's own solution's orientation is kept.
+    let q = robot.ik_path(&path[..4], None, &opts).unwrap();
+    let first = robot.fk_pose(&q[..6]).unwrap();
+    let last = robot.fk_pose(&q[q.len() - 6..]).unwrap();
+    assert!((first.fixed_view::<3, 3>(0, 0) - last.fixed_view::<3, 3>(0, 0)).abs().max() < 1e-9);
 }
