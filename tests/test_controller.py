@@ -104,3 +104,16 @@ def test_cli_plans_on_a_urdf_and_writes_the_controller_files(tmp_path):
     assert res.returncode == 2 and "carries no acceleration limits" in res.stderr
     res = subprocess.run(cmd + ["--joint-a-max", "2.0", "--q-start", "0,0,0,0,0,0"], capture_output=True, text=True, timeout=300)
     assert res.returncode == 2 and "from where q_start puts the tool" in res.stderr
+
+
+def test_batch_writes_the_controller_files_only_when_asked(tmp_path):
+    pytest.importorskip("yaml")
+    pts = np.asarray(ct.reference_path())[:60]
+    (tmp_path / "in").mkdir()
+    np.savetxt(tmp_path / "in" / "a.csv", pts, delimiter=",", header="x,y,z", comments="")
+    for flag, want in (([], False), (["--ros"], True)):
+        out = tmp_path / f"out{len(flag)}"
+        res = subprocess.run([sys.executable, "-m", "cobotraj", "batch", str(tmp_path / "in"), "--out", str(out), *flag],
+                             capture_output=True, text=True, timeout=300)
+        assert res.returncode == 0, res.stderr
+        assert (out / "a" / "joint_trajectory.yaml").exists() == want, sorted(p.name for p in out.rglob("*"))

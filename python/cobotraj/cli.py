@@ -446,7 +446,7 @@ def _batch(args: argparse.Namespace) -> int:
             try:
                 rep = res.report(rate_hz=args.rate)
                 doc = report_document(res, rep, str(files[i]), len(pts), robot_desc, args)
-                write_outputs(res, doc, dirs[i], args.rate, with_plots=args.plots, controller_hz=args.controller_rate)
+                write_outputs(res, doc, dirs[i], args.rate, with_plots=args.plots, controller_hz=args.controller_rate if args.ros else None)
             except (PlanningError, OSError) as exc:
                 fail(i, f"{files[i]}: {' '.join(str(exc).split())}")
                 continue
@@ -510,6 +510,7 @@ def main(argv: list[str] | None = None) -> int:
     _add_limits(ba)
     ba.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores)")
     ba.add_argument("--plots", action="store_true", help="also write the PNG plots for every input (slower)")
+    ba.add_argument("--ros", action="store_true", help="also write the ROS 2 JointTrajectory (YAML and MCAP) for every input (slower; the ros extra)")
     ba.set_defaults(run=_batch)
     args = parser.parse_args(argv)
     try:
