@@ -2,6 +2,8 @@
 //!
 //! ```text
 //! options ─► limits: finite, > 0, inside the envelope ─┐
+//! q_start ─► one finite angle per joint, in its range  │
+//!         ─► point 0 within the tolerance of fk(q_start)│
 //! points  ─► finite, inside the envelope, ≥ 2 distinct ├─► every Problem (problems)
 //!        ─► path length: duration and point count     │   or the first as PlanError (validate)
 //!        ─► reach test per point (no IK)             ─┘
