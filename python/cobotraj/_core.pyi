@@ -1,6 +1,6 @@
 """Type stubs of the native module ``cobotraj._core`` (Rust, pyo3). Units: mm, rad, s."""
 
-from typing import final, overload
+from typing import Any, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -122,6 +122,19 @@ class CartesianPlan:
     def distance(self, t: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
 
 @final
+class UrdfChainCore:
+    def info(self) -> dict[str, Any]: ...
+    def robot(
+        self,
+        range_lo: list[float],
+        range_hi: list[float],
+        v_max: list[float | None],
+        a_max: list[float | None],
+        j_max: list[float] | None,
+        tool: npt.NDArray[np.float64],
+    ) -> RobotCore: ...
+
+@final
 class RobotCore:
     @staticmethod
     def paper_arm(tool_length: float = 60.0, pitch: float = 0.0) -> RobotCore: ...
@@ -139,19 +152,7 @@ class RobotCore:
         joint_names: list[str] | None = None,
     ) -> RobotCore: ...
     @staticmethod
-    def urdf_chain(xml: str, base_link: str | None = None, tip_link: str | None = None) -> dict[str, Any]: ...
-    @staticmethod
-    def from_urdf(
-        xml: str,
-        base_link: str | None,
-        tip_link: str | None,
-        range_lo: list[float],
-        range_hi: list[float],
-        v_max: list[float | None],
-        a_max: list[float | None],
-        j_max: list[float] | None,
-        tool: npt.NDArray[np.float64],
-    ) -> RobotCore: ...
+    def urdf_chain(xml: str, base_link: str | None = None, tip_link: str | None = None) -> UrdfChainCore: ...
     @property
     def joint_names(self) -> list[str]: ...
     @property
@@ -201,7 +202,6 @@ class RobotCore:
     ) -> npt.NDArray[np.float64]: ...
 
 # Stage 5: the quintic B-spline (crates/cobotraj-py/src/spline.rs).
-from typing import Any
 
 def fit_quintic(
     t: npt.NDArray[np.float64],

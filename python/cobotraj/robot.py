@@ -188,7 +188,8 @@ class Robot:
         for name, value in (("base_link", base_link), ("tip_link", tip_link)):
             if value is not None and not isinstance(value, str):
                 raise invalid(f"{name} must be a link's name (str), got {value!r}")
-        chain = _core.RobotCore.urdf_chain(xml, base_link, tip_link)
+        parsed = _core.RobotCore.urdf_chain(xml, base_link, tip_link)
+        chain = parsed.info()
         names: list[str] = list(chain["joint_names"])
         p = len(names)
         lo, hi = list(chain["range_lo"]), list(chain["range_hi"])
@@ -228,7 +229,7 @@ class Robot:
             raise invalid(f"joint {j} ({names[j]!r}) has no j_max while other joints have one: give every joint's", j)
         jerk = [float(v) for v in jm if v is not None] if all(given) else None
         tool_m = _transform(tool, "tool")
-        core = _core.RobotCore.from_urdf(xml, base_link, tip_link, lo, hi, vm, am, jerk, tool_m)
+        core = parsed.robot(lo, hi, vm, am, jerk, tool_m)
         spec = {
             "urdf": xml,
             "base_link": chain["base_link"],

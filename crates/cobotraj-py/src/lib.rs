@@ -31,6 +31,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<cartesian::Profile>()?;
     m.add_class::<cartesian::CartesianPlan>()?;
     m.add_class::<robot::RobotCore>()?;
+    m.add_class::<robot::UrdfChainCore>()?;
     m.add_function(wrap_pyfunction!(spline::fit_quintic, m)?)?;
     m.add_class::<spline::Spline>()?;
     m.add_class::<options::PlanOptions>()?;

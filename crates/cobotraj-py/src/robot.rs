@@ -95,49 +95,11 @@ impl RobotCore {
         Ok(RobotCore { inner })
     }
 
-    /// The chain of a URDF between two links, before its limits: a dict of `robot_name`,
-    /// `base_link`, `tip_link`, `joint_names`, `range_lo`, `range_hi` (rad), `continuous`,
-    /// `v_max` (rad/s, None where the URDF has none).
+    /// The chain of a URDF between two links, parsed once, before its limits.
     #[staticmethod]
     #[pyo3(signature = (xml, base_link = None, tip_link = None))]
-    fn urdf_chain<'py>(py: Python<'py>, xml: &str, base_link: Option<&str>, tip_link: Option<&str>) -> Result<Bound<'py, pyo3::types::PyDict>> {
-        let c = run(py, || UrdfChain::parse(xml, base_link, tip_link))?;
-        let d = pyo3::types::PyDict::new(py);
-        d.set_item("robot_name", &c.robot_name)?;
-        d.set_item("base_link", &c.base_link)?;
-        d.set_item("tip_link", &c.tip_link)?;
-        d.set_item("joint_names", &c.joint_names)?;
-        d.set_item("range_lo", &c.range_lo)?;
-        d.set_item("range_hi", &c.range_hi)?;
-        d.set_item("continuous", &c.continuous)?;
-        d.set_item("v_max", &c.v_max)?;
-        Ok(d)
-    }
-
-    /// The robot of a URDF's chain with its limits (one value per joint, chain order) and the
-    /// tool's pose in the tip link's frame.
-    #[staticmethod]
-    #[pyo3(signature = (xml, base_link, tip_link, range_lo, range_hi, v_max, a_max, j_max, tool))]
-    #[allow(clippy::too_many_arguments)]
-    fn from_urdf(
-        py: Python<'_>,
-        xml: &str,
-        base_link: Option<&str>,
-        tip_link: Option<&str>,
-        range_lo: Vec<f64>,
-        range_hi: Vec<f64>,
-        v_max: Vec<f64>,
-        a_max: Vec<f64>,
-        j_max: Option<Vec<f64>>,
-        tool: PyReadonlyArray2<'_, f64>,
-    ) -> Result<Self> {
-        let tool = matrix4(&tool, "tool")?;
-        let inner = run(py, move || {
-            let chain = UrdfChain::parse(xml, base_link, tip_link)?;
-            let limits = JointLimits { range_lo, range_hi, v_max, a_max, j_max };
-            chain.robot(limits, isometry_from_matrix(&tool).map_err(|e| PlanError::invalid(format!("tool: {e}")))?)
-        })?;
-        Ok(RobotCore { inner })
+    fn urdf_chain(py: Python<'_>, xml: &str, base_link: Option<&str>, tip_link: Option<&str>) -> Result<UrdfChainCore> {
+        Ok(UrdfChainCore { inner: run(py, || UrdfChain::parse(xml, base_link, tip_link))? })
     }
 
     #[getter]
@@ -336,5 +298,51 @@ impl RobotCore {
         let qdd = self.states("qdd", &qdd)?;
         let out = run(py, || self.inner.tool_accelerations(&q, &qd, &qdd))?;
         to2(py, out.into_iter().flatten().collect(), 6)
+    }
+}
+
+/// A URDF's chain before its limits (see `cobotraj.Robot.from_urdf`): `info` gives
+/// `robot_name`, `base_link`, `tip_link`, `joint_names`, `range_lo`, `range_hi` (rad),
+/// `continuous`, `v_max` (rad/s, None where the URDF has none); `robot` builds the robot.
+#[pyclass(frozen, module = "cobotraj._core", name = "UrdfChainCore")]
+pub struct UrdfChainCore {
+    inner: UrdfChain,
+}
+
+#[pymethods]
+impl UrdfChainCore {
+    fn info<'py>(&self, py: Python<'py>) -> Result<Bound<'py, pyo3::types::PyDict>> {
+        let c = &self.inner;
+        let d = pyo3::types::PyDict::new(py);
+        d.set_item("robot_name", &c.robot_name)?;
+        d.set_item("base_link", &c.base_link)?;
+        d.set_item("tip_link", &c.tip_link)?;
+        d.set_item("joint_names", &c.joint_names)?;
+        d.set_item("range_lo", &c.range_lo)?;
+        d.set_item("range_hi", &c.range_hi)?;
+        d.set_item("continuous", &c.continuous)?;
+        d.set_item("v_max", &c.v_max)?;
+        Ok(d)
+    }
+
+    /// The robot with these limits (one value per joint, chain order) and the tool's pose in
+    /// the tip link's frame.
+    #[pyo3(signature = (range_lo, range_hi, v_max, a_max, j_max, tool))]
+    fn robot(
+        &self,
+        py: Python<'_>,
+        range_lo: Vec<f64>,
+        range_hi: Vec<f64>,
+        v_max: Vec<f64>,
+        a_max: Vec<f64>,
+        j_max: Option<Vec<f64>>,
+        tool: PyReadonlyArray2<'_, f64>,
+    ) -> Result<RobotCore> {
+        let tool = matrix4(&tool, "tool")?;
+        let inner = run(py, move || {
+            let limits = JointLimits { range_lo, range_hi, v_max, a_max, j_max };
+            self.inner.robot(limits, isometry_from_matrix(&tool).map_err(|e| PlanError::invalid(format!("tool: {e}")))?)
+        })?;
+        Ok(RobotCore { inner })
     }
 }
