@@ -27,3 +27,6 @@ def test_the_urdf_block_plans_from_the_joints(tmp_path, monkeypatch):
     exec(compile("import cobotraj as ct\n" + urdf, "README.md", "exec"), env)
     assert env["msg"]["joint_names"][0] == "shoulder_pan_joint"
     assert abs(env["traj"].q(0.0) - env["q_now"]).max() < 1e-9
+    # The pose path's end: the tool turned a quarter turn about its axis, on the line's end.
+    end = env["ur5e"].fk_pose(env["traj"].q(env["traj"].duration))
+    assert abs(end - env["poses"][-1]).max() < 1e-6

@@ -29,12 +29,13 @@ from .errors import (
     UnreachablePoint,
 )
 
-from ._core import DEFAULT_TOLERANCE_MM, SMOOTH_SHARE
+from ._core import DEFAULT_ORIENTATION_TOLERANCE_RAD, DEFAULT_TOLERANCE_MM, SMOOTH_SHARE
 
 __version__ = "0.1.0"
 
 __all__ = [
     "DEFAULT_TOLERANCE_MM",
+    "DEFAULT_ORIENTATION_TOLERANCE_RAD",
     "SMOOTH_SHARE",
     "CartesianPlan",
     "Robot",

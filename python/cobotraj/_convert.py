@@ -40,6 +40,31 @@ def as_points(points: Any, name: str = "points", allow_empty: bool = False) -> n
     return arr
 
 
+def as_path(points: Any, name: str = "points") -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """A path as the core takes it: ``(positions (N, 3), quaternions (N, 4) or None, rotations
+    (N, 9) or None)``, from positions ``(N, 3)`` (mm), poses ``(N, 7)`` (x, y, z in mm, then the
+    unit quaternion qx, qy, qz, qw) or homogeneous matrices ``(N, 4, 4)`` (translation in mm).
+    Norms and orthonormality are checked in the core; here the shapes, and a matrix's last row
+    (0, 0, 0, 1), naming the point."""
+    arr = as_array(points, name)
+    if arr.ndim == 3 and arr.shape[1:] == (4, 4):
+        bottom = arr[:, 3, :] - np.array([0.0, 0.0, 0.0, 1.0])
+        bad = np.flatnonzero(~(np.abs(bottom) <= 1e-9).all(axis=1))
+        if bad.size:
+            i = int(bad[0])
+            raise invalid(f"{name}[{i}] is not a homogeneous transform: its last row is {arr[i, 3].tolist()}, not [0, 0, 0, 1]", index=i)
+        if arr.shape[0] == 0:
+            raise invalid(f"{name} is empty: give at least two distinct points")
+        return np.ascontiguousarray(arr[:, :3, 3]), None, np.ascontiguousarray(arr[:, :3, :3].reshape(-1, 9))
+    if arr.ndim != 2 or arr.shape[1] not in (3, 7):
+        raise invalid(f"{name} must have shape (N, 3) (x, y, z in mm), (N, 7) (x, y, z, qx, qy, qz, qw) or (N, 4, 4) (poses), got shape {arr.shape}")
+    if arr.shape[0] == 0:
+        raise invalid(f"{name} is empty: give at least two distinct points")
+    if arr.shape[1] == 7:
+        return np.ascontiguousarray(arr[:, :3]), np.ascontiguousarray(arr[:, 3:]), None
+    return arr, None, None
+
+
 def as_float(value: Any, name: str) -> float:
     """A Python float from a real scalar (bool and non-numbers are rejected)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
@@ -127,12 +152,16 @@ def plan_arguments(
     allow_empty: bool = False,
     found: list[str] | None = None,
     q_start: Any = None,
+    w_max: Any = None,
+    alpha_max: Any = None,
+    orientation_tolerance: Any = _core.DEFAULT_ORIENTATION_TOLERANCE_RAD,
 ) -> tuple[Any, np.ndarray | None, Any]:
     """``plan``'s arguments as the core takes them: ``(robot core, points, PlanOptions)``.
 
     ``points`` (mm) is converted to (N, 3) if given (``allow_empty``: an empty path is let
     through, for the core to report), else ``None`` comes back. Units: mm/s, mm/s², mm/s³ for the tool limits, rad/s³
-    for ``joint_j_max``, mm for ``l_step`` and ``tolerance``, rad for ``q_start``.
+    for ``joint_j_max``, mm for ``l_step`` and ``tolerance``, rad for ``q_start``, rad/s and
+    rad/s² for ``w_max`` and ``alpha_max``, rad for ``orientation_tolerance``.
 
     Without ``found`` the first bad argument raises its :class:`InvalidInput`. With a list,
     every bad argument's message is appended to it (robot, points, then the order of the
@@ -169,6 +198,8 @@ def plan_arguments(
     qs = None
     if q_start is not None and core is not None:
         qs = read(as_configuration, q_start, "q_start", robot.dof)
+    wm, alm = read(as_optional_float, w_max, "w_max"), read(as_optional_float, alpha_max, "alpha_max")
+    otol = read(as_float, orientation_tolerance, "orientation_tolerance")
     if found is not None and len(found) > before:
         return None, None, None
-    return core, pts, _core.PlanOptions(vm, am, jm, jj, ls, tol, prof, rounds, as_flag(allow_singular, "allow_singular"), qs)
+    return core, pts, _core.PlanOptions(vm, am, jm, jj, ls, tol, prof, rounds, as_flag(allow_singular, "allow_singular"), qs, wm, alm, otol)

@@ -15,6 +15,7 @@ class InternalError(PlanningError): ...
 MAX_REPORT_SAMPLES: float
 MAX_REPAIR_ROUNDS: int
 DEFAULT_TOLERANCE_MM: float
+DEFAULT_ORIENTATION_TOLERANCE_RAD: float
 SMOOTH_SHARE: float
 
 def real_array(x: object, name: str) -> npt.NDArray[np.float64]: ...
@@ -263,6 +264,10 @@ class TrajectoryCore:
     @property
     def tool_limits(self) -> tuple[float, float, float | None, float | None]: ...
     @property
+    def orientation_limits(self) -> tuple[float | None, float | None, float | None]: ...
+    @property
+    def corridor_orientations(self) -> npt.NDArray[np.float64] | None: ...
+    @property
     def joint_bound_segments(self) -> int: ...
     @property
     def joint_j_max(self) -> list[float] | None: ...
@@ -287,9 +292,18 @@ class PlanOptions:
         max_repair_rounds: int,
         allow_singular: bool,
         q_start: list[float] | None = None,
+        w_max: float | None = None,
+        alpha_max: float | None = None,
+        orientation_tolerance: float = ...,
     ) -> PlanOptions: ...
 
-def plan(points: npt.NDArray[np.float64], robot: RobotCore, options: PlanOptions) -> TrajectoryCore: ...
+def plan(
+    points: npt.NDArray[np.float64],
+    robot: RobotCore,
+    options: PlanOptions,
+    quaternions: npt.NDArray[np.float64] | None = None,
+    rotations: npt.NDArray[np.float64] | None = None,
+) -> TrajectoryCore: ...
 def trajectory_from_parts(
     robot: RobotCore,
     knots: list[float],
@@ -303,13 +317,17 @@ def trajectory_from_parts(
     rounds: list[tuple[float, float, int]],
     joint_bound_segments: int,
     corridor_points: npt.NDArray[np.float64],
+    orientation_limits: tuple[float | None, float | None, float | None] | None = None,
+    corridor_orientations: npt.NDArray[np.float64] | None = None,
 ) -> TrajectoryCore: ...
 def plan_batch(
     paths: list[npt.NDArray[np.float64]],
     robot: RobotCore,
     options: PlanOptions,
     threads: int | None = None,
+    quaternions: list[npt.NDArray[np.float64] | None] | None = None,
 ) -> list[TrajectoryCore | PlanningError]: ...
+def quaternions_from_matrices(rotations: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
 def validate(points: npt.NDArray[np.float64], robot: RobotCore, options: PlanOptions, ik: bool) -> None: ...
 def problems(
     points: npt.NDArray[np.float64], robot: RobotCore, options: PlanOptions, ik: bool

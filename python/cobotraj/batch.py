@@ -13,7 +13,7 @@ from typing import Any, Literal
 import numpy as np
 
 from . import _core
-from ._convert import as_count, as_points, plan_arguments
+from ._convert import as_count, as_path, plan_arguments
 from .errors import PlanningError, invalid
 from .robot import Robot
 from .trajectory import Trajectory
@@ -21,24 +21,30 @@ from .trajectory import Trajectory
 __all__ = ["plan_batch"]
 
 
-def read_paths(paths: Iterable[Any]) -> tuple[list[Any], list[np.ndarray], list[int]]:
-    """The paths as (N, 3) arrays: ``(slots, good, where)`` with one slot per path (``None``, or
-    the :class:`PlanningError` of a path that is not an (N, 3) array of numbers, with
-    ``path_index`` set), the good paths, and the slot of each good path."""
+def read_paths(paths: Iterable[Any]) -> tuple[list[Any], list[np.ndarray], list[int], list[np.ndarray | None]]:
+    """The paths as (N, 3) arrays: ``(slots, good, where, quats)`` with one slot per path
+    (``None``, or the :class:`PlanningError` of a path that is not an (N, 3), (N, 7) or
+    (N, 4, 4) array of numbers, with ``path_index`` set), the good paths' positions, the slot of
+    each good path, and each good path's quaternions (``None`` for positions only)."""
     if isinstance(paths, (str, bytes)) or not isinstance(paths, Iterable):
         raise invalid(f"paths must be an iterable of (N, 3) arrays, got {type(paths).__name__}")
     slots: list[Any] = []
     good: list[np.ndarray] = []
     where: list[int] = []
+    quats: list[np.ndarray | None] = []
     for k, p in enumerate(paths):
         try:
-            good.append(as_points(p, f"paths[{k}]"))
+            pts, q, rots = as_path(p, f"paths[{k}]")
+            if rots is not None:
+                q = _core.quaternions_from_matrices(rots)
+            good.append(pts)
+            quats.append(q)
             where.append(k)
             slots.append(None)
         except PlanningError as exc:
             exc.path_index = k  # type: ignore[attr-defined]
             slots.append(exc)
-    return slots, good, where
+    return slots, good, where, quats
 
 
 def raise_first(slots: list[Any]) -> None:
@@ -63,13 +69,17 @@ def plan_batch(
     threads: int | None = None,
     errors: Literal["raise", "return"] = "raise",
     q_start: Any = None,
+    w_max: float | None = None,
+    alpha_max: float | None = None,
+    orientation_tolerance: float = _core.DEFAULT_ORIENTATION_TOLERANCE_RAD,
 ) -> list[Any]:
     """Plan every path of ``paths`` on ``robot`` with the same limits, in parallel.
 
     Parameters
     ----------
-    paths : iterable of array_like, each shape (N_k, 3)
-        The tool paths, mm (a (B, N, 3) array is B paths).
+    paths : iterable of array_like, each shape (N_k, 3), (N_k, 7) or (N_k, 4, 4)
+        The tool paths, mm (a (B, N, 3) array is B paths), or pose paths as
+        :func:`cobotraj.plan` takes them.
     robot : Robot
         The arm, the same for every path.
     v_max, a_max : float
@@ -100,6 +110,9 @@ def plan_batch(
         :class:`PlanningError`); the others hold their :class:`Trajectory`.
     q_start : array_like, shape (p,), optional
         The robot's joints at the start of every path (rad), as :func:`cobotraj.plan` takes them.
+    w_max, alpha_max, orientation_tolerance : float, optional
+        Tool angular speed (rad/s) and acceleration (rad/s²) limits and the orientation
+        tolerance (rad), as :func:`cobotraj.plan` takes them.
 
     Returns
     -------
@@ -110,10 +123,14 @@ def plan_batch(
     """
     if errors not in ("raise", "return"):
         raise invalid(f'errors must be "raise" or "return", got {errors!r}')
-    core, _, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, max_repair_rounds, allow_singular, q_start=q_start)
+    core, _, options = plan_arguments(
+        robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, max_repair_rounds, allow_singular,
+        q_start=q_start, w_max=w_max, alpha_max=alpha_max, orientation_tolerance=orientation_tolerance,
+    )
     n_threads = None if threads is None else as_count(threads, "threads", 1)
-    out, good, where = read_paths(paths)
-    for k, r in zip(where, _core.plan_batch(good, core, options, n_threads)):
+    out, good, where, quats = read_paths(paths)
+    poses = quats if any(q is not None for q in quats) else None
+    for k, r in zip(where, _core.plan_batch(good, core, options, n_threads, poses)):
         if isinstance(r, BaseException):
             r.path_index = k  # type: ignore[attr-defined]
             out[k] = r

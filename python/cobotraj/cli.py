@@ -56,6 +56,8 @@ def paper_applies(args: argparse.Namespace) -> bool:
 PLOT_HINT = "pip install 'cobotraj[plot]' (or: pip install matplotlib)"
 
 _HEADERS = (("x", "y", "z"), ("x_mm", "y_mm", "z_mm"))
+# A pose path's quaternion columns, scalar last (after a position header).
+_QUAT = ("qx", "qy", "qz", "qw")
 
 
 class CliError(Exception):
@@ -68,10 +70,12 @@ def _split(line: str) -> list[str]:
 
 
 def read_points(path: str) -> tuple[np.ndarray, list[int]]:
-    """Read an (N, 3) path (mm) from a CSV file: an optional header naming ``x, y, z`` (or
-    ``x_mm, y_mm, z_mm``; other columns are ignored), then one point a row, comma or whitespace
-    separated. Blank lines and lines starting with ``#`` are skipped. Returns the points and the
-    1-based line number of each. Raises :class:`CliError` with the line number on bad input."""
+    """Read an (N, 3) path (mm), or an (N, 7) pose path, from a CSV file: an optional header
+    naming ``x, y, z`` (or ``x_mm, y_mm, z_mm``) and, for poses, ``qx, qy, qz, qw`` (other
+    columns are ignored), then one point a row, comma or whitespace separated (without a
+    header: 3 numbers a row, or 7 for poses, x, y, z, qx, qy, qz, qw). Blank lines and lines
+    starting with ``#`` are skipped. Returns the points and the 1-based line number of each.
+    Raises :class:`CliError` with the line number on bad input."""
     try:
         with open(path, encoding="utf-8-sig") as fh:
             lines = fh.read().splitlines()
@@ -83,7 +87,8 @@ def read_points(path: str) -> tuple[np.ndarray, list[int]]:
         raise CliError(f"{path}: not a text file (expected CSV of x, y, z in mm)") from None
     except OSError as exc:
         raise CliError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    cols: tuple[int, int, int] | None = None
+    cols: tuple[int, ...] | None = None
+    width = 0  # values a headerless row has: 3, or 7 for poses (the first row's)
     rows: list[list[float]] = []
     line_of: list[int] = []
     for no, raw in enumerate(lines, start=1):
@@ -98,24 +103,28 @@ def read_points(path: str) -> tuple[np.ndarray, list[int]]:
                 names = [t.strip().strip('"').strip("'").lower() for t in toks]
                 for hdr in _HEADERS:
                     if all(h in names for h in hdr):
-                        cols = (names.index(hdr[0]), names.index(hdr[1]), names.index(hdr[2]))
+                        cols = tuple(names.index(h) for h in hdr)
+                        if all(h in names for h in _QUAT):
+                            cols += tuple(names.index(h) for h in _QUAT)
                         break
                 else:
                     raise CliError(
                         f"{path}:{no}: neither a header naming x, y, z (or x_mm, y_mm, z_mm) nor a row of 3 numbers: {line[:60]!r}"
                     ) from None
                 continue
-        want = 3 if cols is None else max(cols) + 1
+        if cols is None and not width:
+            width = 7 if len(toks) == 7 else 3
+        want = width if cols is None else max(cols) + 1
         if len(toks) != want and not (cols is not None and len(toks) >= want):
             raise CliError(f"{path}:{no}: malformed row {line[:60]!r}: expected {want} values, got {len(toks)}")
         picked = toks if cols is None else [toks[c] for c in cols]
         try:
             vals = [float(t) for t in picked]
         except ValueError:
-            raise CliError(f"{path}:{no}: malformed row {line[:60]!r}: x, y, z must be numbers (mm)") from None
-        for name, v in zip("xyz", vals):
+            raise CliError(f"{path}:{no}: malformed row {line[:60]!r}: x, y, z{', qx, qy, qz, qw' if len(picked) == 7 else ''} must be numbers (mm)") from None
+        for name, v in zip(("x", "y", "z") + _QUAT, vals):
             if not math.isfinite(v):
-                raise CliError(f"{path}:{no}: {name} = {v} is not a finite number (mm)")
+                raise CliError(f"{path}:{no}: {name} = {v} is not a finite number{' (mm)' if name in 'xyz' else ''}")
         rows.append(vals)
         line_of.append(no)
     if len(rows) < 2:
@@ -323,7 +332,8 @@ def _q_start(text: str | None) -> list[float] | None:
 
 def _limits(args: argparse.Namespace) -> dict[str, Any]:
     return {"v_max": args.v_max, "a_max": args.a_max, "j_max": args.j_max, "l_step": args.l_step, "tolerance": args.tolerance,
-            "profile": args.profile, "q_start": _q_start(args.q_start)}
+            "profile": args.profile, "q_start": _q_start(args.q_start), "w_max": args.w_max, "alpha_max": args.alpha_max,
+            "orientation_tolerance": args.orientation_tolerance}
 
 
 def _plan(args: argparse.Namespace) -> int:
@@ -477,6 +487,9 @@ def _add_limits(p: argparse.ArgumentParser) -> None:
     p.add_argument("--j-max", type=float, default=None, help="tool jerk limit, mm/s^3 (default: none)")
     p.add_argument("--l-step", type=float, default=None, help="linear points every l_step mm (default: none)")
     p.add_argument("--tolerance", type=float, default=_core.DEFAULT_TOLERANCE_MM, help="path tolerance: largest distance of the tool from the polyline, mm (default 0.1)")
+    p.add_argument("--w-max", type=float, default=None, metavar="RAD_S", help="tool angular speed limit, rad/s (default: none)")
+    p.add_argument("--alpha-max", type=float, default=None, metavar="RAD_S2", help="tool angular acceleration limit, rad/s^2 (default: none)")
+    p.add_argument("--orientation-tolerance", type=float, default=_core.DEFAULT_ORIENTATION_TOLERANCE_RAD, metavar="RAD", help="largest angle of the tool from the path's orientation (pose paths, or the held one on a 6- or 7-joint arm), rad (default 1e-3)")
     p.add_argument("--profile", choices=("paper", "jerk_limited"), default="paper", help="speed changes: the paper's cubic ramps (default) or the jerk-limited S-curve (needs --j-max)")
     p.add_argument("--tool-length", type=float, default=None, help="pen length of the paper arm, mm (default 60)")
     p.add_argument("--robot", default="paper", help="'paper' (the paper's arm, default), a URDF (.urdf) or a TOML robot file (a D-H table and limits, or a URDF's)")

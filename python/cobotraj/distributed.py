@@ -103,7 +103,9 @@ def plan_many(
     # An empty batch checks the robot and the arguments' types now, not once per task (their
     # values are checked per path, as in plan_batch).
     plan_batch([], robot, **kwargs)
-    out, good, slots = read_paths(paths)
+    out, positions, slots, quats = read_paths(paths)
+    # Pose paths travel as (N, 7): positions and quaternions.
+    good = [p if q is None else np.column_stack([p, q]) for p, q in zip(positions, quats)]
 
     if good:
         if chunk is None:

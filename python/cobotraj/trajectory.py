@@ -12,7 +12,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import _core
-from ._convert import as_float, plan_arguments
+from ._convert import as_float, as_path, plan_arguments
 from .errors import invalid
 from .robot import Robot
 
@@ -256,6 +256,8 @@ class Trajectory:
             c.rounds,
             c.joint_bound_segments,
             c.corridor_points,
+            c.orientation_limits,
+            c.corridor_orientations,
         )
         return (_restore, parts)
 
@@ -263,8 +265,8 @@ class Trajectory:
         return f"<cobotraj.Trajectory: {self.dof} joints, {len(self.planned_times)} points, {self.duration:.4f} s>"
 
 
-def _restore(robot: Robot, knots, cps, tool_limits, jj, pts, i2p, speeds, scale, rounds, jb, corridor) -> Trajectory:
-    core = _core.trajectory_from_parts(robot._core, list(knots), cps, tool_limits, jj, pts, list(i2p), speeds, scale, rounds, jb, corridor)
+def _restore(robot: Robot, knots, cps, tool_limits, jj, pts, i2p, speeds, scale, rounds, jb, corridor, orientation_limits=(None, None, None), orientations=None) -> Trajectory:
+    core = _core.trajectory_from_parts(robot._core, list(knots), cps, tool_limits, jj, pts, list(i2p), speeds, scale, rounds, jb, corridor, tuple(orientation_limits), orientations)
     return Trajectory._wrap(core, robot)
 
 
@@ -281,13 +283,25 @@ def plan(
     max_repair_rounds: int = _core.MAX_REPAIR_ROUNDS,
     allow_singular: bool = False,
     q_start: Any = None,
+    w_max: float | None = None,
+    alpha_max: float | None = None,
+    orientation_tolerance: float = _core.DEFAULT_ORIENTATION_TOLERANCE_RAD,
 ) -> Trajectory:
     """Plan a certified, jerk-continuous trajectory of the tool through ``points``.
 
     Parameters
     ----------
-    points : array_like, shape (N, 3)
-        The tool path, mm. Consecutive points closer than 1e-6 mm are merged.
+    points : array_like, shape (N, 3), (N, 7) or (N, 4, 4)
+        The tool path: positions (mm), or poses: ``x, y, z, qx, qy, qz, qw`` (mm, then a unit
+        quaternion, scalar last as in ROS and scipy; normalised if its norm is within 1e-6 of
+        1, refused beyond) or homogeneous 4 x 4 matrices (translation in mm). Between two
+        points the orientation turns on the geodesic (slerp) in proportion to the distance
+        along the segment; ``q`` and ``-q`` are one orientation, and the nearer sign is taken
+        so that the tool never turns the long way. Consecutive points closer than 1e-6 mm are
+        merged (with another orientation they are refused: a turn in place has no path to be
+        timed along). With positions only, a 6- or 7-joint arm holds point 0's orientation
+        (its IK from ``q_start``) along the whole path; the paper's arm holds its pitch, and
+        a pose path on it must ask for the orientation it takes.
     robot : Robot
         The arm; its joint limits (range, velocity, acceleration, jerk if given) are certified.
     v_max, a_max : float
@@ -320,12 +334,25 @@ def plan(
         them, so the plan keeps their branch (elbow, wrist) and starts at them when they put the
         tool on point 0 (``points[0] = robot.fk(q_start)``); a point 0 farther than ``tolerance``
         from where they put the tool is :class:`InvalidInput` saying by how much. Default: zeros
-        clamped into the ranges.
+        clamped into the ranges. On a pose path point 0's orientation must also be within
+        ``orientation_tolerance`` of theirs.
+    w_max, alpha_max : float, optional
+        Tool angular speed (rad/s) and angular acceleration (rad/s²) limits, norms of the
+        angular velocity and its derivative; certified, and timed like a joint's limits.
+    orientation_tolerance : float
+        Orientation tolerance, rad (default 1e-3, from 1e-6 to 1.6): the largest angle between
+        the tool's orientation and the path's (on a pose path) or the held one (a 6- or 7-joint
+        arm on positions), certified (``report()["limit_ratios"]["orientation_deviation"]``)
+        and met like ``tolerance`` by shorter pieces.
 
     Raises
     ------
     InvalidInput, UnreachablePoint, JointRangeError, SingularityError
         With ``index`` the input point's index.
     """
-    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, max_repair_rounds, allow_singular, points=points, q_start=q_start)
-    return Trajectory._wrap(_core.plan(pts, core, options), robot)
+    pts, quats, rots = as_path(points)
+    core, pts, options = plan_arguments(
+        robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, max_repair_rounds, allow_singular,
+        points=pts, q_start=q_start, w_max=w_max, alpha_max=alpha_max, orientation_tolerance=orientation_tolerance,
+    )
+    return Trajectory._wrap(_core.plan(pts, core, options, quats, rots), robot)

@@ -34,7 +34,7 @@ fn reference() -> (QuinticSpline, Robot) {
 fn bench_certify(c: &mut Criterion) {
     let (spline, robot) = reference();
     let limits =
-        Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None, corridor: None };
+        Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None, tool_w_max: None, tool_alpha_max: None, corridor: None, orientation: None };
     let with_jerk = Limits { tool_j_max: Some(1000.0), ..limits.clone() };
     let far = Limits { tool_v_max: 1e9, tool_a_max: 1e9, ..limits.clone() };
     let mut g = c.benchmark_group("certify_reference_686");

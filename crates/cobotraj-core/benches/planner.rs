@@ -21,9 +21,9 @@ fn bench_plan(c: &mut Criterion) {
     let poly = Polyline::new(&pts).unwrap();
     let q = robot.ik_path(&poly.points, None, &Default::default()).unwrap();
     let geom = Geometry::new(&poly, &q, &cart, robot.limits(), ProfileKind::Paper, None).unwrap();
-    let timing = geom.timing(&cart, robot.limits()).unwrap();
+    let timing = geom.timing(&cart).unwrap();
     let spline = fit_quintic_at_rest(&timing.times, &q, 4).unwrap();
-    let limits = Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None, corridor: None };
+    let limits = Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None, tool_w_max: None, tool_alpha_max: None, corridor: None, orientation: None };
 
     let mut g = c.benchmark_group("plan_reference_686");
     g.bench_function("plan", |b| b.iter(|| plan(black_box(&pts), &robot, &opts).unwrap()));
@@ -32,7 +32,7 @@ fn bench_plan(c: &mut Criterion) {
         b.iter(|| Geometry::new(black_box(&poly), &q, &cart, robot.limits(), ProfileKind::Paper, None).unwrap())
     });
     g.bench_function("stage_timing", |b| {
-        b.iter(|| black_box(&geom).timing(&cart, robot.limits()).unwrap())
+        b.iter(|| black_box(&geom).timing(&cart).unwrap())
     });
     g.bench_function("stage_fit", |b| b.iter(|| fit_quintic_at_rest(black_box(&timing.times), &q, 4).unwrap()));
     g.bench_function("stage_certify", |b| {

@@ -15,33 +15,52 @@ use crate::error::{PlanError, Result};
 use crate::kinematics::Robot;
 use crate::path::Point;
 use crate::options::PlanOptions;
-use crate::planner::plan;
+use crate::orientation::Quat;
+use crate::planner::{plan, plan_poses};
 use crate::tolerances::MAX_THREADS;
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// Plan one path, turning a panic into `PlanError::Internal`.
-fn plan_caught(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Trajectory> {
-    catch_unwind(AssertUnwindSafe(|| plan(points, robot, opts))).unwrap_or_else(|panic| Err(PlanError::from_panic(panic)))
+fn plan_caught(points: &[Point], quats: Option<&Vec<Quat>>, robot: &Robot, opts: &PlanOptions) -> Result<Trajectory> {
+    catch_unwind(AssertUnwindSafe(|| match quats {
+        Some(q) => plan_poses(points, q, robot, opts),
+        None => plan(points, robot, opts),
+    }))
+    .unwrap_or_else(|panic| Err(PlanError::from_panic(panic)))
 }
 
 /// Plan every path of `paths` on `robot` with the same options, in parallel; the result has one
 /// entry per path, in order. `threads`: worker count (`None`: all cores; 0 or more than [`MAX_THREADS`] is an error;
 /// `Some(1)` or a single path plans serially on the calling thread).
 pub fn plan_batch(paths: &[Vec<Point>], robot: &Robot, opts: &PlanOptions, threads: Option<usize>) -> Result<Vec<Result<Trajectory>>> {
+    plan_batch_poses(paths, &[], robot, opts, threads)
+}
+
+/// [`plan_batch`] of pose paths: path `k` has the orientations `quats[k]` (`[x, y, z, w]` per
+/// point, [`crate::planner::plan_poses`]) if `quats` has a `Some` there; a shorter `quats`
+/// leaves the rest position paths.
+pub fn plan_batch_poses(
+    paths: &[Vec<Point>],
+    quats: &[Option<Vec<Quat>>],
+    robot: &Robot,
+    opts: &PlanOptions,
+    threads: Option<usize>,
+) -> Result<Vec<Result<Trajectory>>> {
+    let one = |k: usize| plan_caught(&paths[k], quats.get(k).and_then(Option::as_ref), robot, opts);
     if let Some(t) = threads.filter(|t| !(1..=MAX_THREADS).contains(t)) {
         return Err(PlanError::invalid(format!("threads must be 1 to {MAX_THREADS} (or None for all cores), got {t}")));
     }
     let n = threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).min(paths.len().max(1));
     if n <= 1 {
-        return Ok(paths.iter().map(|p| plan_caught(p, robot, opts)).collect());
+        return Ok((0..paths.len()).map(one).collect());
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(n)
         .build()
         .map_err(|e| PlanError::internal(format!("could not start {n} worker threads: {e}")))?;
-    Ok(pool.install(|| paths.par_iter().map(|p| plan_caught(p, robot, opts)).collect()))
+    Ok(pool.install(|| (0..paths.len()).into_par_iter().map(one).collect()))
 }
 
 #[cfg(test)]

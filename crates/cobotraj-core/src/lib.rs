@@ -19,11 +19,12 @@
 //! |---|---|---|
 //! | request scan | [`validate`] | every problem of the request before any maths |
 //! | subdivision | [`subdivide`] | the planned polyline: distinct points plus graded linear points |
+//! | orientations | [`orientation`] | a pose path's quaternions or matrices checked, signs made continuous, slerped onto the planned points |
 //! | smoothing | [`smooth`] | the planned points moved by at most half the path tolerance, sharp corners kept: the polyline the fit follows (the certificate's corridor stays the unsmoothed one) |
 //! | stage 3 | [`kinematics`] | robot model, FK, Jacobians, IK along the path |
 //! | stage 4 | [`timing`], [`jerk_filter`] | caps on v², the two passes, Tab. 2 per segment, Eq. 15 with the Cartesian time; for `jerk_limited` the moving-average filter that makes the S-curve |
 //! | stage 5 | [`bspline`] | quintic B-spline through `(t_i, q_i)`, one banded solve for all joints |
-//! | stage 6 | [`certify`], [`repair`] | every limit (and the path tolerance) checked per span; local refits, then one global scale |
+//! | stage 6 | [`certify`], [`repair`] | every limit (and the path and orientation tolerances) checked per span; local refits, then one global scale |
 //! | result | [`trajectory`] | the certified spline, its evaluation, the report |
 //! | orchestrator | [`planner`], [`batch`] | `plan()` runs the steps above; `plan_batch` many paths on rayon |
 //!
@@ -40,10 +41,11 @@
 //! ```text
 //!  batch       ─► planner, options, trajectory, kinematics, path, error, tolerances
 //!  planner     ─► validate, repair, subdivide, smooth, timing, options, trajectory, certify,
-//!                 kinematics, lookahead, path, error, tolerances
+//!                 orientation, kinematics, lookahead, path, error, tolerances
 //!  repair      ─► timing, certify, bspline, trajectory, kinematics, lookahead, checks, error,
 //!                 tolerances
-//!  validate    ─► subdivide, options, profile, kinematics, path, checks, error, tolerances
+//!  validate    ─► subdivide, options, profile, orientation, kinematics, path, checks, error,
+//!                 tolerances
 //!  subdivide   ─► options, path, error, tolerances
 //!  smooth      ─► bspline, path, error, tolerances
 //!  options     ─► certify, kinematics, profile, tolerances
@@ -56,6 +58,7 @@
 //!  lookahead   ─► path, checks, error, tolerances
 //!  profile     ─► checks, error, tolerances
 //!  path        ─► checks, error, tolerances
+//!  orientation ─► error, tolerances
 //!  bspline     ─► error
 //!  checks      ─► error, tolerances
 //!  error, tolerances: leaves
@@ -71,6 +74,7 @@ pub mod jerk_filter;
 pub mod kinematics;
 pub mod lookahead;
 pub mod options;
+pub mod orientation;
 pub mod path;
 pub mod planner;
 pub mod profile;

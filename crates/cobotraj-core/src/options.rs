@@ -5,7 +5,7 @@
 use crate::certify::Limits;
 use crate::kinematics::{IkOptions, Robot};
 use crate::profile::ProfileKind;
-use crate::tolerances::{DEFAULT_TOLERANCE_MM, MAX_REPAIR_ROUNDS};
+use crate::tolerances::{DEFAULT_ORIENTATION_TOLERANCE_RAD, DEFAULT_TOLERANCE_MM, MAX_REPAIR_ROUNDS};
 
 /// Everything `plan` takes besides the points and the robot. Units mm, rad, s.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,6 +31,13 @@ pub struct PlanOptions {
     /// IK starts from them, so the plan keeps their branch, and starts at them when they put
     /// the tool on point 0; point 0 farther than `tolerance` from where they put it is refused.
     pub q_start: Option<Vec<f64>>,
+    /// Tool angular speed limit (norm), rad/s; `None`: not limited.
+    pub w_max: Option<f64>,
+    /// Tool angular acceleration limit (norm), rad/s²; `None`: not limited.
+    pub alpha_max: Option<f64>,
+    /// Orientation tolerance (rad): the certified largest angle between the tool's orientation
+    /// and the path's (a pose path's, or the one held on a 6- or 7-joint arm).
+    pub orientation_tolerance: f64,
 }
 
 impl PlanOptions {
@@ -47,12 +54,15 @@ impl PlanOptions {
             ik: IkOptions::default(),
             max_repair_rounds: MAX_REPAIR_ROUNDS,
             q_start: None,
+            w_max: None,
+            alpha_max: None,
+            orientation_tolerance: DEFAULT_ORIENTATION_TOLERANCE_RAD,
         }
     }
 
     /// The limits a plan on `robot` is certified against: the robot's joint limits (with
     /// `joint_j_max` as their jerk limits, if given) and these tool limits.
     pub fn limits(&self, robot: &Robot) -> Limits {
-        Limits::new(robot, self.joint_j_max.as_deref(), self.v_max, self.a_max, self.j_max)
+        Limits::new(robot, self.joint_j_max.as_deref(), self.v_max, self.a_max, self.j_max).with_angular(self.w_max, self.alpha_max)
     }
 }

@@ -20,7 +20,9 @@
 
 use crate::certify::{Certificate, LimitKind, Peak};
 use crate::error::{PlanError, Result};
-use crate::kinematics::Robot;
+use crate::kinematics::{JointLimits, Robot};
+use crate::orientation::{planned_orientations, Quat};
+use nalgebra::{Matrix3, UnitQuaternion};
 use crate::lookahead::CartesianLimits;
 use crate::options::PlanOptions;
 use crate::path::{Point, Polyline};
@@ -30,7 +32,7 @@ use crate::subdivide::PlannedPath;
 use crate::timing::Geometry;
 use crate::tolerances::{MAX_TOLERANCE_ROUNDS, SMOOTH_PIN_K, SMOOTH_SHARE, TIGHTEN_NEIGHBOURS, TIGHTEN_SHARE};
 use crate::trajectory::{Trajectory, TrajectoryParts};
-use crate::validate::validate;
+use crate::validate::{validate, validate_orientations};
 
 /// Plan a certified, jerk-continuous joint trajectory through `points` (mm) for `robot`.
 ///
@@ -39,32 +41,72 @@ use crate::validate::validate;
 /// (`JointRange`), near a singularity (`Singularity`); every index is an input point's.
 pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Trajectory> {
     validate(points, robot, opts)?;
+    plan_route(points, None, robot, opts)
+}
+
+/// [`plan`] of a pose path: the tool at `points[i]` (mm) with the orientation `quaternions[i]`
+/// (`[x, y, z, w]`, base frame), turning between them on the geodesic in proportion to the
+/// distance ([`crate::orientation`]), certified within `opts.orientation_tolerance` (rad).
+///
+/// Errors as [`plan`]'s, and `InvalidInput` naming the point for a quaternion that is not
+/// finite or not of unit norm, a repeated position with another orientation, point 0's
+/// orientation away from `q_start`'s, and on the paper's arm any orientation other than the
+/// one it takes there (its pitch held).
+pub fn plan_poses(points: &[Point], quaternions: &[Quat], robot: &Robot, opts: &PlanOptions) -> Result<Trajectory> {
+    validate(points, robot, opts)?;
+    let rotations = validate_orientations(points, quaternions, robot, opts)?;
+    if !robot.holds_orientation(&opts.ik) {
+        // The paper's arm (or a chain of fewer than 6 joints): the position fixes the
+        // orientation, so the poses must ask for that one, and the path is its positions.
+        check_orientations_taken(points, &rotations, robot, opts)?;
+        return plan_route(points, None, robot, opts);
+    }
+    plan_route(points, Some(&rotations), robot, opts)
+}
+
+fn plan_route(points: &[Point], rotations: Option<&[UnitQuaternion<f64>]>, robot: &Robot, opts: &PlanOptions) -> Result<Trajectory> {
     let cart = CartesianLimits::new(opts.v_max, opts.a_max)?;
     // The path tolerance is met by the pieces' sizes, not by slowing down (`subdivide`): where
     // the certificate finds the tool outside it, plan again with shorter pieces there.
     let mut tighten = vec![1.0f64; points.len()];
     for round in 0..=MAX_TOLERANCE_ROUNDS {
         let on_path = PlannedPath::new(points, opts, &tighten)?;
+        let planned_rot = rotations.map(|r| planned_orientations(r, &on_path.input_to_planned, &on_path.path.lengths));
         // The fit follows the smoothed points if their IK succeeds; the corridor is the path.
         let smoothed = smoothed(&on_path, points, &tighten, opts)?;
-        let (planned, q) = match smoothed.map(|sm| joint_path(points, &sm, robot, opts).map(|q| (sm, q))) {
+        let aims = planned_rot.as_deref();
+        let (planned, q) = match smoothed.map(|sm| joint_path(points, rotations, &sm, aims, robot, opts).map(|q| (sm, q))) {
             Some(Ok(both)) => both,
             _ => {
-                let q = joint_path(points, &on_path, robot, opts)?;
+                let q = joint_path(points, rotations, &on_path, aims, robot, opts)?;
                 (on_path.clone(), q)
             }
         };
-        let limits = opts.limits(robot).with_corridor(on_path.path.points.clone(), opts.tolerance);
-        let geom = Geometry::new(&planned.path, &q, &cart, &limits.joint, opts.profile, opts.j_max)?;
+        let mut limits = opts.limits(robot).with_corridor(on_path.path.points.clone(), opts.tolerance);
+        // The orientations the tool keeps: the pose path's, or on a 6- or 7-joint arm the one
+        // held from point 0. The paper arm's follows from its position: nothing to hold.
+        let kept = match planned_rot {
+            Some(r) => Some(r),
+            None if robot.holds_orientation(&opts.ik) => {
+                let r0 = UnitQuaternion::from_matrix(&robot.fk_rotation(&q[..robot.dof()])?);
+                Some(vec![r0; on_path.path.n_points()])
+            }
+            None => None,
+        };
+        if let Some(r) = kept {
+            limits = limits.with_orientation(on_path.path.points.clone(), r, opts.orientation_tolerance);
+        }
+        let (q_timed, joint_timed) = with_turning(&q, robot, &limits.joint, opts)?;
+        let geom = Geometry::new(&planned.path, &q_timed, &cart, &joint_timed, opts.profile, opts.j_max)?;
         // A fit outside the tolerance will be planned again with shorter pieces: no repair.
         let last = round == MAX_TOLERANCE_ROUNDS;
         let fitted = fit_with_local_repair(&geom, &q, robot, &cart, &limits, opts.max_repair_rounds, last, |cert| {
             range_between_points(cert, &planned, &limits.joint)?;
-            let outside = cert.max_ratio[LimitKind::PathDeviation as usize] > 1.0;
+            let outside = LimitKind::ALL.iter().any(|k| k.is_tolerance() && cert.max_ratio[*k as usize] > 1.0);
             Ok(if outside && !last { Check::Stop } else { Check::Repair })
         })?;
         let (spline, cert, scale) = global_time_scale(&fitted, robot)?;
-        let outside: Vec<&Peak> = cert.violations.iter().filter(|pk| pk.kind == LimitKind::PathDeviation).collect();
+        let outside: Vec<&Peak> = cert.violations.iter().filter(|pk| pk.kind.is_tolerance()).collect();
         if outside.is_empty() {
             let parts = TrajectoryParts {
                 robot: robot.clone(),
@@ -82,13 +124,15 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
         if round == MAX_TOLERANCE_ROUNDS {
             let worst = outside.iter().max_by(|a, b| a.ratio.total_cmp(&b.ratio)).expect("not empty");
             let i = planned.input_at(worst.span);
+            let (what, tol, off) = match worst.kind {
+                LimitKind::PathDeviation => ("path tolerance", format!("{} mm", opts.tolerance), format!("passes {:.3e} mm from the path", worst.ratio * opts.tolerance)),
+                _ => ("orientation tolerance", format!("{} rad", opts.orientation_tolerance), format!("turns {:.3e} rad from the path's orientation", worst.ratio * opts.orientation_tolerance)),
+            };
             return Err(PlanError::invalid_at(
                 i,
                 format!(
-                    "the path tolerance {} mm cannot be met between points {i} and {}: the tool passes {:.3e} mm from the path after {round} re-plans with shorter pieces",
-                    opts.tolerance,
+                    "the {what} {tol} cannot be met between points {i} and {}: the tool {off} after {round} re-plans with shorter pieces",
                     planned.input_after_span(worst.span),
-                    worst.ratio * opts.tolerance
                 ),
             ));
         }
@@ -133,11 +177,27 @@ fn smoothed(on_path: &PlannedPath, points: &[Point], tighten: &[f64], opts: &Pla
     Ok(Some(PlannedPath { path: moved, input_to_planned: on_path.input_to_planned.clone(), planned_to_input: on_path.planned_to_input.clone() }))
 }
 
-/// Stage 3 on the planned points (row-major `n × p`). A linear point that fails is reported at
-/// the input point before it: the input points alone say which input point is at fault, and if
-/// none is, the straight segment between two of them leaves the workspace.
-fn joint_path(points: &[Point], planned: &PlannedPath, robot: &Robot, opts: &PlanOptions) -> Result<Vec<f64>> {
-    let e = match robot.ik_path(&planned.path.points, opts.q_start.as_deref(), &opts.ik) {
+/// Stage 3 on the planned points (row-major `n × p`), with the tool's orientation `aims[k]` at
+/// planned point `k` on a pose path (`rotations` the input points'). A linear point that fails
+/// is reported at the input point before it: the input points alone say which input point is
+/// at fault, and if none is, the straight segment between two of them leaves the workspace.
+fn joint_path(
+    points: &[Point],
+    rotations: Option<&[UnitQuaternion<f64>]>,
+    planned: &PlannedPath,
+    aims: Option<&[UnitQuaternion<f64>]>,
+    robot: &Robot,
+    opts: &PlanOptions,
+) -> Result<Vec<f64>> {
+    let seed = opts.q_start.as_deref();
+    let solve = |pts: &[Point], rot: Option<&[UnitQuaternion<f64>]>| match rot {
+        Some(r) => {
+            let m: Vec<Matrix3<f64>> = r.iter().map(|q| *q.to_rotation_matrix().matrix()).collect();
+            robot.ik_poses(pts, &m, seed, &opts.ik)
+        }
+        None => robot.ik_path(pts, seed, &opts.ik),
+    };
+    let e = match solve(&planned.path.points, aims) {
         Ok(q) => return Ok(q),
         Err(e) => e,
     };
@@ -145,7 +205,7 @@ fn joint_path(points: &[Point], planned: &PlannedPath, robot: &Robot, opts: &Pla
     if planned.is_input_point(k) {
         return Err(planned.at_input(e));
     }
-    robot.ik_path(points, opts.q_start.as_deref(), &opts.ik)?;
+    solve(points, rotations)?;
     Err(PlanError::UnreachablePoint {
         message: format!(
             "the straight segment from point {} to the next input point leaves the reachable workspace: its linear point {}",
@@ -154,6 +214,64 @@ fn joint_path(points: &[Point], planned: &PlannedPath, robot: &Robot, opts: &Pla
         ),
         index: planned.input_at(k),
     })
+}
+
+/// On an arm whose position fixes its orientation (the paper's, its pitch held; any chain of
+/// fewer than 6 joints), an input point whose asked orientation is further than the
+/// orientation tolerance from the one the arm takes there is `InvalidInput` at its index.
+fn check_orientations_taken(points: &[Point], aims: &[UnitQuaternion<f64>], robot: &Robot, opts: &PlanOptions) -> Result<()> {
+    let q = robot.ik_path(points, opts.q_start.as_deref(), &opts.ik)?;
+    for (i, (qi, aim)) in q.chunks_exact(robot.dof()).zip(aims).enumerate() {
+        let off = UnitQuaternion::from_matrix(&robot.fk_rotation(qi)?).angle_to(aim);
+        if off > opts.orientation_tolerance {
+            return Err(PlanError::invalid_at(
+                i,
+                format!(
+                    "point {i}'s orientation is {off:.6} rad from the one this {}-joint arm takes there (more than the orientation tolerance, {} rad): {}",
+                    robot.dof(),
+                    opts.orientation_tolerance,
+                    match robot.closed_form() {
+                        Some(_) => "the paper's arm holds its pitch and its position fixes its yaw; give its orientation, or the points alone",
+                        None => "it cannot turn the tool as the pose asks; give the points alone",
+                    }
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The joint path and limits the timing works on: with a tool angular speed or acceleration
+/// limit, one more coordinate, the angle the tool has turned so far (rad, from the planned
+/// points' orientations), limited by `w_max` and `alpha_max` as a joint is. The timing then
+/// caps the path speed by `w_max / |dtheta/ds|` and shares the acceleration with it.
+fn with_turning(q: &[f64], robot: &Robot, joint: &JointLimits, opts: &PlanOptions) -> Result<(Vec<f64>, JointLimits)> {
+    if opts.w_max.is_none() && opts.alpha_max.is_none() {
+        return Ok((q.to_vec(), joint.clone()));
+    }
+    let p = robot.dof();
+    let n = q.len() / p;
+    let mut out = Vec::with_capacity(n * (p + 1));
+    let mut theta = 0.0;
+    let mut prev: Option<UnitQuaternion<f64>> = None;
+    for qk in q.chunks_exact(p) {
+        let r = UnitQuaternion::from_matrix(&robot.fk_rotation(qk)?);
+        if let Some(pr) = prev {
+            theta += pr.angle_to(&r);
+        }
+        prev = Some(r);
+        out.extend_from_slice(qk);
+        out.push(theta);
+    }
+    let mut j = joint.clone();
+    j.range_lo.push(-f64::MAX);
+    j.range_hi.push(f64::MAX);
+    j.v_max.push(opts.w_max.unwrap_or(f64::INFINITY));
+    j.a_max.push(opts.alpha_max.unwrap_or(f64::INFINITY));
+    if let Some(jj) = &mut j.j_max {
+        jj.push(f64::INFINITY);
+    }
+    Ok((out, j))
 }
 
 /// A fit that leaves a joint range between two points is a `JointRange` error naming them:

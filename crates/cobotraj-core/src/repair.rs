@@ -65,7 +65,7 @@ pub fn fit_with_local_repair(
     check: impl Fn(&Certificate) -> Result<Check>,
 ) -> Result<Fitted> {
     let p = robot.dof();
-    let timed = geom.timing(cart, &limits.joint)?;
+    let timed = geom.timing(cart)?;
     // The factor on every segment's duration (the local time stretch).
     let mut stretch = vec![1.0f64; geom.n - 1];
     let mut rounds = Vec::new();

@@ -96,6 +96,9 @@ pub struct Geometry {
     pub joint_m: Vec<f64>,
     /// The caps of rules 2 and 3 on v², per point (mm²/s²).
     pub cap2: Vec<f64>,
+    /// The joint limits the geometry was built for (one more coordinate than the robot's
+    /// joints when the planner times the tool's turning as one).
+    pub joint: JointLimits,
 }
 
 /// The result of stage 4.
@@ -345,6 +348,7 @@ impl Geometry {
             joint_b,
             joint_m,
             cap2,
+            joint: joint.clone(),
         })
     }
 
@@ -382,7 +386,8 @@ impl Geometry {
     /// filter's window, segments a joint slowed down (Eq. 15) lower the caps at their ends to
     /// their mean speed (twice at most: the filter needs a speed profile that agrees with the
     /// times), and the times are the filtered law's.
-    pub fn timing(&self, cart: &CartesianLimits, joint: &JointLimits) -> Result<Timing> {
+    pub fn timing(&self, cart: &CartesianLimits) -> Result<Timing> {
+        let joint = &self.joint;
         let Some(tau) = self.tau else {
             let law = self.segments(cart, joint, &self.cap2);
             return Ok(Timing { times: cumulative(&law.dt)?, speeds: law.v, joint_bound_segments: law.joint_bound });
@@ -555,7 +560,7 @@ mod tests {
         let (poly, q, robot, cart) = reference();
         let g = Geometry::new(&poly, &q, &cart, robot.limits(), ProfileKind::Paper, None).unwrap();
         assert_eq!(g.corner.iter().filter(|&&c| c).count(), 2, "two sharp 90° corners");
-        let t = g.timing(&cart, robot.limits()).unwrap();
+        let t = g.timing(&cart).unwrap();
         let total = *t.times.last().unwrap();
         // docs/research/timing-prototype/final.py, variant B: 17.7791 s; rule 1 leaving out the
         // path spline's ringing next to the two right angles (`RINGING_K`) takes 0.014 s off,
@@ -571,12 +576,12 @@ mod tests {
     fn lowering_caps_only_slows_down() {
         let (poly, q, robot, cart) = reference();
         let g = Geometry::new(&poly, &q, &cart, robot.limits(), ProfileKind::Paper, None).unwrap();
-        let base = g.timing(&cart, robot.limits()).unwrap();
+        let base = g.timing(&cart).unwrap();
         let mut lowered = g.clone();
         for c in lowered.cap2[300..320].iter_mut() {
             *c *= 0.5;
         }
-        let slower = lowered.timing(&cart, robot.limits()).unwrap();
+        let slower = lowered.timing(&cart).unwrap();
         for (a, b) in base.times.windows(2).zip(slower.times.windows(2)) {
             assert!(b[1] - b[0] >= (a[1] - a[0]) * (1.0 - 1e-12));
         }

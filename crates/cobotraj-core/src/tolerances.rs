@@ -370,6 +370,19 @@ pub const DEFAULT_TOLERANCE_MM: f64 = 0.1;
 /// a few merge distances long.
 pub const TOLERANCE_RANGE: std::ops::RangeInclusive<f64> = 1e-4..=1e3;
 
+/// Default orientation tolerance (rad, 0.057°): the tool's orientation stays this close to the
+/// path's on a pose path, and to the held one on a position path of a 6- or 7-joint arm.
+pub const DEFAULT_ORIENTATION_TOLERANCE_RAD: f64 = 1e-3;
+
+/// The orientation tolerances a plan accepts (rad): from well below the IK's tolerance's
+/// reach of the fit (1e-6) to a quarter turn.
+pub const ORIENTATION_TOLERANCE_RANGE: std::ops::RangeInclusive<f64> = 1e-6..=1.6;
+
+/// How far from 1 a quaternion's norm, and a rotation matrix from orthonormal, may be (the
+/// rounding of a float32 source or a 6-digit file): within it they are normalised, beyond it
+/// refused.
+pub const QUAT_NORM_TOL: f64 = 1e-6;
+
 /// How far the quintic fit rounds a vertex, per mm of the pieces next to it and per rad of
 /// its turn (dimensionless): measured on Cartesian and joint fits through a single vertex,
 /// 0.09 at uniform speed, and 0.22 on an arc of chords (their sagitta, 1/8, and the fit's bulge

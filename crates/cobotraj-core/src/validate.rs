@@ -26,14 +26,16 @@
 pub use crate::checks::{Problem, ProblemKind};
 
 use crate::checks::Found;
-use crate::error::Result;
+use crate::error::{PlanError, Result};
+use crate::orientation::{check_quaternions, Quat};
+use nalgebra::UnitQuaternion;
 use crate::kinematics::Robot;
 use crate::options::PlanOptions;
-use crate::path::{count_planned_points, point_error, scan_points, Point};
+use crate::path::{count_planned_points, distance, point_error, scan_points, Point};
 use crate::profile::ProfileKind;
 use crate::subdivide::{end_piece, tolerance_piece};
 use crate::tolerances::{
-    DUPLICATE_MM, GRADE_RATIO, LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, PAIR_PIECE_SHARE,
+    DUPLICATE_MM, GRADE_RATIO, LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, ORIENTATION_TOLERANCE_RANGE, PAIR_PIECE_SHARE,
     RANGE_SLACK_RAD, ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM, TOLERANCE_RANGE,
 };
 
@@ -63,6 +65,46 @@ pub fn ik_problems(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Vec<P
         Ok(errors) => errors.into_iter().map(|e| Problem { kind: ProblemKind::of(&e), error: e }).collect(),
         Err(e) => vec![Problem { kind: ProblemKind::Argument, error: e }],
     }
+}
+
+/// The orientations of a pose path, after [`validate`] passed its points: one quaternion
+/// `[x, y, z, w]` per point, finite and of unit norm (normalised, signs made continuous); a
+/// point that repeats the position before it keeps its orientation (a turn in place has no
+/// distance to happen along); point 0's orientation within the orientation tolerance of where
+/// `q_start` turns the tool. Errors name the point.
+pub fn validate_orientations(points: &[Point], quats: &[Quat], robot: &Robot, opts: &PlanOptions) -> Result<Vec<UnitQuaternion<f64>>> {
+    if quats.len() != points.len() {
+        return Err(PlanError::invalid(format!("{} orientations for {} points: give one per point", quats.len(), points.len())));
+    }
+    let rot = check_quaternions(quats)?;
+    let tol = opts.orientation_tolerance;
+    let mut last = 0;
+    for i in 1..points.len() {
+        if distance(&points[last], &points[i]) > DUPLICATE_MM {
+            last = i;
+            continue;
+        }
+        let off = rot[last].angle_to(&rot[i]);
+        if off > tol {
+            return Err(PlanError::invalid_at(
+                i,
+                format!(
+                    "point {i} repeats point {last}'s position (within {DUPLICATE_MM} mm) but turns the tool by {off:.6} rad (more than the orientation tolerance, {tol} rad): a turn in place has no path to be timed along; give it a distance, or one orientation"
+                ),
+            ));
+        }
+    }
+    if let Some(q) = &opts.q_start {
+        let at = UnitQuaternion::from_matrix(&robot.fk_rotation(q)?);
+        let off = at.angle_to(&rot[0]);
+        if off > tol {
+            return Err(PlanError::invalid_at(
+                0,
+                format!("point 0's orientation is {off:.6} rad from where q_start turns the tool: more than the orientation tolerance, {tol} rad"),
+            ));
+        }
+    }
+    Ok(rot)
 }
 
 fn scan_request(points: &[Point], robot: &Robot, opts: &PlanOptions, found: &mut Found) {
@@ -141,6 +183,13 @@ fn scan_options(opts: &PlanOptions, dof: usize, found: &mut Found) -> bool {
         found.limit(None, "l_step", l, "mm", &(MIN_L_STEP_MM..=f64::MAX));
     }
     found.limit(None, "tolerance", opts.tolerance, "mm", &TOLERANCE_RANGE);
+    found.limit(None, "orientation_tolerance", opts.orientation_tolerance, "rad", &ORIENTATION_TOLERANCE_RANGE);
+    if let Some(w) = opts.w_max {
+        found.limit(None, "w_max", w, "rad/s", &LIMIT_RANGE);
+    }
+    if let Some(a) = opts.alpha_max {
+        found.limit(None, "alpha_max", a, "rad/s²", &LIMIT_RANGE);
+    }
     if opts.profile == ProfileKind::JerkLimited && opts.j_max.is_none() {
         found.invalid(ProblemKind::Argument, None, "profile 'jerk_limited' needs the tool jerk limit j_max (mm/s³)".to_string());
     }

@@ -66,6 +66,37 @@ pub fn points(a: &PyReadonlyArray2<'_, f64>) -> Result<Vec<Point>> {
 }
 
 /// An (N, p) float64 array as a flat row-major vector and its column count.
+/// A pose path's orientations as the caller gave them.
+pub enum Orientations {
+    /// `[x, y, z, w]` per point.
+    Quaternions(Vec<[f64; 4]>),
+    /// Row-major 3 × 3 rotation matrices per point.
+    Matrices(Vec<[f64; 9]>),
+}
+
+/// The orientations of a pose path from `(N, 4)` quaternions or `(N, 9)` matrices (one of
+/// them; checked for shape here, for values in the core).
+pub fn orientations(quaternions: Option<&PyReadonlyArray2<'_, f64>>, rotations: Option<&PyReadonlyArray2<'_, f64>>) -> Result<Option<Orientations>> {
+    match (quaternions, rotations) {
+        (Some(_), Some(_)) => Err(invalid("give quaternions or rotations, not both")),
+        (Some(q), None) => {
+            let (v, cols) = flat(q);
+            if cols != 4 {
+                return Err(invalid(format!("quaternions must have shape (N, 4) (x, y, z, w), got {cols} columns")));
+            }
+            Ok(Some(Orientations::Quaternions(v.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect())))
+        }
+        (None, Some(r)) => {
+            let (v, cols) = flat(r);
+            if cols != 9 {
+                return Err(invalid(format!("rotations must have shape (N, 9) (row-major 3 x 3), got {cols} columns")));
+            }
+            Ok(Some(Orientations::Matrices(v.chunks_exact(9).map(|c| std::array::from_fn(|k| c[k])).collect())))
+        }
+        (None, None) => Ok(None),
+    }
+}
+
 pub fn flat(a: &PyReadonlyArray2<'_, f64>) -> (Vec<f64>, usize) {
     (c_order(a).into_owned(), a.as_array().ncols())
 }

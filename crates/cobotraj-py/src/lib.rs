@@ -12,7 +12,7 @@ mod robot;
 mod spline;
 mod validate;
 
-use cobotraj_core::tolerances::{DEFAULT_TOLERANCE_MM, MAX_REPAIR_ROUNDS, MAX_REPORT_SAMPLES, SMOOTH_SHARE};
+use cobotraj_core::tolerances::{DEFAULT_ORIENTATION_TOLERANCE_RAD, DEFAULT_TOLERANCE_MM, MAX_REPAIR_ROUNDS, MAX_REPORT_SAMPLES, SMOOTH_SHARE};
 use pyo3::prelude::*;
 
 #[pymodule]
@@ -22,6 +22,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_REPORT_SAMPLES", MAX_REPORT_SAMPLES)?;
     m.add("MAX_REPAIR_ROUNDS", MAX_REPAIR_ROUNDS)?;
     m.add("DEFAULT_TOLERANCE_MM", DEFAULT_TOLERANCE_MM)?;
+    m.add("DEFAULT_ORIENTATION_TOLERANCE_RAD", DEFAULT_ORIENTATION_TOLERANCE_RAD)?;
     m.add("SMOOTH_SHARE", SMOOTH_SHARE)?;
     m.add_function(wrap_pyfunction!(convert::real_array, m)?)?;
     m.add_function(wrap_pyfunction!(cartesian::lookahead, m)?)?;
@@ -37,6 +38,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<options::PlanOptions>()?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(plan::trajectory_from_parts, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::quaternions_from_matrices_py, m)?)?;
     m.add_class::<plan::TrajectoryCore>()?;
     m.add_function(wrap_pyfunction!(batch::plan_batch, m)?)?;
     m.add_function(wrap_pyfunction!(validate::validate, m)?)?;

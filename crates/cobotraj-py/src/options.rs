@@ -17,7 +17,7 @@ pub struct PlanOptions {
 #[pymethods]
 impl PlanOptions {
     #[new]
-    #[pyo3(signature = (v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, max_repair_rounds, allow_singular, q_start = None))]
+    #[pyo3(signature = (v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, max_repair_rounds, allow_singular, q_start = None, w_max = None, alpha_max = None, orientation_tolerance = cobotraj_core::tolerances::DEFAULT_ORIENTATION_TOLERANCE_RAD))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         v_max: f64,
@@ -30,6 +30,9 @@ impl PlanOptions {
         max_repair_rounds: usize,
         allow_singular: bool,
         q_start: Option<Vec<f64>>,
+        w_max: Option<f64>,
+        alpha_max: Option<f64>,
+        orientation_tolerance: f64,
     ) -> PyResult<Self> {
         let mut inner = CoreOptions::new(v_max, a_max);
         inner.j_max = j_max;
@@ -40,14 +43,17 @@ impl PlanOptions {
         inner.max_repair_rounds = max_repair_rounds;
         inner.ik.allow_singular = allow_singular;
         inner.q_start = q_start;
+        inner.w_max = w_max;
+        inner.alpha_max = alpha_max;
+        inner.orientation_tolerance = orientation_tolerance;
         Ok(PlanOptions { inner })
     }
 
     fn __repr__(&self) -> String {
         let o = &self.inner;
         format!(
-            "PlanOptions(v_max={}, a_max={}, j_max={:?}, joint_j_max={:?}, l_step={:?}, tolerance={}, profile={:?}, max_repair_rounds={}, allow_singular={}, q_start={:?})",
-            o.v_max, o.a_max, o.j_max, o.joint_j_max, o.l_step, o.tolerance, o.profile.name(), o.max_repair_rounds, o.ik.allow_singular, o.q_start
+            "PlanOptions(v_max={}, a_max={}, j_max={:?}, joint_j_max={:?}, l_step={:?}, tolerance={}, profile={:?}, max_repair_rounds={}, allow_singular={}, q_start={:?}, w_max={:?}, alpha_max={:?}, orientation_tolerance={})",
+            o.v_max, o.a_max, o.j_max, o.joint_j_max, o.l_step, o.tolerance, o.profile.name(), o.max_repair_rounds, o.ik.allow_singular, o.q_start, o.w_max, o.alpha_max, o.orientation_tolerance
         )
     }
 }

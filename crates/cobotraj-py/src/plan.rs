@@ -9,7 +9,8 @@ use cobotraj_core::bspline::QuinticSpline;
 use cobotraj_core::certify::{Certificate, LimitKind, Limits, Peak, N_LIMIT_KINDS};
 use cobotraj_core::error::PlanError;
 use cobotraj_core::path::Polyline;
-use cobotraj_core::planner::plan as core_plan;
+use cobotraj_core::orientation::{check_quaternions, quaternions_from_matrices};
+use cobotraj_core::planner::{plan as core_plan, plan_poses};
 use cobotraj_core::tolerances::ENCLOSURE_ROUNDING;
 use cobotraj_core::trajectory::{RepairRound, Report, Trajectory, TrajectoryParts};
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
@@ -133,6 +134,21 @@ impl TrajectoryCore {
         let l = self.inner.limits();
         (l.tool_v_max, l.tool_a_max, l.tool_j_max, l.corridor.as_ref().map(|c| c.tolerance))
     }
+    /// Tool angular speed and acceleration limits and the orientation tolerance it was
+    /// certified against (rad/s, rad/s², rad).
+    #[getter]
+    fn orientation_limits(&self) -> (Option<f64>, Option<f64>, Option<f64>) {
+        let l = self.inner.limits();
+        (l.tool_w_max, l.tool_alpha_max, l.orientation.as_ref().map(|o| o.tolerance))
+    }
+    /// The orientations the tool is held to at the corridor's points, quaternions
+    /// `[x, y, z, w]`; `None` if it is not held to any.
+    #[getter]
+    fn corridor_orientations<'py>(&self, py: Python<'py>) -> Result<Option<Bound<'py, PyArray2<f64>>>> {
+        let Some(o) = self.inner.limits().orientation.as_ref() else { return Ok(None) };
+        let flat: Vec<f64> = o.rotations.iter().flat_map(|q| [q.i, q.j, q.k, q.w]).collect();
+        Ok(Some(to2(py, flat, 4)?))
+    }
     #[getter]
     fn joint_bound_segments(&self) -> usize {
         self.inner.joint_bound_segments()
@@ -185,18 +201,52 @@ impl TrajectoryCore {
     }
 }
 
-/// plan(points, robot, options) -> TrajectoryCore
+/// plan(points, robot, options, quaternions=None, rotations=None) -> TrajectoryCore
+///
+/// A pose path gives the tool's orientation per point: `quaternions` (N, 4) `[x, y, z, w]`,
+/// or `rotations` (N, 9) row-major rotation matrices.
 #[pyfunction]
-pub fn plan(py: Python<'_>, points: PyReadonlyArray2<'_, f64>, robot: &RobotCore, options: &PlanOptions) -> Result<TrajectoryCore> {
+#[pyo3(signature = (points, robot, options, quaternions = None, rotations = None))]
+pub fn plan(
+    py: Python<'_>,
+    points: PyReadonlyArray2<'_, f64>,
+    robot: &RobotCore,
+    options: &PlanOptions,
+    quaternions: Option<PyReadonlyArray2<'_, f64>>,
+    rotations: Option<PyReadonlyArray2<'_, f64>>,
+) -> Result<TrajectoryCore> {
     let pts = convert::points(&points)?;
-    let inner = run(py, || core_plan(&pts, &robot.inner, &options.inner))?;
+    let quats = convert::orientations(quaternions.as_ref(), rotations.as_ref())?;
+    let inner = run(py, || match quats {
+        Some(q) => {
+            let q = match q {
+                convert::Orientations::Quaternions(q) => q,
+                convert::Orientations::Matrices(m) => quaternions_from_matrices(&m)?,
+            };
+            plan_poses(&pts, &q, &robot.inner, &options.inner)
+        }
+        None => core_plan(&pts, &robot.inner, &options.inner),
+    })?;
     Ok(TrajectoryCore { inner })
+}
+
+/// quaternions_from_matrices(rotations (N, 9)) -> (N, 4): row-major rotation matrices as
+/// quaternions `[x, y, z, w]`; `InvalidInput` naming the first that is not a rotation.
+#[pyfunction]
+#[pyo3(name = "quaternions_from_matrices")]
+pub fn quaternions_from_matrices_py<'py>(py: Python<'py>, rotations: PyReadonlyArray2<'py, f64>) -> Result<Bound<'py, PyArray2<f64>>> {
+    let m = match convert::orientations(None, Some(&rotations))? {
+        Some(convert::Orientations::Matrices(m)) => m,
+        _ => return Err(invalid("rotations must have shape (N, 9)")),
+    };
+    let q = quaternions_from_matrices(&m)?;
+    to2(py, q.into_iter().flatten().collect(), 4)
 }
 
 /// Rebuild a trajectory from its pickled parts. The parts are checked now; the certificate is
 /// not in the pickle (a tampered one cannot carry a false one) but computed again on first use.
 #[pyfunction]
-#[pyo3(signature = (robot, knots, control_points, tool_limits, joint_j_max, planned_points, input_to_planned, lookahead_speeds, time_scale, rounds, joint_bound_segments, corridor_points))]
+#[pyo3(signature = (robot, knots, control_points, tool_limits, joint_j_max, planned_points, input_to_planned, lookahead_speeds, time_scale, rounds, joint_bound_segments, corridor_points, orientation_limits = None, corridor_orientations = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn trajectory_from_parts(
     py: Python<'_>,
@@ -212,10 +262,16 @@ pub fn trajectory_from_parts(
     rounds: Vec<(f64, f64, usize)>,
     joint_bound_segments: usize,
     corridor_points: PyReadonlyArray2<'_, f64>,
+    orientation_limits: Option<(Option<f64>, Option<f64>, Option<f64>)>,
+    corridor_orientations: Option<PyReadonlyArray2<'_, f64>>,
 ) -> Result<TrajectoryCore> {
     let (cps, cols) = convert::flat(&control_points);
     let pts = convert::points(&planned_points)?;
     let corridor = convert::points(&corridor_points)?;
+    let kept = match convert::orientations(corridor_orientations.as_ref(), None)? {
+        Some(convert::Orientations::Quaternions(q)) => Some(check_quaternions(&q)?),
+        _ => None,
+    };
     let robot = robot.inner.clone();
     let inner = run(py, move || {
         let spline = QuinticSpline::from_parts(knots, cps, cols)?;
@@ -225,7 +281,14 @@ pub fn trajectory_from_parts(
             if corridor.len() != path.n_points() {
                 return Err(PlanError::invalid("inconsistent trajectory parts: corridor and planned points differ in count"));
             }
-            limits = limits.with_corridor(corridor, tol);
+            limits = limits.with_corridor(corridor.clone(), tol);
+        }
+        let orientation_limits = orientation_limits.unwrap_or((None, None, None));
+        limits = limits.with_angular(orientation_limits.0, orientation_limits.1);
+        match (orientation_limits.2, kept) {
+            (Some(tol), Some(r)) if r.len() == corridor.len() => limits = limits.with_orientation(corridor, r, tol),
+            (None, None) => {}
+            _ => return Err(PlanError::invalid("inconsistent trajectory parts: the orientation tolerance and the corridor's orientations")),
         }
         let rounds = rounds.into_iter().map(|(duration, worst_ratio, violations)| RepairRound { duration, worst_ratio, violations }).collect();
         Trajectory::from_parts(TrajectoryParts { robot, limits, spline, time_scale, path, input_to_planned, lookahead_speeds, rounds, joint_bound_segments })

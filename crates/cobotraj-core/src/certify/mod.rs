@@ -55,6 +55,7 @@ use crate::bspline::QuinticSpline;
 use crate::error::{PlanError, Result};
 use crate::kinematics::{JointLimits, Robot};
 use crate::path::{deviation_near, Point};
+use nalgebra::UnitQuaternion;
 use std::sync::Arc;
 use joint::joint_pass;
 use rayon::prelude::*;
@@ -75,10 +76,17 @@ pub enum LimitKind {
     ToolJerk,
     /// The tool's distance from the path polyline against the path tolerance.
     PathDeviation,
+    /// The norm of the tool's angular velocity, rad/s.
+    ToolAngularSpeed,
+    /// The norm of the tool's angular acceleration, rad/s².
+    ToolAngularAcceleration,
+    /// The angle (rad) between the tool's orientation and the path's, against the orientation
+    /// tolerance.
+    OrientationDeviation,
 }
 
 /// Number of [`LimitKind`]s: the length of [`Certificate::max_ratio`] and [`Certificate::worst`].
-pub const N_LIMIT_KINDS: usize = 8;
+pub const N_LIMIT_KINDS: usize = 11;
 
 impl LimitKind {
     /// Every kind, in index order (`kind as usize`).
@@ -91,6 +99,9 @@ impl LimitKind {
         LimitKind::ToolAcceleration,
         LimitKind::ToolJerk,
         LimitKind::PathDeviation,
+        LimitKind::ToolAngularSpeed,
+        LimitKind::ToolAngularAcceleration,
+        LimitKind::OrientationDeviation,
     ];
 
     /// The snake-case name (`"joint_range"`, .. , `"tool_jerk"`), as reports and Python use it.
@@ -104,12 +115,21 @@ impl LimitKind {
             LimitKind::ToolAcceleration => "tool_acceleration",
             LimitKind::ToolJerk => "tool_jerk",
             LimitKind::PathDeviation => "path_deviation",
+            LimitKind::ToolAngularSpeed => "tool_angular_speed",
+            LimitKind::ToolAngularAcceleration => "tool_angular_acceleration",
+            LimitKind::OrientationDeviation => "orientation_deviation",
         }
     }
 
     /// A limit of the tool (enclosed) rather than of a joint (exact).
     pub fn is_tool(&self) -> bool {
-        matches!(self, LimitKind::ToolSpeed | LimitKind::ToolAcceleration | LimitKind::ToolJerk | LimitKind::PathDeviation)
+        !matches!(self, LimitKind::JointRange | LimitKind::JointVelocity | LimitKind::JointAcceleration | LimitKind::JointJerk)
+    }
+
+    /// A tolerance on where the tool goes (the path's or the orientation's), which shorter
+    /// pieces meet rather than time.
+    pub fn is_tolerance(&self) -> bool {
+        matches!(self, LimitKind::PathDeviation | LimitKind::OrientationDeviation)
     }
 
     /// The power of the time scale that divides this limit's ratio when the time axis is
@@ -118,17 +138,18 @@ impl LimitKind {
     /// `1/s`, `J q̈ + J̇ q̇` as `1/s²`.
     pub fn time_order(&self) -> i32 {
         match self {
-            LimitKind::JointRange | LimitKind::PathDeviation => 0,
-            LimitKind::JointVelocity | LimitKind::ToolSpeed => 1,
-            LimitKind::JointAcceleration | LimitKind::ToolAcceleration => 2,
+            LimitKind::JointRange | LimitKind::PathDeviation | LimitKind::OrientationDeviation => 0,
+            LimitKind::JointVelocity | LimitKind::ToolSpeed | LimitKind::ToolAngularSpeed => 1,
+            LimitKind::JointAcceleration | LimitKind::ToolAcceleration | LimitKind::ToolAngularAcceleration => 2,
             LimitKind::JointJerk | LimitKind::ToolJerk => 3,
         }
     }
 }
 
 /// Joint limits (range rad, velocity rad/s, acceleration rad/s², optional jerk rad/s³ from
-/// `joint.j_max`) and tool limits: speed mm/s, acceleration mm/s², optional jerk mm/s³, and
-/// optionally the corridor around the path the tool must stay in. A tool limit of
+/// `joint.j_max`) and tool limits: speed mm/s, acceleration mm/s², optional jerk mm/s³,
+/// optional angular speed rad/s and angular acceleration rad/s², and optionally the corridor
+/// around the path the tool must stay in and the orientations it must keep. A tool limit of
 /// `f64::INFINITY` means none (its ratio is then 0).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Limits {
@@ -136,7 +157,24 @@ pub struct Limits {
     pub tool_v_max: f64,
     pub tool_a_max: f64,
     pub tool_j_max: Option<f64>,
+    pub tool_w_max: Option<f64>,
+    pub tool_alpha_max: Option<f64>,
     pub corridor: Option<Arc<Corridor>>,
+    pub orientation: Option<Arc<OrientationCorridor>>,
+}
+
+/// The orientation tolerance: the tool's orientation stays within `tolerance` (rad) of the
+/// path's, which turns from `rotations[k]` to `rotations[k + 1]` along segment `k` of the
+/// polyline `points` (mm) on the geodesic (slerp) in proportion to the distance along it
+/// ([`crate::orientation`]). A sample of span `k` is measured against the orientation of
+/// segment `k` at its position's projection onto the segment (clamped to the segment): an
+/// orientation on the path's, so the angle to it bounds the distance from the path's
+/// orientations from above.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OrientationCorridor {
+    pub points: Vec<Point>,
+    pub rotations: Vec<UnitQuaternion<f64>>,
+    pub tolerance: f64,
 }
 
 /// The path tolerance: the tool stays within `tolerance` (mm) of the polyline through `points`
@@ -164,7 +202,27 @@ impl Limits {
     /// their jerk limits if given, and the tool's speed (mm/s), acceleration (mm/s²) and jerk
     /// (mm/s³) limits.
     pub fn new(robot: &Robot, joint_j_max: Option<&[f64]>, tool_v_max: f64, tool_a_max: f64, tool_j_max: Option<f64>) -> Limits {
-        Limits { joint: robot.limits().with_jerk(joint_j_max), tool_v_max, tool_a_max, tool_j_max, corridor: None }
+        Limits {
+            joint: robot.limits().with_jerk(joint_j_max),
+            tool_v_max,
+            tool_a_max,
+            tool_j_max,
+            tool_w_max: None,
+            tool_alpha_max: None,
+            corridor: None,
+            orientation: None,
+        }
+    }
+
+    /// These limits with the tool's angular speed (rad/s) and acceleration (rad/s²) limited.
+    pub fn with_angular(self, w_max: Option<f64>, alpha_max: Option<f64>) -> Limits {
+        Limits { tool_w_max: w_max, tool_alpha_max: alpha_max, ..self }
+    }
+
+    /// These limits with the tool held within `tolerance` (rad) of the orientations
+    /// `rotations`, one per point of the polyline `points` (mm).
+    pub fn with_orientation(self, points: Vec<Point>, rotations: Vec<UnitQuaternion<f64>>, tolerance: f64) -> Limits {
+        Limits { orientation: Some(Arc::new(OrientationCorridor { points, rotations, tolerance })), ..self }
     }
 
     /// These limits with the tool held within `tolerance` (mm) of the polyline `points`.
@@ -268,7 +326,22 @@ pub fn check_certifiable(spline: &QuinticSpline, time_scale: f64, robot: &Robot,
         ("tool_v_max", Some(limits.tool_v_max)),
         ("tool_a_max", Some(limits.tool_a_max)),
         ("tool_j_max", limits.tool_j_max),
+        ("w_max", limits.tool_w_max),
+        ("alpha_max", limits.tool_alpha_max),
     ];
+    if let Some(o) = &limits.orientation {
+        if !(o.tolerance.is_finite() && o.tolerance > 0.0) {
+            return Err(PlanError::invalid(format!("the orientation tolerance must be a finite number > 0 (rad), got {}", o.tolerance)));
+        }
+        if o.points.len() != spline.n_spans() + 1 || o.rotations.len() != o.points.len() {
+            return Err(PlanError::invalid(format!(
+                "the orientation corridor has {} points and {} orientations, the spline {} spans",
+                o.points.len(),
+                o.rotations.len(),
+                spline.n_spans()
+            )));
+        }
+    }
     if let Some(c) = &limits.corridor {
         if !(c.tolerance.is_finite() && c.tolerance > 0.0) {
             return Err(PlanError::invalid(format!("the path tolerance must be a finite number > 0 (mm), got {}", c.tolerance)));

@@ -11,7 +11,7 @@ use super::*;
 use crate::bspline::{fit_quintic, fit_quintic_at_rest};
 use crate::cartesian::CartesianPlan;
 use crate::lookahead::CartesianLimits;
-use crate::kinematics::MAX_DOF;
+use crate::kinematics::{JET_LEN, MAX_DOF};
 use crate::path::{reference_path, Point, Polyline};
 use crate::tolerances::{ENCLOSURE_GAP, ENCLOSURE_TIGHT_FROM, RANGE_SLACK_RAD};
 
@@ -52,7 +52,10 @@ fn unit_limits(p: usize) -> Limits {
         tool_v_max: 1.0,
         tool_a_max: 1.0,
         tool_j_max: Some(1.0),
+        tool_w_max: Some(1.0),
+        tool_alpha_max: Some(1.0),
         corridor: None,
+        orientation: None,
     }
 }
 
@@ -68,8 +71,11 @@ fn with_corridor(limits: Limits, spline: &QuinticSpline) -> Limits {
     let b = spline.breakpoints();
     let mut q = vec![0.0; b.len() * spline.columns()];
     spline.eval_many_derivs(b, 0, &mut q).unwrap();
-    let pts = arm().fk_positions(&q).unwrap().into_iter().map(|x| [x[0] + 0.2, x[1], x[2]]).collect();
-    limits.with_corridor(pts, 1.0)
+    let pts: Vec<Point> = arm().fk_positions(&q).unwrap().into_iter().map(|x| [x[0] + 0.2, x[1], x[2]]).collect();
+    // The orientations at the breakpoints, turned by 0.01 rad about x.
+    let tilt = nalgebra::UnitQuaternion::from_euler_angles(0.01, 0.0, 0.0);
+    let rots = q.chunks_exact(spline.columns()).map(|qk| tilt * nalgebra::UnitQuaternion::from_matrix(&arm().fk_rotation(qk).unwrap())).collect();
+    limits.with_corridor(pts.clone(), 1.0).with_orientation(pts, rots, 0.1)
 }
 
 fn random_spline(rng: &mut Rng, n: usize) -> QuinticSpline {
@@ -111,7 +117,10 @@ fn exact_maxima(spline: &QuinticSpline) -> Vec<Peak> {
         tool_v_max: f64::INFINITY,
         tool_a_max: f64::INFINITY,
         tool_j_max: None,
+        tool_w_max: None,
+        tool_alpha_max: None,
         corridor: None,
+        orientation: None,
     };
     let c = certify(spline, 1.0, &arm(), &limits).unwrap();
     assert!(!c.ok);
@@ -283,13 +292,16 @@ fn tool_enclosures_are_never_below_a_100_khz_sampling() {
     let robot = arm();
     let mut cases: Vec<(QuinticSpline, f64, Limits)> = Vec::new();
     let (reference, _) = reference_spline();
-    let limits = Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: Some(2000.0), corridor: None };
+    let limits = Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: Some(2000.0), tool_w_max: None, tool_alpha_max: None, corridor: None, orientation: None };
     for s in [1.0, 1.37] {
         cases.push((reference.clone(), s, limits.clone()));
     }
     for _ in 0..4 {
         let spline = random_spline(&mut rng, 6);
-        let l = with_corridor(Limits { tool_v_max: 300.0, tool_a_max: 600.0, tool_j_max: Some(3000.0), ..unit_limits(4) }, &spline);
+        let l = Limits {
+            orientation: None,
+            ..with_corridor(Limits { tool_v_max: 300.0, tool_a_max: 600.0, tool_j_max: Some(3000.0), tool_w_max: None, tool_alpha_max: None, ..unit_limits(4) }, &spline)
+        };
         cases.push((spline, 1.5, l));
     }
     for (case, (spline, s, limits)) in cases.iter().enumerate() {
@@ -386,7 +398,7 @@ fn certify_reference_path_violates_at_sharp_corners() {
     let (spline, pts) = reference_spline();
     let robot = arm();
     let limits =
-        Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None, corridor: None };
+        Limits { joint: robot.limits().clone(), tool_v_max: 200.0, tool_a_max: 100.0, tool_j_max: None, tool_w_max: None, tool_alpha_max: None, corridor: None, orientation: None };
     let c = certify(&spline, 1.0, &robot, &limits).unwrap();
     assert!(!c.ok);
     let acc = ratio(&c, LimitKind::ToolAcceleration);
@@ -533,9 +545,10 @@ fn certify_in_parts_matches_serial() {
     // coarse and the test quick (the joints violate).
     let mut rng = Rng(11);
     let spline = random_spline(&mut rng, 2 * PARALLEL_MIN_SPANS + 5);
-    let far = Limits { tool_v_max: 1e6, tool_a_max: 1e6, tool_j_max: Some(1e6), ..unit_limits(4) };
-    let corridor = with_corridor(far.clone(), &spline).corridor.unwrap();
-    let limits = far.with_corridor(corridor.points.clone(), 1e6);
+    let far = Limits { tool_v_max: 1e6, tool_a_max: 1e6, tool_j_max: Some(1e6), tool_w_max: Some(1e6), tool_alpha_max: Some(1e6), ..unit_limits(4) };
+    let near = with_corridor(far.clone(), &spline);
+    let (corridor, orient) = (near.corridor.unwrap(), near.orientation.unwrap());
+    let limits = far.with_corridor(corridor.points.clone(), 1e6).with_orientation(orient.points.clone(), orient.rotations.clone(), 1e6);
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| certify(&spline, 1.0, &arm(), &limits).unwrap())
@@ -622,4 +635,131 @@ fn corridor_bounds_enclose_bezier_curves_past_vertices() {
         worst = worst.max((bound - 1e-3 * tol) / sampled);
     }
     eprintln!("corridor bound / sampled distance, worst: {worst:.4}");
+}
+
+/// A UR5 (published D-H) with a tool 120 mm out and tilted, so that every axis of the tool
+/// frame moves: the 6-joint arm of the angular enclosures' tests.
+fn ur5_with_tool() -> Robot {
+    use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let d = [89.159, 0.0, 0.0, 109.15, 94.65, 82.3];
+    let a = [0.0, -425.0, -392.25, 0.0, 0.0, 0.0];
+    let al = [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0];
+    let links: Vec<crate::kinematics::DhLink> = (0..6).map(|i| crate::kinematics::DhLink::new(d[i], a[i], al[i], 0.0)).collect();
+    let mut lim = joint_limits(6, 2.0 * PI, 3.0, 5.0, None);
+    lim.range_lo.iter_mut().for_each(|v| *v = -2.0 * PI);
+    lim.range_hi.iter_mut().for_each(|v| *v = 2.0 * PI);
+    let tool = Isometry3::from_parts(Translation3::new(10.0, -5.0, 120.0), UnitQuaternion::from_euler_angles(0.3, -0.2, 0.5));
+    Robot::from_dh(&links, crate::kinematics::Convention::Standard, lim, Isometry3::identity(), tool).unwrap()
+}
+
+fn random_spline_p(rng: &mut Rng, n: usize, p: usize, amp: f64) -> QuinticSpline {
+    let mut t = vec![0.0];
+    for _ in 1..n {
+        t.push(t[t.len() - 1] + 0.2 * 10f64.powf(rng.uniform()));
+    }
+    let q: Vec<f64> = (0..n * p).map(|_| amp * rng.signed()).collect();
+    let mut end = || (0..p).map(|_| amp * rng.signed()).collect::<Vec<f64>>();
+    let (v0, a0, v1, a1) = (end(), end(), end(), end());
+    fit_quintic(&t, &q, &v0, &a0, &v1, &a1).unwrap()
+}
+
+#[test]
+fn angular_jet_matches_the_jacobian_and_its_differences() {
+    let robot = ur5_with_tool();
+    let mut rng = Rng(0xA11E);
+    for _ in 0..20 {
+        let q: [[f64; JET_LEN]; 6] = std::array::from_fn(|_| std::array::from_fn(|_| rng.signed()));
+        let w = crate::kinematics::angular_jet(&robot.axes_jet(&q));
+        let at = |t: f64| -> nalgebra::Vector3<f64> {
+            // q(t) by its Taylor polynomial, w(t) = J_w(q(t)) q'(t).
+            let qt: Vec<f64> = q.iter().map(|j| j[0] + t * j[1] + t * t / 2.0 * j[2] + t * t * t / 6.0 * j[3] + t.powi(4) / 24.0 * j[4]).collect();
+            let qd: Vec<f64> = q.iter().map(|j| j[1] + t * j[2] + t * t / 2.0 * j[3] + t * t * t / 6.0 * j[4]).collect();
+            let jac = robot.jacobian(&qt).unwrap();
+            jac.fixed_rows::<3>(3) * nalgebra::DVector::from_vec(qd)
+        };
+        let h = 1e-4;
+        let (w0, wp, wm) = (at(0.0), at(h), at(-h));
+        let d1 = (wp - wm) / (2.0 * h);
+        let d2 = (wp - 2.0 * w0 + wm) / (h * h);
+        for r in 0..3 {
+            assert!((w[0][r] - w0[r]).abs() < 1e-9, "w {:?} vs {w0}", w[0]);
+            assert!((w[1][r] - d1[r]).abs() < 1e-6, "w' {:?} vs {d1}", w[1]);
+            assert!((w[2][r] - d2[r]).abs() < 1e-3, "w'' {:?} vs {d2}", w[2]);
+        }
+    }
+}
+
+/// The angular speed, angular acceleration and orientation deviation enclosures against a
+/// sampling every 70 µs (scaled time): w = J_w q' (the Jacobian, not the jets), w' by central
+/// differences of it at ±1 µs, the angle from the corridor's orientation at the projection by
+/// nalgebra's slerp.
+#[test]
+fn angular_enclosures_are_never_below_a_dense_sampling() {
+    use nalgebra::{DVector, UnitQuaternion};
+    let robot = ur5_with_tool();
+    let mut rng = Rng(0x0A1E_47ED);
+    for case in 0..4 {
+        let spline = random_spline_p(&mut rng, 6, 6, 0.6);
+        let s = 1.0 + 0.4 * case as f64;
+        let b = spline.breakpoints().to_vec();
+        let mut q = vec![0.0; b.len() * 6];
+        spline.eval_many_derivs(&b, 0, &mut q).unwrap();
+        let pts: Vec<Point> = robot.fk_positions(&q).unwrap().into_iter().map(|x| [x[0] + 0.3, x[1], x[2] - 0.2]).collect();
+        // The path's orientations: the spline's at the breakpoints, turned by up to 0.02 rad.
+        let rots: Vec<UnitQuaternion<f64>> = q
+            .chunks_exact(6)
+            .map(|qk| {
+                let tilt = UnitQuaternion::from_euler_angles(0.02 * rng.signed(), 0.02 * rng.signed(), 0.02 * rng.signed());
+                tilt * UnitQuaternion::from_matrix(&robot.fk_rotation(qk).unwrap())
+            })
+            .collect();
+        let limits = Limits::new(&robot, None, 1e4, 1e5, None)
+            .with_angular(Some(1.0), Some(1.0))
+            .with_corridor(pts.clone(), 1.0)
+            .with_orientation(pts.clone(), rots.clone(), 0.05);
+        let c = certify(&spline, s, &robot, &limits).unwrap();
+        let (t0, t1) = (spline.t_start(), spline.t_end());
+        let n = ((s * (t1 - t0)) * 1e5).ceil() as usize;
+        let h = 1e-6 / s;
+        let omega = |t: f64| -> nalgebra::Vector3<f64> {
+            let mut v = vec![0.0; 12];
+            spline.eval_many_derivs(&[t.clamp(t0, t1)], 1, &mut v).unwrap();
+            robot.jacobian(&v[..6]).unwrap().fixed_rows::<3>(3) * DVector::from_vec(v[6..].to_vec()) / s
+        };
+        let mut max = [0.0f64; 3];
+        // 100 kHz points, every 7th.
+        for i in (0..=n).step_by(7) {
+            let t = t0 + (t1 - t0) * (i as f64 / n as f64);
+            let w = omega(t);
+            max[0] = max[0].max(w.norm());
+            let (tp, tm) = ((t + h).min(t1), (t - h).max(t0));
+            max[1] = max[1].max(((omega(tp) - omega(tm)) / ((tp - tm) * s)).norm());
+            let mut qt = vec![0.0; 6];
+            spline.eval_many_derivs(&[t], 0, &mut qt).unwrap();
+            let x = robot.fk_position(&qt).unwrap();
+            let r = UnitQuaternion::from_matrix(&robot.fk_rotation(&qt).unwrap());
+            let k = b.partition_point(|&bt| bt <= t).saturating_sub(1).min(spline.n_spans() - 1);
+            let d = [pts[k + 1][0] - pts[k][0], pts[k + 1][1] - pts[k][1], pts[k + 1][2] - pts[k][2]];
+            let u = ((x[0] - pts[k][0]) * d[0] + (x[1] - pts[k][1]) * d[1] + (x[2] - pts[k][2]) * d[2]) / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            let g = rots[k].slerp(&rots[k + 1], u.clamp(0.0, 1.0));
+            max[2] = max[2].max(g.angle_to(&r));
+        }
+        let kinds = [LimitKind::ToolAngularSpeed, LimitKind::ToolAngularAcceleration, LimitKind::OrientationDeviation];
+        let lims = [1.0, 1.0, 0.05];
+        for (k, kind) in kinds.into_iter().enumerate() {
+            let (cert, sampled) = (ratio(&c, kind), max[k] / lims[k]);
+            let what = format!("case {case}, {}: certified {cert}, sampled {sampled}", kind.name());
+            eprintln!("{what}");
+            assert!(sampled <= cert * (1.0 + 1e-9), "{what}");
+            assert!(sampled > 0.0, "{what}");
+        }
+        // Tight where it matters: a certified ratio above 0.9 is within 2 % of the sampled one.
+        for (k, kind) in kinds.into_iter().enumerate().take(2) {
+            let cert = ratio(&c, kind);
+            if cert > ENCLOSURE_TIGHT_FROM {
+                assert!(max[k] / lims[k] >= 0.98 * cert, "case {case}, {}: {cert} vs {}", kind.name(), max[k] / lims[k]);
+            }
+        }
+    }
 }

@@ -28,7 +28,8 @@ use super::roots::horner;
 use super::{LimitKind, Limits, Peak, Tally, INV_FACT};
 use crate::bspline::QuinticSpline;
 use crate::error::{PlanError, Result};
-use crate::kinematics::{bell, PointJet, Robot, JET_LEN, MAX_DOF};
+use crate::kinematics::{angular_bound, angular_jet, bell, PointJet, Robot, JET_LEN, MAX_DOF};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use crate::path::{distance_to_segment_sq, Point};
 use crate::tolerances::{
     ENCLOSURE_ABS_GAP, ENCLOSURE_GAP, ENCLOSURE_REL_GAP, ENCLOSURE_ROUNDING, ENCLOSURE_TIGHT_FROM, MAX_BISECTIONS,
@@ -36,17 +37,27 @@ use crate::tolerances::{
 };
 
 /// The tool quantities, in this order everywhere: their limit kinds and time orders `k`
-/// (the quantity is `p^(k)`; the deviation is a distance of `p`).
-const KINDS: [(LimitKind, usize); 4] = [
+/// (the first three are `p^(k)`; the deviation is a distance of `p`; then the angular velocity
+/// `w` and its derivative, and the orientation's angle from the path's).
+const KINDS: [(LimitKind, usize); NQ] = [
     (LimitKind::ToolSpeed, 1),
     (LimitKind::ToolAcceleration, 2),
     (LimitKind::ToolJerk, 3),
     (LimitKind::PathDeviation, 0),
+    (LimitKind::ToolAngularSpeed, 1),
+    (LimitKind::ToolAngularAcceleration, 2),
+    (LimitKind::OrientationDeviation, 0),
 ];
+const NQ: usize = 7;
+/// Indices into [`KINDS`].
+const DEV: usize = 3;
+const W: usize = 4;
+const ALPHA: usize = 5;
+const ORIENT: usize = 6;
 
 /// `C(3, i) C(3, j) / C(6, i + j)`: the degree-6 Bernstein coefficients of `|B|²` for the
 /// cubic Bézier curve `B` with control points `P_0..P_3` are `sum_(i+j=k) W[i][j] P_i . P_j`.
-const W: [[f64; 4]; 4] = [
+const WB: [[f64; 4]; 4] = [
     [1.0, 0.5, 0.2, 0.05],
     [0.5, 0.6, 0.45, 0.2],
     [0.2, 0.45, 0.6, 0.5],
@@ -58,9 +69,49 @@ const W: [[f64; 4]; 4] = [
 struct Node {
     tau: f64,
     jet: PointJet,
-    /// The true values there: speed, acceleration, jerk norms, distance from the corridor
-    /// (spline time, mm; 0 for an inactive quantity).
-    value: [f64; 4],
+    /// The angular velocity and its first two derivatives (spline time; 0 unless an angular
+    /// quantity is certified).
+    omega: [[f64; 3]; 3],
+    /// The true values there: speed, acceleration, jerk norms, distance from the corridor,
+    /// angular speed and acceleration norms, angle from the path's orientation (spline time, mm,
+    /// rad; 0 for an inactive quantity).
+    value: [f64; NQ],
+}
+
+/// A span's piece of the orientation corridor: segment `k` from `p0` along `d`, and the
+/// geodesic `G(u) = exp(u w) start` of its orientations (`w` the rotation vector from the
+/// segment's first orientation to its last, in the base frame: `G`'s angular velocity per
+/// unit of `u`).
+struct OrientNear {
+    p0: [f64; 3],
+    d: [f64; 3],
+    inv_d2: f64,
+    start: UnitQuaternion<f64>,
+    w: Vector3<f64>,
+}
+
+impl OrientNear {
+    fn new(pts: &[Point], rot: &[UnitQuaternion<f64>], k: usize) -> Self {
+        let (a, b) = (pts[k], pts[k + 1]);
+        let d = sub(&b, &a);
+        OrientNear { p0: a, d, inv_d2: 1.0 / dot(&d, &d), start: rot[k], w: (rot[k + 1] * rot[k].inverse()).scaled_axis() }
+    }
+
+    /// `u` of the projection of `x` on the segment's line (1 at its end).
+    #[inline]
+    fn u(&self, x: &[f64; 3]) -> f64 {
+        dot(&self.d, &sub(x, &self.p0)) * self.inv_d2
+    }
+
+    /// The angle (rad) between the frame with axes `r` and the path's orientation at `x`'s
+    /// projection on the segment, clamped to it.
+    fn angle(&self, x: &[f64; 3], r: &Matrix3<f64>) -> f64 {
+        let g = UnitQuaternion::from_scaled_axis(self.w * self.u(x).clamp(0.0, 1.0)) * self.start;
+        let m = g.to_rotation_matrix().matrix().transpose() * r;
+        // M - M^T = 2 sin(angle) [n]x, trace = 1 + 2 cos(angle): atan2 stays exact near 0.
+        let v = Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]);
+        (0.5 * v.norm()).atan2(0.5 * (m.trace() - 1.0))
+    }
 }
 
 /// One quantity on one interval, as ratios to its limit: the upper bound, the larger of the two
@@ -88,12 +139,16 @@ pub(super) struct ToolPass<'a> {
     p: usize,
     s: f64,
     limits: &'a Limits,
-    /// Which of the quantities (speed, acceleration, jerk, deviation) are certified.
-    active: [bool; 4],
+    /// Which of the quantities ([`KINDS`]) are certified.
+    active: [bool; NQ],
+    /// An angular quantity is: the nodes need the jets of the tool's axes.
+    angular: bool,
     /// `1 / (s^k limit)`: a bound in the spline's time to a ratio.
-    inv: [f64; 4],
+    inv: [f64; NQ],
     /// The highest jet order the active quantities need (3, or 4 with the jerk).
     order: usize,
+    /// The current span's piece of the orientation corridor.
+    orient: Option<OrientNear>,
     /// [`Robot::reach_bound`] (mm).
     reach: f64,
     /// The intervals awaiting their bounds (ends and bisection depth), reused across spans.
@@ -109,6 +164,18 @@ impl<'a> ToolPass<'a> {
             limits.tool_a_max,
             limits.tool_j_max.unwrap_or(f64::INFINITY),
             limits.corridor.as_ref().map_or(f64::INFINITY, |c| c.tolerance),
+            limits.tool_w_max.unwrap_or(f64::INFINITY),
+            limits.tool_alpha_max.unwrap_or(f64::INFINITY),
+            limits.orientation.as_ref().map_or(f64::INFINITY, |c| c.tolerance),
+        ];
+        let active = [
+            true,
+            true,
+            with_jerk,
+            limits.corridor.is_some(),
+            limits.tool_w_max.is_some(),
+            limits.tool_alpha_max.is_some(),
+            limits.orientation.is_some(),
         ];
         ToolPass {
             robot,
@@ -116,9 +183,11 @@ impl<'a> ToolPass<'a> {
             p: spline.columns(),
             s,
             limits,
-            active: [true, true, with_jerk, limits.corridor.is_some()],
+            active,
+            angular: active[W] || active[ALPHA] || active[ORIENT],
             inv: std::array::from_fn(|q| 1.0 / (s.powi(KINDS[q].1 as i32) * limit[q])),
             order: if with_jerk { 4 } else { 3 },
+            orient: None,
             reach: robot.reach_bound(),
             stack: Vec::new(),
         }
@@ -149,13 +218,21 @@ impl<'a> ToolPass<'a> {
 
     /// One span of length `h` (spline time) with its joint polynomials and Bell bounds.
     fn span(&mut self, span: usize, h: f64, polys: &[[[f64; 6]; JET_LEN]], bell: &[f64; 8], tally: &mut Tally) -> Result<()> {
-        // The remainder constant of each quantity, R B_(k+4) (spline time). The span starts as
-        // one interval: bisection goes only where a bound matters.
-        let rem: [f64; 4] = std::array::from_fn(|q| self.reach * bell[KINDS[q].1 + 4]);
-        let mut best = [Best { ratio: f64::NEG_INFINITY, tau: 0.0 }; 4];
+        // The remainder constant of each quantity, R B_(k+4) for the tool point's (the
+        // deviation's R B_4: of p itself), the bound of |w^(k+3)| for the angular ones (spline
+        // time); the orientation's is made of these and R B_5. The span starts as one
+        // interval: bisection goes only where a bound matters.
+        let rem: [f64; NQ] = std::array::from_fn(|q| match q {
+            W => angular_bound(bell, 4),
+            ALPHA => angular_bound(bell, 5),
+            ORIENT => self.reach * bell[5],
+            _ => self.reach * bell[KINDS[q].1 + 4],
+        });
+        let mut best = [Best { ratio: f64::NEG_INFINITY, tau: 0.0 }; NQ];
         let mut jets = 2;
+        self.orient = self.limits.orientation.as_ref().filter(|_| self.active[ORIENT]).map(|o| OrientNear::new(&o.points, &o.rotations, span));
         // The segments the span may be near and their vertices' bisector planes, once per span.
-        let near = self.limits.corridor.as_ref().filter(|_| self.active[3]).map(|corridor| {
+        let near = self.limits.corridor.as_ref().filter(|_| self.active[DEV]).map(|corridor| {
             let pts = &corridor.points;
             let last = pts.len() - 2;
             let (lo, hi) = (span.min(last).saturating_sub(1), (span + 1).min(last));
@@ -210,24 +287,35 @@ impl<'a> ToolPass<'a> {
             }
         }
         let jet = self.robot.tool_jet(&q[..self.p], self.order);
-        let mut value = [0.0; 4];
+        let mut value = [0.0; NQ];
         for q in (0..3).filter(|&q| self.active[q]) {
             value[q] = norm(&jet[KINDS[q].1]);
         }
-        if let Some(c) = self.limits.corridor.as_ref().filter(|_| self.active[3]) {
-            value[3] = c.deviation(span, &jet[0]);
+        if let Some(c) = self.limits.corridor.as_ref().filter(|_| self.active[DEV]) {
+            value[DEV] = c.deviation(span, &jet[0]);
         }
-        Node { tau, jet, value }
+        let mut omega = [[0.0; 3]; 3];
+        if self.angular {
+            let axes = self.robot.axes_jet(&q[..self.p]);
+            omega = angular_jet(&axes);
+            value[W] = norm(&omega[0]);
+            value[ALPHA] = norm(&omega[1]);
+            if let Some(o) = &self.orient {
+                let r = Matrix3::from_fn(|i, a| axes[a][0][i]);
+                value[ORIENT] = o.angle(&jet[0], &r);
+            }
+        }
+        Node { tau, jet, omega, value }
     }
 
     /// The enclosure of every active quantity on `[a, b]` (inactive ones: `-inf`), the
     /// deviation's from the segments `near`.
     #[inline]
-    fn bounds(&self, a: &Node, b: &Node, rem: &[f64; 4], near: Option<&Near>) -> [Enclosure; 4] {
+    fn bounds(&self, a: &Node, b: &Node, rem: &[f64; NQ], near: Option<&Near>) -> [Enclosure; NQ] {
         let h = b.tau - a.tau;
         let h4 = h * h * h * h / 384.0;
         let none = Enclosure { bound: f64::NEG_INFINITY, ends: f64::NEG_INFINITY, later: false };
-        let mut out = [none; 4];
+        let mut out = [none; NQ];
         for q in (0..3).filter(|&q| self.active[q]) {
             let k = KINDS[q].1;
             let (g0, g1) = (&a.jet[k], &b.jet[k]);
@@ -240,11 +328,55 @@ impl<'a> ToolPass<'a> {
         if let Some(near) = near {
             let (x0, x1) = (&a.jet[0], &b.jet[0]);
             let c = [*x0, axpy(h / 3.0, &a.jet[1], x0), axpy(-h / 3.0, &b.jet[1], x1), *x1];
-            let (e0, e1) = (a.value[3], b.value[3]);
-            let hull = deviation_hull(&c, [e0, e1], near, self.inv[3]);
-            out[3] = Enclosure { bound: (hull + h4 * rem[3]) * self.inv[3], ends: e0.max(e1) * self.inv[3], later: e1 > e0 };
+            let (e0, e1) = (a.value[DEV], b.value[DEV]);
+            let hull = deviation_hull(&c, [e0, e1], near, self.inv[DEV]);
+            out[DEV] = Enclosure { bound: (hull + h4 * rem[DEV]) * self.inv[DEV], ends: e0.max(e1) * self.inv[DEV], later: e1 > e0 };
+        }
+        if self.angular {
+            self.angular_bounds(a, b, rem, &mut out);
         }
         out
+    }
+
+    /// The angular speed, acceleration and orientation bounds of [`ToolPass::bounds`].
+    #[inline]
+    fn angular_bounds(&self, a: &Node, b: &Node, rem: &[f64; NQ], out: &mut [Enclosure; NQ]) {
+        let h = b.tau - a.tau;
+        let h4 = h * h * h * h / 384.0;
+        // |w| and |w'| as |p'| and |p''|, from w, w', w'' at the ends.
+        let hermite = |g0: &[f64; 3], d0: &[f64; 3], g1: &[f64; 3], d1: &[f64; 3], rem: f64| {
+            let c = [*g0, axpy(h / 3.0, d0, g0), axpy(-h / 3.0, d1, g1), *g1];
+            bernstein_norm_sq_max(&c).sqrt() + h4 * rem
+        };
+        let speed = hermite(&a.omega[0], &a.omega[1], &b.omega[0], &b.omega[1], rem[W]);
+        for q in [W, ALPHA] {
+            if self.active[q] {
+                let bound = if q == W { speed } else { hermite(&a.omega[1], &a.omega[2], &b.omega[1], &b.omega[2], rem[ALPHA]) };
+                let (e0, e1) = (a.value[q], b.value[q]);
+                out[q] = Enclosure { bound: bound * self.inv[q], ends: e0.max(e1) * self.inv[q], later: e1 > e0 };
+            }
+        }
+        let Some(o) = &self.orient else { return };
+        // The angle e(t) from G(u(t)) changes no faster than |w - w_G|, w_G = w_seg u' the
+        // path's angular velocity at the projection (0 where u is clamped), so on [a, b]
+        // e <= (e_a + e_b + h max|w - w_G|) / 2. With u inside the segment all along,
+        // w - w_G = w - m (d . p'), m = w_seg / |d|^2, bounded as |w| is (its remainder
+        // |w^(4)| + |m| |d| |p^(5)|); else by the larger of that and the bound of |w|.
+        let m = [o.w.x * o.inv_d2, o.w.y * o.inv_d2, o.w.z * o.inv_d2];
+        let rel = |n: &Node, r: usize| axpy(-dot(&o.d, &n.jet[r + 1]), &m, &n.omega[r]);
+        let rem_rel = rem[W] + norm(&m) * norm(&o.d) * rem[ORIENT];
+        let mut rate = hermite(&rel(a, 0), &rel(a, 1), &rel(b, 0), &rel(b, 1), rem_rel);
+        // u over the position's Bezier hull, widened by the remainder of p (R B_4 h^4 / 384).
+        let (x0, x1) = (&a.jet[0], &b.jet[0]);
+        let c = [*x0, axpy(h / 3.0, &a.jet[1], x0), axpy(-h / 3.0, &b.jet[1], x1), *x1];
+        let slack = h4 * rem[DEV] * o.inv_d2.sqrt();
+        let (lo, hi) = c.iter().map(|x| o.u(x)).fold((f64::INFINITY, f64::NEG_INFINITY), |(l, u), v| (l.min(v), u.max(v)));
+        if !(lo - slack >= 0.0 && hi + slack <= 1.0) {
+            rate = rate.max(speed);
+        }
+        let (e0, e1) = (a.value[ORIENT], b.value[ORIENT]);
+        let bound = 0.5 * (e0 + e1 + h * rate);
+        out[ORIENT] = Enclosure { bound: bound * self.inv[ORIENT], ends: e0.max(e1) * self.inv[ORIENT], later: e1 > e0 };
     }
 }
 
@@ -480,7 +612,7 @@ fn bernstein_norm_sq_max(c: &[[f64; 3]; 4]) -> f64 {
     let mut coef = [0.0; 7];
     for i in 0..4 {
         for j in i..4 {
-            let w = if i == j { W[i][j] } else { 2.0 * W[i][j] };
+            let w = if i == j { WB[i][j] } else { 2.0 * WB[i][j] };
             coef[i + j] += w * dot(&c[i], &c[j]);
         }
     }

@@ -3,7 +3,7 @@
 //! loop), and joint velocities from tool velocities (`J^+ v`). Batched joint data are flat
 //! row-major slices of `N * p` values.
 
-use nalgebra::{Matrix4, Matrix6xX, SMatrix, SVector, Vector3};
+use nalgebra::{Matrix3, Matrix4, Matrix6xX, SMatrix, SVector, Vector3};
 
 use super::chain::ChainState;
 use super::{Robot, MAX_DOF};
@@ -22,6 +22,12 @@ impl Robot {
     pub fn fk_pose(&self, q: &[f64]) -> Result<Matrix4<f64>> {
         self.check_config("q", q)?;
         Ok(self.chain.forward(q).tool.to_matrix4())
+    }
+
+    /// Tool orientation (rotation matrix, base frame) at `q` (rad).
+    pub fn fk_rotation(&self, q: &[f64]) -> Result<Matrix3<f64>> {
+        self.check_config("q", q)?;
+        Ok(self.chain.forward(q).tool.r)
     }
 
     /// Tool positions of `N` configurations, `q` flat row-major `N × p`.

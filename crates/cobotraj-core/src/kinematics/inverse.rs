@@ -96,6 +96,33 @@ impl Robot {
         seed: Option<&[f64]>,
         opts: &IkOptions,
     ) -> Result<Vec<f64>> {
+        self.ik_along(points, None, seed, opts)
+    }
+
+    /// [`Robot::ik_path`] of a pose path: the tool at `points[i]` (mm) with the orientation
+    /// `rotations[i]` (base frame), by damped least squares on the full 6-D error. The paper
+    /// arm's closed form solves the position alone: its orientation follows from it, and the
+    /// caller compares it with the asked one.
+    pub fn ik_poses(
+        &self,
+        points: &[Point],
+        rotations: &[Matrix3<f64>],
+        seed: Option<&[f64]>,
+        opts: &IkOptions,
+    ) -> Result<Vec<f64>> {
+        if rotations.len() != points.len() {
+            return Err(PlanError::invalid(format!("{} orientations for {} points", rotations.len(), points.len())));
+        }
+        self.ik_along(points, Some(rotations), seed, opts)
+    }
+
+    fn ik_along(
+        &self,
+        points: &[Point],
+        rotations: Option<&[Matrix3<f64>]>,
+        seed: Option<&[f64]>,
+        opts: &IkOptions,
+    ) -> Result<Vec<f64>> {
         opts.validate()?;
         check_points(points)?;
         let n = self.dof();
@@ -104,8 +131,12 @@ impl Robot {
         let mut held = None;
         let mut out = Vec::with_capacity(points.len() * n);
         for (i, p) in points.iter().enumerate() {
-            prev = solver.solve(i, p, &prev, held.as_ref())?;
-            if held.is_none() {
+            let target = match rotations {
+                Some(r) => Some((&r[i], Aim::Given)),
+                None => held.as_ref().map(|r| (r, Aim::Held)),
+            };
+            prev = solver.solve(i, p, &prev, target)?;
+            if held.is_none() && rotations.is_none() {
                 held = self.held_orientation(opts, &prev[..n]);
             }
             out.extend_from_slice(&prev[..n]);
@@ -146,7 +177,7 @@ impl Robot {
                 continue;
             }
             check_points(std::slice::from_ref(p)).map_err(|e| PlanError::invalid_at(i, e.message()))?;
-            match solver.solve(i, p, &prev, held.as_ref()) {
+            match solver.solve(i, p, &prev, held.as_ref().map(|r| (r, Aim::Held))) {
                 Ok(q) => {
                     prev = q;
                     if held.is_none() {
@@ -297,6 +328,15 @@ impl Robot {
 
 }
 
+/// Where an orientation target comes from, for the errors' notes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Aim {
+    /// Point 0's, held along a position path.
+    Held,
+    /// The pose path's.
+    Given,
+}
+
 /// The IK of one path point from the previous point's solution: the paper arm's closed form
 /// when it applies, else damped least squares (retried without the ranges to tell an
 /// unreachable point from one outside them).
@@ -317,8 +357,8 @@ impl<'a> PointSolver<'a> {
     }
 
     /// Joint angles (the first `dof` entries) reaching point `i` at `p`, with the tool's
-    /// orientation `held` if given (numerical only); errors name `i`.
-    fn solve(&self, i: usize, p: &Point, prev: &[f64; MAX_DOF], held: Option<&Matrix3<f64>>) -> Result<[f64; MAX_DOF]> {
+    /// orientation `aim` if given (numerical only); errors name `i`.
+    fn solve(&self, i: usize, p: &Point, prev: &[f64; MAX_DOF], aim: Option<(&Matrix3<f64>, Aim)>) -> Result<[f64; MAX_DOF]> {
         match self {
             PointSolver::ClosedForm { robot, arm, max_condition } => {
                 let (lo, hi) = (&robot.limits.range_lo[..], &robot.limits.range_hi[..]);
@@ -336,14 +376,19 @@ impl<'a> PointSolver<'a> {
             }
             PointSolver::Numerical { robot, dls, opts } => {
                 let n = robot.dof();
-                let target = match held {
-                    Some(r) => Target::Pose(Frame { r: *r, p: Vector3::from(*p) }),
+                let target = match aim {
+                    Some((r, _)) => Target::Pose(Frame { r: *r, p: Vector3::from(*p) }),
                     None => Target::Position(Vector3::from(*p)),
                 };
-                let held_note = |e: PlanError| match (held, e) {
-                    (Some(_), PlanError::UnreachablePoint { message, index }) => PlanError::UnreachablePoint { message: format!("{message} (with the tool's orientation at point 0 held: q_start, the robot's joints at the start, chooses it)"), index },
-                    (Some(_), PlanError::JointRange { message, index, joint }) => PlanError::JointRange { message: format!("{message} (with the tool's orientation at point 0 held: q_start, the robot's joints at the start, chooses it)"), index, joint },
-                    (_, e) => e,
+                let note = match aim.map(|a| a.1) {
+                    Some(Aim::Held) => " (with the tool's orientation at point 0 held: q_start, the robot's joints at the start, chooses it)",
+                    Some(Aim::Given) => " (with the orientation the pose asks for)",
+                    None => "",
+                };
+                let held_note = |e: PlanError| match e {
+                    PlanError::UnreachablePoint { message, index } => PlanError::UnreachablePoint { message: format!("{message}{note}"), index },
+                    PlanError::JointRange { message, index, joint } => PlanError::JointRange { message: format!("{message}{note}"), index, joint },
+                    e => e,
                 };
                 let mut sol = dls.solve(&target, &prev[..n]);
                 if !sol.converged {

@@ -76,12 +76,12 @@ fn rotate_x<const N: usize>(l: &LinkConst, x: &mut PointJet) {
     }
 }
 
-/// A rigid map on a jet: the rotation on orders `0..N`, the translation on order 0.
+/// A rigid map on a jet: the rotation on orders `0..N`, the translation on order 0 of a point.
 #[inline(always)]
-fn rigid<const N: usize>(f: &Frame, x: &mut PointJet) {
+fn rigid<const N: usize, const POINT: bool>(f: &Frame, x: &mut PointJet) {
     for (k, v) in x.iter_mut().take(N).enumerate() {
         let r = f.r * nalgebra::Vector3::new(v[0], v[1], v[2]);
-        let r = if k == 0 { r + f.p } else { r };
+        let r = if POINT && k == 0 { r + f.p } else { r };
         *v = [r.x, r.y, r.z];
     }
 }
@@ -90,26 +90,37 @@ impl Chain {
     /// The tool point's jet up to `order` (≤ 4) from the joints' jets `q[j][r]`, the `r`-th
     /// time derivative of joint `j` (rad/s^r); entries above `order` are left 0.
     pub(crate) fn tool_jet(&self, q: &[[f64; JET_LEN]], order: usize) -> PointJet {
+        let x0 = [self.tool.p.x, self.tool.p.y, self.tool.p.z];
         // The orders as a constant, so that the short loops unroll.
         match order {
-            0 => self.tool_jet_n::<1>(q),
-            1 => self.tool_jet_n::<2>(q),
-            2 => self.tool_jet_n::<3>(q),
-            3 => self.tool_jet_n::<4>(q),
-            _ => self.tool_jet_n::<5>(q),
+            0 => self.carry::<1, true>(q, x0),
+            1 => self.carry::<2, true>(q, x0),
+            2 => self.carry::<3, true>(q, x0),
+            3 => self.carry::<4, true>(q, x0),
+            _ => self.carry::<5, true>(q, x0),
         }
     }
 
-    fn tool_jet_n<const N: usize>(&self, q: &[[f64; JET_LEN]]) -> PointJet {
+    /// The jets of the tool frame's three axes (the columns of its rotation, unit vectors) up
+    /// to order 3: the same maps as the tool point's, without the translations (a free vector
+    /// only turns).
+    pub(crate) fn axes_jet(&self, q: &[[f64; JET_LEN]]) -> [PointJet; 3] {
+        let r = &self.tool.r;
+        std::array::from_fn(|a| self.carry::<4, false>(q, [r[(0, a)], r[(1, a)], r[(2, a)]]))
+    }
+
+    /// The jet of a point (`POINT`) or free vector held in the tool frame as `x0`, carried
+    /// from the last link to the base.
+    fn carry<const N: usize, const POINT: bool>(&self, q: &[[f64; JET_LEN]], x0: [f64; 3]) -> PointJet {
         let mut x = [[0.0; 3]; JET_LEN];
-        x[0] = [self.tool.p.x, self.tool.p.y, self.tool.p.z];
+        x[0] = x0;
         match &self.links {
             Links::Dh(convention, links) => {
                 for (l, qj) in links.iter().zip(q).rev() {
                     let mut theta = *qj;
                     theta[0] += l.offset();
                     let e = phase_jet::<N>(&theta);
-                    let (a, d) = l.a_d();
+                    let (a, d) = if POINT { l.a_d() } else { (0.0, 0.0) };
                     match convention {
                         // RotZ(theta) TransZ(d) TransX(a) RotX(alpha)
                         Convention::Standard => {
@@ -131,12 +142,12 @@ impl Chain {
             // RotZ(q_i) after_i
             Links::Axes(after) => {
                 for (f, qj) in after.iter().zip(q).rev() {
-                    rigid::<N>(f, &mut x);
+                    rigid::<N, POINT>(f, &mut x);
                     x = rotate_z::<N>(&phase_jet::<N>(qj), &x);
                 }
             }
         }
-        rigid::<N>(&self.base, &mut x);
+        rigid::<N, POINT>(&self.base, &mut x);
         x
     }
 
@@ -201,8 +212,51 @@ impl Robot {
         self.chain.tool_jet(&q[..self.dof()], order)
     }
 
+    /// The tool frame's axes (its rotation's columns) and their time derivatives up to order 3
+    /// from the joints' derivatives `q[j][r]` (rad/s^r, `r ≤ 3`), exact to rounding: what the
+    /// tool's angular velocity and its derivatives come from ([`angular_jet`]). Panics if `q`
+    /// has fewer rows than joints.
+    pub fn axes_jet(&self, q: &[[f64; JET_LEN]]) -> [PointJet; 3] {
+        assert!(q.len() >= self.dof(), "axes_jet: {} joint jets", q.len());
+        self.chain.axes_jet(&q[..self.dof()])
+    }
+
     /// [`Chain::reach_bound`]: mm, configuration-free.
     pub fn reach_bound(&self) -> f64 {
         self.chain.reach_bound()
     }
+}
+
+/// The tool's angular velocity `w` (rad/s, in the base frame) and its first two derivatives
+/// from the jets of the frame's axes `c_a` ([`Robot::axes_jet`]): with `W = R' R^T` skew,
+/// `w = 1/2 sum_a c_a x c_a'`, and by Leibniz
+/// `w^(m) = 1/2 sum_a sum_i C(m, i) c_a^(m-i) x c_a^(i+1)`.
+pub fn angular_jet(axes: &[PointJet; 3]) -> [[f64; 3]; 3] {
+    let mut w = [[0.0; 3]; 3];
+    for (m, wm) in w.iter_mut().enumerate() {
+        for c in axes {
+            for i in 0..=m {
+                let (u, v) = (&c[m - i], &c[i + 1]);
+                let f = 0.5 * BINOM[m][i];
+                wm[0] += f * (u[1] * v[2] - u[2] * v[1]);
+                wm[1] += f * (u[2] * v[0] - u[0] * v[2]);
+                wm[2] += f * (u[0] * v[1] - u[1] * v[0]);
+            }
+        }
+    }
+    w
+}
+
+/// An upper bound of `|w^(m)|` over a span from the Bell bounds `bell` of the joints
+/// ([`bell`]): every axis is a unit vector the joints turn, so `|c_a^(j)| <= B_j` (the reach
+/// bound's argument with a lever of 1), and the sum above gives
+/// `3/2 sum_i C(m, i) B_(m-i) B_(i+1)`; `m <= 6`.
+pub fn angular_bound(bell: &[f64; 8], m: usize) -> f64 {
+    let mut c = 1.0; // C(m, i)
+    let mut sum = 0.0;
+    for i in 0..=m {
+        sum += c * bell[m - i] * bell[i + 1];
+        c = c * (m - i) as f64 / (i + 1) as f64;
+    }
+    1.5 * sum
 }

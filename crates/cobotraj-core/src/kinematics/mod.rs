@@ -46,7 +46,7 @@ mod urdf;
 #[cfg(test)]
 mod tests;
 
-pub use jet::{bell, PointJet, JET_LEN};
+pub use jet::{angular_bound, angular_jet, bell, PointJet, JET_LEN};
 pub use inverse::{IkMethod, IkOptions, IkSolution, IK_MAX_ITERATIONS};
 pub use paper_arm::{PaperArm, PAPER_A2_MM, PAPER_A3_MM, PAPER_A4_MM, PAPER_D1_MM, PAPER_PEN_MM};
 pub use urdf::UrdfChain;
