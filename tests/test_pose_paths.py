@@ -294,3 +294,36 @@ def test_the_cli_plans_a_pose_csv(tmp_path):
     one = ct.plan(poses, ROBOT, 200.0, 100.0, q_start=UR5E_START, w_max=1.0)
     rows = np.loadtxt(tmp_path / "out" / "trajectory.csv", delimiter=",", skiprows=1)
     assert rows[-1, 0] == pytest.approx(one.duration, rel=1e-9)
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(pose_paths())
+def test_random_pose_paths_on_the_panda_hold_every_limit(poses):
+    # The 7-joint arm: the same legs from its ready pose (the damped least squares from the
+    # previous point's solution moves its remaining freedom as little as it can).
+    from urdf_robots import PANDA_JOINTS, PANDA_LIMITS, panda_urdf
+
+    panda = ct.Robot.from_urdf(panda_urdf(), tip_link="panda_hand_tcp", joint_limits=PANDA_LIMITS)
+    ref = PinocchioFk(panda_urdf(), PANDA_JOINTS, "panda_hand_tcp")
+    ready = np.array([0.0, -np.pi / 4, 0.0, -3 * np.pi / 4, 0.0, np.pi / 2, np.pi / 4])
+    t0, (p0, r0) = ref.poses(ready)[0], start_pose()
+    # The legs as offsets and turns from the UR5e's start, moved onto the Panda's.
+    rel = Rotation.from_matrix(t0[:3, :3]) * r0.inv()
+    local = np.column_stack([t0[:3, 3] + 0.5 * (poses[:, :3] - p0), (rel * Rotation.from_quat(poses[:, 3:])).as_quat()])
+    try:
+        traj = ct.plan(local, panda, 200.0, 100.0, q_start=ready, w_max=1.5, alpha_max=4.0)
+    except (ct.UnreachablePoint, ct.JointRangeError, ct.SingularityError):
+        return
+    assert max(traj.report()["limit_ratios"].values()) <= 1.0
+    s = traj.sample(RATE_HZ)
+    x = ref.poses(s.q)
+    at = np.clip(np.searchsorted(traj.times, s.t, side="right") - 1, 0, len(local) - 2)
+    quats = Rotation.from_quat(local[:, 3:])
+    worst = 0.0
+    for i in np.unique(at):
+        m = at == i
+        a, d = local[i, :3], local[i + 1, :3] - local[i, :3]
+        u = np.clip((x[m, :3, 3] - a) @ d / (d @ d), 0.0, 1.0)
+        g = Slerp([0.0, 1.0], quats[[i, i + 1]])(u)
+        worst = max(worst, float((g.inv() * Rotation.from_matrix(x[m, :3, :3])).magnitude().max()))
+    assert worst <= 1e-3, worst
