@@ -2,9 +2,9 @@
 //! trajectory certified again independently, every error a message with an input index. The
 //! cases are those of the cargo-fuzz target (`fuzz/`, same decoder in `support/plan_case.rs`).
 //!
-//! The random run is ignored by default (a debug build plans one case in seconds); CI runs it in
-//! release for a minute: `COBOTRAJ_FUZZ_SECONDS=60 cargo test --release -p cobotraj-core --test
-//! fuzz_plan -- --ignored planner_survives`. Bounded by `COBOTRAJ_FUZZ_SECONDS` (default 10) and
+//! The random run is ignored by default (a debug build plans one case in seconds); CI runs it
+//! optimised for a minute: `COBOTRAJ_FUZZ_SECONDS=60 cargo test --profile ci -p cobotraj-core
+//! --test fuzz_plan -- --ignored planner_survives`. Bounded by `COBOTRAJ_FUZZ_SECONDS` (default 10) and
 //! `COBOTRAJ_FUZZ_CASES` (default 100 000), whichever ends first; `COBOTRAJ_FUZZ_SEED` (u64)
 //! changes the sequence.
 //!
