@@ -327,3 +327,28 @@ def test_random_pose_paths_on_the_panda_hold_every_limit(poses):
         g = Slerp([0.0, 1.0], quats[[i, i + 1]])(u)
         worst = max(worst, float((g.inv() * Rotation.from_matrix(x[m, :3, :3])).magnitude().max()))
     assert worst <= 1e-3, worst
+
+
+def test_validate_and_problems_take_pose_paths():
+    s = np.linspace(0.0, 1.0, 9)[:, None]
+    poses = pose_path(s * [0.0, 100.0, 0.0], s * [0.0, 0.0, 1.0])
+    assert ct.problems(poses, ROBOT, 200.0, 100.0, q_start=UR5E_START) == []
+    ct.validate(poses, ROBOT, 200.0, 100.0, q_start=UR5E_START)
+    bad = poses.copy()
+    bad[5, 3:] *= 1.01
+    found = ct.problems(bad, ROBOT, 200.0, 100.0, q_start=UR5E_START)
+    assert [(p.kind, p.index) for p in found] == [("argument", 5)], found
+    with pytest.raises(ct.InvalidInput, match="norm") as e:
+        ct.validate(bad, ROBOT, 200.0, 100.0, q_start=UR5E_START)
+    assert e.value.index == 5
+    # With ik=True every pose the IK cannot solve, by index (here the last two, 500 mm up).
+    far = pose_path(np.linspace(0.0, 1.0, 5)[:, None] * [0.0, 0.0, 500.0], np.zeros((5, 3)))
+    found = ct.problems(far, ROBOT, 200.0, 100.0, q_start=UR5E_START)
+    assert found and all(p.kind in ("unreachable", "joint_range") for p in found), found
+    assert ct.problems(far, ROBOT, 200.0, 100.0, q_start=UR5E_START, ik=False) == []
+    # The paper arm: an orientation it does not take, by index.
+    arm = ct.Robot.paper_arm()
+    pts = np.array([[300.0, 0.0, 0.0], [300.0, 60.0, 0.0]])
+    own = Rotation.from_matrix(arm.fk_pose(arm.ik(pts))[:, :3, :3])
+    turned = np.column_stack([pts, (own * Rotation.from_rotvec([0.3, 0.0, 0.0])).as_quat()])
+    assert [p.index for p in ct.problems(turned, arm, 200.0, 100.0)] == [0]

@@ -328,7 +328,17 @@ def plan_batch(
     quaternions: list[npt.NDArray[np.float64] | None] | None = None,
 ) -> list[TrajectoryCore | PlanningError]: ...
 def quaternions_from_matrices(rotations: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
-def validate(points: npt.NDArray[np.float64], robot: RobotCore, options: PlanOptions, ik: bool) -> None: ...
+def validate(
+    points: npt.NDArray[np.float64],
+    robot: RobotCore,
+    options: PlanOptions,
+    ik: bool,
+    quaternions: npt.NDArray[np.float64] | None = None,
+) -> None: ...
 def problems(
-    points: npt.NDArray[np.float64], robot: RobotCore, options: PlanOptions, ik: bool
+    points: npt.NDArray[np.float64],
+    robot: RobotCore,
+    options: PlanOptions,
+    ik: bool,
+    quaternions: npt.NDArray[np.float64] | None = None,
 ) -> list[tuple[str, str, int | None]]: ...

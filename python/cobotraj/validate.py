@@ -18,8 +18,10 @@ from __future__ import annotations
 
 from typing import Any, NamedTuple
 
+import numpy as np
+
 from . import _core
-from ._convert import as_flag, plan_arguments
+from ._convert import as_flag, as_path, plan_arguments
 from .robot import Robot
 
 __all__ = ["Problem", "problems", "validate"]
@@ -40,6 +42,22 @@ class Problem(NamedTuple):
     index: int | None
 
 
+def _pose_parts(points: Any) -> tuple[Any, np.ndarray | None]:
+    """A pose path's positions and quaternions ((N, 7) or (N, 4, 4) input), else the points as
+    given and ``None``. Raises the :class:`InvalidInput` of a malformed pose."""
+    ndim = getattr(points, "ndim", None)
+    if ndim is None:
+        try:
+            ndim = np.ndim(points)
+        except Exception:  # anything the ordinary conversion will name
+            return points, None
+    shape = np.shape(points) if ndim in (2, 3) else ()
+    if (ndim == 2 and shape[1] == 7) or (ndim == 3 and shape[1:] == (4, 4)):
+        pts, quats, rots = as_path(points)
+        return pts, (_core.quaternions_from_matrices(rots) if rots is not None else quats)
+    return points, None
+
+
 def problems(
     points: Any,
     robot: Robot,
@@ -53,13 +71,17 @@ def problems(
     allow_singular: bool = False,
     ik: bool = True,
     q_start: Any = None,
+    w_max: float | None = None,
+    alpha_max: float | None = None,
+    orientation_tolerance: float = _core.DEFAULT_ORIENTATION_TOLERANCE_RAD,
 ) -> list[Problem]:
     """Every problem of planning ``points`` on ``robot`` with these limits; empty if none.
 
     Parameters
     ----------
-    points : array_like, shape (N, 3)
-        The tool path, mm.
+    points : array_like, shape (N, 3), (N, 7) or (N, 4, 4)
+        The tool path, mm, or a pose path as :func:`cobotraj.plan` takes it (its orientations
+        are checked too, and with ``ik`` solved as poses).
     robot : Robot
         The arm.
     v_max, a_max : float
@@ -82,6 +104,8 @@ def problems(
     q_start : array_like, shape (p,), optional
         The robot's joints at the start (rad), as :func:`cobotraj.plan` takes them: checked, and
         the IK check starts from them.
+    w_max, alpha_max, orientation_tolerance : float, optional
+        As :func:`cobotraj.plan` takes them (rad/s, rad/s², rad).
     ik : bool
         Also solve the inverse kinematics of every point (seeded from the previous solved one),
         listing every point that is unreachable, reachable only outside the joint ranges, or
@@ -99,10 +123,17 @@ def problems(
     fail later (e.g. the fitted spline leaving a joint range between two points).
     """
     found: list[str] = []
-    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, allow_singular=allow_singular, points=points, allow_empty=True, found=found, q_start=q_start)
+    try:
+        points, quats = _pose_parts(points)
+    except _core.InvalidInput as exc:
+        return [Problem("argument", str(exc), exc.index)]
+    core, pts, options = plan_arguments(
+        robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, allow_singular=allow_singular, points=points,
+        allow_empty=True, found=found, q_start=q_start, w_max=w_max, alpha_max=alpha_max, orientation_tolerance=orientation_tolerance,
+    )
     if found:
         return [Problem("argument", message, None) for message in found]
-    return [Problem(k, m, i) for k, m, i in _core.problems(pts, core, options, as_flag(ik, "ik"))]
+    return [Problem(k, m, i) for k, m, i in _core.problems(pts, core, options, as_flag(ik, "ik"), quats)]
 
 
 def validate(
@@ -118,6 +149,9 @@ def validate(
     allow_singular: bool = False,
     ik: bool = True,
     q_start: Any = None,
+    w_max: float | None = None,
+    alpha_max: float | None = None,
+    orientation_tolerance: float = _core.DEFAULT_ORIENTATION_TOLERANCE_RAD,
 ) -> None:
     """Raise the first of :func:`problems` as its :class:`PlanningError` subclass; return
     ``None`` if there is none. Same arguments as :func:`problems`.
@@ -127,5 +161,9 @@ def validate(
     InvalidInput, UnreachablePoint, JointRangeError, SingularityError
         With ``index`` the offending point (or element), or ``None``.
     """
-    core, pts, options = plan_arguments(robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, allow_singular=allow_singular, points=points, allow_empty=True, q_start=q_start)
-    _core.validate(pts, core, options, as_flag(ik, "ik"))
+    points, quats = _pose_parts(points)
+    core, pts, options = plan_arguments(
+        robot, v_max, a_max, j_max, joint_j_max, l_step, tolerance, profile, allow_singular=allow_singular, points=points,
+        allow_empty=True, q_start=q_start, w_max=w_max, alpha_max=alpha_max, orientation_tolerance=orientation_tolerance,
+    )
+    _core.validate(pts, core, options, as_flag(ik, "ik"), quats)

@@ -32,7 +32,7 @@ use crate::subdivide::PlannedPath;
 use crate::timing::Geometry;
 use crate::tolerances::{MAX_TOLERANCE_ROUNDS, SMOOTH_PIN_K, SMOOTH_SHARE, TIGHTEN_NEIGHBOURS, TIGHTEN_SHARE};
 use crate::trajectory::{Trajectory, TrajectoryParts};
-use crate::validate::{validate, validate_orientations};
+use crate::validate::{check_orientations_taken, validate, validate_orientations};
 
 /// Plan a certified, jerk-continuous joint trajectory through `points` (mm) for `robot`.
 ///
@@ -214,31 +214,6 @@ fn joint_path(
         ),
         index: planned.input_at(k),
     })
-}
-
-/// On an arm whose position fixes its orientation (the paper's, its pitch held; any chain of
-/// fewer than 6 joints), an input point whose asked orientation is further than the
-/// orientation tolerance from the one the arm takes there is `InvalidInput` at its index.
-fn check_orientations_taken(points: &[Point], aims: &[UnitQuaternion<f64>], robot: &Robot, opts: &PlanOptions) -> Result<()> {
-    let q = robot.ik_path(points, opts.q_start.as_deref(), &opts.ik)?;
-    for (i, (qi, aim)) in q.chunks_exact(robot.dof()).zip(aims).enumerate() {
-        let off = UnitQuaternion::from_matrix(&robot.fk_rotation(qi)?).angle_to(aim);
-        if off > opts.orientation_tolerance {
-            return Err(PlanError::invalid_at(
-                i,
-                format!(
-                    "point {i}'s orientation is {off:.6} rad from the one this {}-joint arm takes there (more than the orientation tolerance, {} rad): {}",
-                    robot.dof(),
-                    opts.orientation_tolerance,
-                    match robot.closed_form() {
-                        Some(_) => "the paper's arm holds its pitch and its position fixes its yaw; give its orientation, or the points alone",
-                        None => "it cannot turn the tool as the pose asks; give the points alone",
-                    }
-                ),
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// The joint path and limits the timing works on: with a tool angular speed or acceleration

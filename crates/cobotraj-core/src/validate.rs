@@ -8,6 +8,9 @@
 //!        ─► path length: duration and point count     │   or the first as PlanError (validate)
 //!        ─► reach test per point (no IK)             ─┘
 //! points  ─► IK per point, going on past failures ─────► ik_problems (Python: ik=True)
+//! poses   ─► unit quaternions, repeats keep theirs,  ─► orientation_problems (then the pose
+//!            point 0 at q_start's orientation            IK per point with ik), or
+//!                                                        validate_orientations (plan_poses)
 //! ```
 //! - [`problems`] lists everything that is wrong; [`validate`] stops at the first and returns it
 //!   as its [`PlanError`] (`InvalidInput`, or `UnreachablePoint` for the reach test), which is
@@ -105,6 +108,57 @@ pub fn validate_orientations(points: &[Point], quats: &[Quat], robot: &Robot, op
         }
     }
     Ok(rot)
+}
+
+/// The problems of a pose path's orientations ([`validate_orientations`], the first), and with
+/// `ik` every point the pose IK cannot solve, as [`ik_problems`] lists them for positions. On an
+/// arm whose position fixes its orientation (the paper's), the first point asking for another
+/// ([`check_orientations_taken`]).
+pub fn orientation_problems(points: &[Point], quats: &[Quat], robot: &Robot, opts: &PlanOptions, ik: bool) -> Vec<Problem> {
+    let rot = match validate_orientations(points, quats, robot, opts) {
+        Ok(r) => r,
+        Err(e) => return vec![Problem { kind: ProblemKind::of(&e), error: e }],
+    };
+    if !robot.holds_orientation(&opts.ik) {
+        return match check_orientations_taken(points, &rot, robot, opts) {
+            Err(e) => vec![Problem { kind: ProblemKind::of(&e), error: e }],
+            Ok(()) => Vec::new(),
+        };
+    }
+    if !ik {
+        return Vec::new();
+    }
+    let m: Vec<nalgebra::Matrix3<f64>> = rot.iter().map(|q| *q.to_rotation_matrix().matrix()).collect();
+    let skip = |i: usize| point_error(i, &points[i]).is_some() || robot.reach_error(i, &points[i], &opts.ik).is_some();
+    match robot.ik_pose_failures(points, &m, opts.q_start.as_deref(), &opts.ik, skip) {
+        Ok(errors) => errors.into_iter().map(|e| Problem { kind: ProblemKind::of(&e), error: e }).collect(),
+        Err(e) => vec![Problem { kind: ProblemKind::Argument, error: e }],
+    }
+}
+
+/// On an arm whose position fixes its orientation (the paper's, its pitch held; any chain of
+/// fewer than 6 joints), an input point whose asked orientation is further than the
+/// orientation tolerance from the one the arm takes there is `InvalidInput` at its index.
+pub fn check_orientations_taken(points: &[Point], aims: &[UnitQuaternion<f64>], robot: &Robot, opts: &PlanOptions) -> Result<()> {
+    let q = robot.ik_path(points, opts.q_start.as_deref(), &opts.ik)?;
+    for (i, (qi, aim)) in q.chunks_exact(robot.dof()).zip(aims).enumerate() {
+        let off = UnitQuaternion::from_matrix(&robot.fk_rotation(qi)?).angle_to(aim);
+        if off > opts.orientation_tolerance {
+            return Err(PlanError::invalid_at(
+                i,
+                format!(
+                    "point {i}'s orientation is {off:.6} rad from the one this {}-joint arm takes there (more than the orientation tolerance, {} rad): {}",
+                    robot.dof(),
+                    opts.orientation_tolerance,
+                    match robot.closed_form() {
+                        Some(_) => "the paper's arm holds its pitch and its position fixes its yaw; give its orientation, or the points alone",
+                        None => "it cannot turn the tool as the pose asks; give the points alone",
+                    }
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn scan_request(points: &[Point], robot: &Robot, opts: &PlanOptions, found: &mut Found) {

@@ -166,6 +166,33 @@ impl Robot {
         opts: &IkOptions,
         skip: impl Fn(usize) -> bool,
     ) -> Result<Vec<PlanError>> {
+        self.ik_failures_along(points, None, seed, opts, skip)
+    }
+
+    /// [`Robot::ik_failures`] of a pose path: point `i` with the orientation `rotations[i]`
+    /// (as [`Robot::ik_poses`] solves it).
+    pub fn ik_pose_failures(
+        &self,
+        points: &[Point],
+        rotations: &[Matrix3<f64>],
+        seed: Option<&[f64]>,
+        opts: &IkOptions,
+        skip: impl Fn(usize) -> bool,
+    ) -> Result<Vec<PlanError>> {
+        if rotations.len() != points.len() {
+            return Err(PlanError::invalid(format!("{} orientations for {} points", rotations.len(), points.len())));
+        }
+        self.ik_failures_along(points, Some(rotations), seed, opts, skip)
+    }
+
+    fn ik_failures_along(
+        &self,
+        points: &[Point],
+        rotations: Option<&[Matrix3<f64>]>,
+        seed: Option<&[f64]>,
+        opts: &IkOptions,
+        skip: impl Fn(usize) -> bool,
+    ) -> Result<Vec<PlanError>> {
         opts.validate()?;
         let solver = PointSolver::new(self, opts);
         let n = self.dof();
@@ -177,10 +204,14 @@ impl Robot {
                 continue;
             }
             check_points(std::slice::from_ref(p)).map_err(|e| PlanError::invalid_at(i, e.message()))?;
-            match solver.solve(i, p, &prev, held.as_ref().map(|r| (r, Aim::Held))) {
+            let aim = match rotations {
+                Some(r) => Some((&r[i], Aim::Given)),
+                None => held.as_ref().map(|r| (r, Aim::Held)),
+            };
+            match solver.solve(i, p, &prev, aim) {
                 Ok(q) => {
                     prev = q;
-                    if held.is_none() {
+                    if held.is_none() && rotations.is_none() {
                         held = self.held_orientation(opts, &prev[..n]);
                     }
                 }
