@@ -106,11 +106,6 @@ pub fn planned_orientations(
     out
 }
 
-/// The rotation angle (rad) from `a` to `b`.
-pub fn angle_between(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> f64 {
-    a.angle_to(b)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -134,9 +129,9 @@ mod tests {
         for k in 0..=10 {
             let u = k as f64 / 10.0;
             let g = slerp(&a, &b, u);
-            assert!((angle_between(&a, &g) - 1.2 * u).abs() < 1e-12);
+            assert!((a.angle_to(&g) - 1.2 * u).abs() < 1e-12);
         }
-        assert!(angle_between(&slerp(&a, &b, 1.0), &b) < 1e-12);
+        assert!(slerp(&a, &b, 1.0).angle_to(&b) < 1e-12);
     }
 
     #[test]

@@ -74,7 +74,9 @@ fn plan_route(points: &[Point], rotations: Option<&[UnitQuaternion<f64>]>, robot
         let planned_rot = rotations.map(|r| planned_orientations(r, &on_path.input_to_planned, &on_path.path.lengths));
         // The fit follows the smoothed points if their IK succeeds; the corridor is the path.
         let smoothed = smoothed(&on_path, points, &tighten, opts)?;
-        let aims = planned_rot.as_deref();
+        // The IK's targets, once for both tries below.
+        let aims = planned_rot.as_deref().map(matrices);
+        let aims = aims.as_deref();
         let (planned, q) = match smoothed.map(|sm| joint_path(points, rotations, &sm, aims, robot, opts).map(|q| (sm, q))) {
             Some(Ok(both)) => both,
             _ => {
@@ -185,16 +187,13 @@ fn joint_path(
     points: &[Point],
     rotations: Option<&[UnitQuaternion<f64>]>,
     planned: &PlannedPath,
-    aims: Option<&[UnitQuaternion<f64>]>,
+    aims: Option<&[Matrix3<f64>]>,
     robot: &Robot,
     opts: &PlanOptions,
 ) -> Result<Vec<f64>> {
     let seed = opts.q_start.as_deref();
-    let solve = |pts: &[Point], rot: Option<&[UnitQuaternion<f64>]>| match rot {
-        Some(r) => {
-            let m: Vec<Matrix3<f64>> = r.iter().map(|q| *q.to_rotation_matrix().matrix()).collect();
-            robot.ik_poses(pts, &m, seed, &opts.ik)
-        }
+    let solve = |pts: &[Point], rot: Option<&[Matrix3<f64>]>| match rot {
+        Some(m) => robot.ik_poses(pts, m, seed, &opts.ik),
         None => robot.ik_path(pts, seed, &opts.ik),
     };
     let e = match solve(&planned.path.points, aims) {
@@ -205,7 +204,7 @@ fn joint_path(
     if planned.is_input_point(k) {
         return Err(planned.at_input(e));
     }
-    solve(points, rotations)?;
+    solve(points, rotations.map(matrices).as_deref())?;
     Err(PlanError::UnreachablePoint {
         message: format!(
             "the straight segment from point {} to the next input point leaves the reachable workspace: its linear point {}",
@@ -214,6 +213,11 @@ fn joint_path(
         ),
         index: planned.input_at(k),
     })
+}
+
+/// Rotation matrices of `r`, the IK's targets.
+fn matrices(r: &[UnitQuaternion<f64>]) -> Vec<Matrix3<f64>> {
+    r.iter().map(|q| *q.to_rotation_matrix().matrix()).collect()
 }
 
 /// The joint path and limits the timing works on: with a tool angular speed or acceleration

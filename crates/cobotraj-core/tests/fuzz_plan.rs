@@ -29,7 +29,7 @@ fn env<T: std::str::FromStr>(name: &str, default: T) -> T {
 }
 
 #[test]
-#[ignore = "fuzzing, in release: see the module docs"]
+#[ignore = "fuzzing, optimised: see the module docs"]
 fn planner_survives_random_bytes() {
     let budget = Duration::from_secs_f64(env("COBOTRAJ_FUZZ_SECONDS", 10.0));
     let cases: u32 = env("COBOTRAJ_FUZZ_CASES", 100_000);

@@ -110,9 +110,7 @@ impl Robot {
         seed: Option<&[f64]>,
         opts: &IkOptions,
     ) -> Result<Vec<f64>> {
-        if rotations.len() != points.len() {
-            return Err(PlanError::invalid(format!("{} orientations for {} points", rotations.len(), points.len())));
-        }
+        check_rotations(points, rotations)?;
         self.ik_along(points, Some(rotations), seed, opts)
     }
 
@@ -131,11 +129,7 @@ impl Robot {
         let mut held = None;
         let mut out = Vec::with_capacity(points.len() * n);
         for (i, p) in points.iter().enumerate() {
-            let target = match rotations {
-                Some(r) => Some((&r[i], Aim::Given)),
-                None => held.as_ref().map(|r| (r, Aim::Held)),
-            };
-            prev = solver.solve(i, p, &prev, target)?;
+            prev = solver.solve(i, p, &prev, aim_at(rotations, held.as_ref(), i))?;
             if held.is_none() && rotations.is_none() {
                 held = self.held_orientation(opts, &prev[..n]);
             }
@@ -179,9 +173,7 @@ impl Robot {
         opts: &IkOptions,
         skip: impl Fn(usize) -> bool,
     ) -> Result<Vec<PlanError>> {
-        if rotations.len() != points.len() {
-            return Err(PlanError::invalid(format!("{} orientations for {} points", rotations.len(), points.len())));
-        }
+        check_rotations(points, rotations)?;
         self.ik_failures_along(points, Some(rotations), seed, opts, skip)
     }
 
@@ -204,11 +196,7 @@ impl Robot {
                 continue;
             }
             check_points(std::slice::from_ref(p)).map_err(|e| PlanError::invalid_at(i, e.message()))?;
-            let aim = match rotations {
-                Some(r) => Some((&r[i], Aim::Given)),
-                None => held.as_ref().map(|r| (r, Aim::Held)),
-            };
-            match solver.solve(i, p, &prev, aim) {
+            match solver.solve(i, p, &prev, aim_at(rotations, held.as_ref(), i)) {
                 Ok(q) => {
                     prev = q;
                     if held.is_none() && rotations.is_none() {
@@ -366,6 +354,21 @@ enum Aim {
     Held,
     /// The pose path's.
     Given,
+}
+
+/// Point `i`'s orientation target: the pose path's if there is one, else the held one (if any).
+fn aim_at<'r>(rotations: Option<&'r [Matrix3<f64>]>, held: Option<&'r Matrix3<f64>>, i: usize) -> Option<(&'r Matrix3<f64>, Aim)> {
+    match rotations {
+        Some(r) => Some((&r[i], Aim::Given)),
+        None => held.map(|r| (r, Aim::Held)),
+    }
+}
+
+fn check_rotations(points: &[Point], rotations: &[Matrix3<f64>]) -> Result<()> {
+    if rotations.len() != points.len() {
+        return Err(PlanError::invalid(format!("{} orientations for {} points", rotations.len(), points.len())));
+    }
+    Ok(())
 }
 
 /// The IK of one path point from the previous point's solution: the paper arm's closed form
