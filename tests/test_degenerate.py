@@ -204,15 +204,15 @@ def test_points_exactly_on_a_joint_range_bound():
 
 
 def test_joint_range_left_between_points_is_named():
-    # q1 just past its bound: the IK takes the arm turned over the top instead (q1 - pi, in
-    # range), and the spline from the first point swings q1 out of range on the way.
+    # q1 just past its bound: the IK has the arm turned over the top instead (q1 - pi, in
+    # range), which is another branch: reaching it would be a jump.
     hi = ARM.joint_ranges[0, 1]
     q = ARM.ik(np.array([[300.0, 0, 0]]))[0]
     start, past = ARM.fk(np.array([[hi - 0.1, *q[1:]], [hi + 1e-6, *q[1:]]]))
-    with pytest.raises(ct.JointRangeError) as exc:
+    with pytest.raises(ct.BranchJumpError) as exc:
         ct.plan([start, past], ARM, v_max=200.0, a_max=100.0)
-    assert exc.value.index == 0 and "between points 0 and 1" in str(exc.value)
-    assert "joint 0" in str(exc.value)
+    assert exc.value.index == 1 and "point 1 " in str(exc.value)
+    assert f"joint 0 reaches its range bound, {hi:.6f} rad" in str(exc.value)
 
 
 # --- extreme but valid limits --------------------------------------------------------------------

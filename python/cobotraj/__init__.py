@@ -21,6 +21,7 @@ from .trajectory import Samples, Trajectory, plan
 from .batch import plan_batch
 from .validate import Problem, problems, validate
 from .errors import (
+    BranchJumpError,
     InternalError,
     InvalidInput,
     JointRangeError,
@@ -58,5 +59,6 @@ __all__ = [
     "UnreachablePoint",
     "JointRangeError",
     "SingularityError",
+    "BranchJumpError",
     "InternalError",
 ]

@@ -7,6 +7,7 @@ and here are the same types.
 """
 
 from ._core import (
+    BranchJumpError,
     InternalError,
     InvalidInput,
     JointRangeError,
@@ -21,6 +22,7 @@ __all__ = [
     "UnreachablePoint",
     "JointRangeError",
     "SingularityError",
+    "BranchJumpError",
     "InternalError",
 ]
 

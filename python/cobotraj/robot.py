@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._convert import as_array, as_count, as_flag, as_float, as_points, as_vector
+from ._convert import as_array, as_count, as_flag, as_float, as_path, as_points, as_vector
 from .errors import InvalidInput, invalid
 
 __all__ = ["Robot"]
@@ -35,7 +35,8 @@ class Robot:
     Build with :meth:`paper_arm` (the paper's 4-DOF arm with its closed-form IK),
     :meth:`from_dh` (any chain of 1 to 8 joints; numerical IK by damped least squares),
     :meth:`from_urdf` (the chain between two links of a URDF) or :meth:`from_toml` (the CLI's
-    robot file).
+    robot file). A chain built like a UR (six joints, axes 2-4 parallel, the last two meeting),
+    from D-H or URDF, has the UR family's closed-form IK (:attr:`closed_form_ik`).
 
     Attributes
     ----------
@@ -399,18 +400,29 @@ class Robot:
         point's solution so that the path stays on one branch; the first from ``seed`` (default:
         zeros, clamped into the ranges).
 
-        ``method="auto"`` uses the closed form for the paper's arm and damped least squares
-        otherwise; ``"numerical"`` forces damped least squares (position only). ``(N, 3)`` ->
-        ``(N, p)``; ``(3,)`` -> ``(p,)``.
+        ``points`` are positions ``(N, 3)`` or poses, ``(N, 7)`` (x, y, z, qx, qy, qz, qw) or
+        ``(N, 4, 4)``; one point ``(3,)``, ``(7,)`` or ``(4, 4)`` gives ``(p,)``. On a chain of 6
+        or more joints a position path holds point 0's orientation.
+
+        ``method="auto"`` uses a closed form where the robot has one (:attr:`closed_form_ik`:
+        the paper's arm; a chain built like a UR, whose 8 solutions are searched for the one
+        nearest the previous point's joints, then polished to ``tol``) and damped least squares
+        otherwise (with null-space motion towards the previous joints on a redundant chain);
+        ``"numerical"`` forces damped least squares. ``tol`` is the position tolerance (mm) and,
+        for poses, the orientation tolerance (rad).
 
         Raises
         ------
         UnreachablePoint, JointRangeError, SingularityError
             With ``index`` the point's index.
+        BranchJumpError
+            A point reachable only on another branch than the previous point's (the way
+            between them followed by halving until the joints would jump: a range or a
+            singularity ends the branch); ``index`` and ``joint`` name where and which.
         """
-        pts_in = as_array(points, "points")
-        single = pts_in.ndim == 1
-        pts = as_points(pts_in[None, :] if single else pts_in)
+        arr = as_array(points, "points")
+        single = arr.ndim == 1 or arr.shape == (4, 4)
+        pts, quats, rots = as_path(arr[None] if single else arr)
         if method not in ("auto", "numerical"):
             raise invalid(f'method must be "auto" or "numerical", got {method!r}')
         seed_list = None
@@ -419,8 +431,15 @@ class Robot:
             if s.shape != (self.dof,):
                 raise invalid(f"seed must have shape ({self.dof},), got shape {s.shape}")
             seed_list = s.tolist()
-        out = self._core.ik(pts, seed_list, method == "numerical", as_flag(allow_singular, "allow_singular"), as_float(tol, "tol"), as_count(max_iterations, "max_iterations", 1))
+        out = self._core.ik(as_points(pts), seed_list, method == "numerical", as_flag(allow_singular, "allow_singular"), as_float(tol, "tol"), as_count(max_iterations, "max_iterations", 1), quats, rots)
         return out[0] if single else out
+
+    @property
+    def closed_form_ik(self) -> str | None:
+        """The closed-form IK :meth:`ik` and :func:`cobotraj.plan` use: ``"paper_arm"``,
+        ``"ur"`` (six joints, axes 2-4 parallel and the last two meeting, from any D-H table or
+        URDF) or ``None`` (damped least squares)."""
+        return self._core.closed_form_ik
 
     def joint_velocities(self, q: Any, v: Any, allow_singular: bool = False) -> np.ndarray:
         """Joint velocities ``J⁺ v`` (rad/s) for tool velocities ``v`` (mm/s) at ``q``: the

@@ -347,7 +347,7 @@ def plan(
 
     Raises
     ------
-    InvalidInput, UnreachablePoint, JointRangeError, SingularityError
+    InvalidInput, UnreachablePoint, JointRangeError, SingularityError, BranchJumpError
         With ``index`` the input point's index.
     """
     pts, quats, rots = as_path(points)

@@ -33,7 +33,8 @@ class Problem(NamedTuple):
     ``kind`` is one of ``"argument"`` (wrong type, shape or size, an option out of its domain),
     ``"non_finite"`` (NaN or inf), ``"limit"`` (zero or negative), ``"envelope"`` (finite but
     outside the numeric envelope), ``"too_few_points"`` (empty, one point, all points within
-    1e-6 mm of each other), ``"unreachable"``, ``"joint_range"``, ``"singular"``.
+    1e-6 mm of each other), ``"unreachable"``, ``"joint_range"``, ``"singular"``,
+    ``"branch_jump"`` (a point the IK reaches only off the previous point's branch).
     ``index`` is the offending point's index (or the element's, e.g. a joint's), else ``None``.
     """
 
@@ -158,7 +159,7 @@ def validate(
 
     Raises
     ------
-    InvalidInput, UnreachablePoint, JointRangeError, SingularityError
+    InvalidInput, UnreachablePoint, JointRangeError, SingularityError, BranchJumpError
         With ``index`` the offending point (or element), or ``None``.
     """
     points, quats = _pose_parts(points)

@@ -29,6 +29,8 @@ pub enum ProblemKind {
     JointRange,
     /// A point at or near a singularity (IK check).
     Singular,
+    /// A point the IK reaches only by leaving the previous point's branch (IK check).
+    BranchJump,
 }
 
 impl ProblemKind {
@@ -43,6 +45,7 @@ impl ProblemKind {
             ProblemKind::Unreachable => "unreachable",
             ProblemKind::JointRange => "joint_range",
             ProblemKind::Singular => "singular",
+            ProblemKind::BranchJump => "branch_jump",
         }
     }
 
@@ -52,6 +55,7 @@ impl ProblemKind {
             PlanError::UnreachablePoint { .. } => ProblemKind::Unreachable,
             PlanError::JointRange { .. } => ProblemKind::JointRange,
             PlanError::Singularity { .. } => ProblemKind::Singular,
+            PlanError::BranchJump { .. } => ProblemKind::BranchJump,
             PlanError::InvalidInput { .. } | PlanError::Internal { .. } => ProblemKind::Argument,
         }
     }

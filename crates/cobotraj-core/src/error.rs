@@ -16,6 +16,10 @@ pub enum PlanError {
     /// A point at or too near a kinematic singularity.
     #[error("{message}")]
     Singularity { message: String, index: usize, condition: f64 },
+    /// A point whose IK is not reachable from the previous point's on one continuous branch:
+    /// joint `joint` would jump on the way (a range forcing another branch, or a wrist flip).
+    #[error("{message}")]
+    BranchJump { message: String, index: usize, joint: usize },
     /// A bug: a broken internal invariant (the binding also maps caught panics here).
     #[error("{message}")]
     Internal { message: String },
@@ -53,7 +57,8 @@ impl PlanError {
             PlanError::InvalidInput { index, .. } => *index,
             PlanError::UnreachablePoint { index, .. }
             | PlanError::JointRange { index, .. }
-            | PlanError::Singularity { index, .. } => Some(*index),
+            | PlanError::Singularity { index, .. }
+            | PlanError::BranchJump { index, .. } => Some(*index),
             PlanError::Internal { .. } => None,
         }
     }
@@ -64,6 +69,7 @@ impl PlanError {
             | PlanError::UnreachablePoint { message, .. }
             | PlanError::JointRange { message, .. }
             | PlanError::Singularity { message, .. }
+            | PlanError::BranchJump { message, .. }
             | PlanError::Internal { message } => message,
         }
     }

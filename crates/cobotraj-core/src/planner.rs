@@ -205,6 +205,14 @@ fn joint_path(
         return Err(planned.at_input(e));
     }
     solve(points, rotations.map(matrices).as_deref())?;
+    if let PlanError::BranchJump { message, joint, .. } = e {
+        let i = planned.input_at(k);
+        return Err(PlanError::BranchJump {
+            message: format!("on the way from point {i} to the next input point the IK branch ends: its linear point {}", message.trim_start_matches("point ")),
+            index: i,
+            joint,
+        });
+    }
     Err(PlanError::UnreachablePoint {
         message: format!(
             "the straight segment from point {} to the next input point leaves the reachable workspace: its linear point {}",

@@ -94,6 +94,10 @@ impl PlannedPath {
                 let j = remap(index);
                 PlanError::Singularity { message: fix(message, index, j), index: j, condition }
             }
+            PlanError::BranchJump { message, index, joint } => {
+                let j = remap(index);
+                PlanError::BranchJump { message: fix(message, index, j), index: j, joint }
+            }
             other => other,
         }
     }

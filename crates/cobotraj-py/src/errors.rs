@@ -18,6 +18,7 @@ create_exception!(cobotraj, InvalidInput, PlanningError, "Malformed input: shape
 create_exception!(cobotraj, UnreachablePoint, PlanningError, "A point the robot cannot reach.");
 create_exception!(cobotraj, JointRangeError, PlanningError, "A point reachable only outside the joint ranges.");
 create_exception!(cobotraj, SingularityError, PlanningError, "A point at or too near a kinematic singularity.");
+create_exception!(cobotraj, BranchJumpError, PlanningError, "A point the IK reaches only by leaving the previous point's branch (a joint would jump).");
 create_exception!(cobotraj, InternalError, PlanningError, "A bug in cobotraj: please report it with the input that caused it.");
 
 /// An error of a binding call: the core's, or one Python raised.
@@ -58,13 +59,14 @@ fn to_py(py: Python<'_>, e: PlanError) -> PyErr {
         PlanError::UnreachablePoint { .. } => UnreachablePoint::new_err(msg),
         PlanError::JointRange { .. } => JointRangeError::new_err(msg),
         PlanError::Singularity { .. } => SingularityError::new_err(msg),
+        PlanError::BranchJump { .. } => BranchJumpError::new_err(msg),
         PlanError::Internal { .. } => InternalError::new_err(format!(
             "internal error: {msg} (this is a bug in cobotraj; please report it with the input)"
         )),
     };
     let value = err.value(py);
     let _ = value.setattr("index", e.index());
-    if let PlanError::JointRange { joint, .. } = e {
+    if let PlanError::JointRange { joint, .. } | PlanError::BranchJump { joint, .. } = e {
         let _ = value.setattr("joint", joint);
     }
     if let PlanError::Singularity { condition, .. } = e {
@@ -99,6 +101,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("UnreachablePoint", py.get_type::<UnreachablePoint>())?;
     m.add("JointRangeError", py.get_type::<JointRangeError>())?;
     m.add("SingularityError", py.get_type::<SingularityError>())?;
+    m.add("BranchJumpError", py.get_type::<BranchJumpError>())?;
     m.add("InternalError", py.get_type::<InternalError>())?;
     Ok(())
 }

@@ -9,7 +9,8 @@ use cobotraj_core::kinematics::{
 };
 use cobotraj_core::path::Point;
 use cobotraj_core::PlanError;
-use nalgebra::Matrix4;
+use cobotraj_core::orientation::{check_quaternions, quaternions_from_matrices};
+use nalgebra::{Matrix3, Matrix4};
 use numpy::ndarray::Array3;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -114,6 +115,15 @@ impl RobotCore {
     #[getter]
     fn is_paper_arm(&self) -> bool {
         self.inner.closed_form().is_some()
+    }
+    /// `"paper_arm"`, `"ur"` (a chain built like a UR) or `None` (damped least squares).
+    #[getter]
+    fn closed_form_ik(&self) -> Option<&'static str> {
+        match (self.inner.closed_form(), self.inner.ur_closed_form()) {
+            (Some(_), _) => Some("paper_arm"),
+            (None, Some(_)) => Some("ur"),
+            (None, None) => None,
+        }
     }
     #[getter]
     fn tool_length(&self) -> Option<f64> {
@@ -232,8 +242,9 @@ impl RobotCore {
         Ok(convert::vec1(py, out))
     }
 
-    /// (N, 3) points -> (N, p) joint angles along the path.
-    #[pyo3(signature = (points, seed = None, numerical = false, allow_singular = false, tol = 1e-9, max_iterations = 100))]
+    /// (N, 3) points (with (N, 4) quaternions or (N, 9) rotations: a pose path) -> (N, p) joint
+    /// angles along the path.
+    #[pyo3(signature = (points, seed = None, numerical = false, allow_singular = false, tol = 1e-9, max_iterations = 100, quaternions = None, rotations = None))]
     #[allow(clippy::too_many_arguments)]
     fn ik<'py>(
         &self,
@@ -244,16 +255,29 @@ impl RobotCore {
         allow_singular: bool,
         tol: f64,
         max_iterations: usize,
+        quaternions: Option<PyReadonlyArray2<'py, f64>>,
+        rotations: Option<PyReadonlyArray2<'py, f64>>,
     ) -> Result<Bound<'py, PyArray2<f64>>> {
         let pts = convert::points(&points)?;
+        let given = convert::orientations(quaternions.as_ref(), rotations.as_ref())?;
         let opts = IkOptions {
             method: if numerical { IkMethod::Numerical } else { IkMethod::Auto },
             tol_mm: tol,
+            tol_rad: tol,
             allow_singular,
             max_iterations,
-            ..IkOptions::default()
         };
-        let q = run(py, || self.inner.ik_path(&pts, seed.as_deref(), &opts))?;
+        let q = run(py, || match given {
+            None => self.inner.ik_path(&pts, seed.as_deref(), &opts),
+            Some(o) => {
+                let q = match o {
+                    convert::Orientations::Quaternions(q) => q,
+                    convert::Orientations::Matrices(m) => quaternions_from_matrices(&m)?,
+                };
+                let m: Vec<Matrix3<f64>> = check_quaternions(&q)?.iter().map(|u| *u.to_rotation_matrix().matrix()).collect();
+                self.inner.ik_poses(&pts, &m, seed.as_deref(), &opts)
+            }
+        })?;
         to2(py, q, self.inner.dof())
     }
 

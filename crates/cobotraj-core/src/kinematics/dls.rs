@@ -7,7 +7,7 @@
 //! 2. Joints at a range bound whose step would push them out are frozen (their columns zeroed)
 //!    and the step is recomputed, until no frozen joint is left to add (projected DLS).
 //! 3. Step: `dq = J^T (J J^T + lambda^2 I)^-1 e` when the active joints are at least as many as
-//!    the task rows (the minimal-norm step from the seed, for a redundant chain), else
+//!    the task rows (the minimal-norm step, for a redundant chain), else
 //!    `dq = (J^T J + lambda^2 I)^-1 J^T e`. Damping (Nakamura & Hanafusa; Chiaverini):
 //!    `lambda^2 = (1 - (sigma_min / eps)^2) lambda_max^2` when the smallest singular value of `J`
 //!    is below `eps = DAMP_SIGMA_REL L`, else 0, so away from singularities it is Gauss-Newton;
@@ -16,6 +16,13 @@
 //! 4. The step is capped at [`MAX_STEP_RAD`] per joint, clamped into the ranges, and halved
 //!    until the error decreases (at most [`BACKTRACK_HALVINGS`] times; else the descent has
 //!    stalled, and is restarted from a kicked pose at most [`STALL_RESTARTS`] times).
+//! 5. On a redundant chain (a 7-joint arm's pose, a 6-joint arm's position) the converged
+//!    solution is then moved in the null space towards the seed (the previous point's joints):
+//!    `dq = z + J^T (J J^T + lambda^2 I)^-1 (e - J z)`, `z = q_seed - q` on the active joints,
+//!    and the task re-converged from there by steps 1-4, for as long as that brings the joints
+//!    nearer the seed (at most [`NULL_ROUNDS`] rounds). The solution is then where the distance
+//!    to the seed is stationary on the pose's self-motion manifold, not wherever the minimal-norm
+//!    steps drifted.
 
 use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector6};
 
@@ -36,6 +43,8 @@ const STALL_RESTARTS: usize = 2;
 /// The kick of a restart, per joint (rad): small beside the joint ranges, large enough that the
 /// second-order gain of bending out of a singular pose shows in one Gauss-Newton step.
 const KICK_RAD: f64 = 0.1;
+/// Rounds of null-space motion towards the seed after convergence (step 5).
+const NULL_ROUNDS: usize = 4;
 
 /// What the solver is asked to reach, in the world frame.
 #[derive(Debug, Clone, Copy)]
@@ -117,6 +126,7 @@ impl<'a> Dls<'a> {
         for j in 0..n {
             q[j] = seed[j].clamp(self.lo[j], self.hi[j]);
         }
+        let home = q;
         let mut used = 0;
         let mut best: Option<Outcome> = None;
         for restart in 0..=STALL_RESTARTS {
@@ -124,7 +134,7 @@ impl<'a> Dls<'a> {
             used += o.iterations;
             o.iterations = used;
             if o.converged {
-                return o;
+                return self.toward_home(target, o, &home);
             }
             let miss = |o: &Outcome| o.residual_mm + o.residual_rad * self.l_char;
             if best.as_ref().is_none_or(|b| miss(&o) < miss(b)) {
@@ -145,14 +155,57 @@ impl<'a> Dls<'a> {
         b
     }
 
+    /// Step 5 from the converged `best`: null-space steps towards `home`, each followed by a
+    /// descent, kept while they converge nearer `home` (within `max_iterations` in all).
+    fn toward_home(&self, target: &Target, mut best: Outcome, home: &[f64; MAX_DOF]) -> Outcome {
+        let n = self.robot.dof();
+        let rows = task_rows(target);
+        let dist = |q: &[f64; MAX_DOF]| (0..n).map(|j| (q[j] - home[j]).powi(2)).sum::<f64>();
+        let mut used = best.iterations;
+        for _ in 0..NULL_ROUNDS {
+            if n <= rows || used >= self.opts.max_iterations {
+                break;
+            }
+            let st = self.robot.chain.forward(&best.q[..n]);
+            let (e, _, _) = self.residual(target, &st);
+            let Some(dq) = self.projected_step(&self.task_jacobian(&st, rows), &best.q, Some(home), &e, rows) else { break };
+            let big = dq.amax();
+            if big <= self.opts.tol_rad {
+                break; // stationary already
+            }
+            let scale = (MAX_STEP_RAD / big).min(1.0);
+            let mut q = best.q;
+            for j in 0..n {
+                q[j] = (q[j] + scale * dq[j]).clamp(self.lo[j], self.hi[j]);
+            }
+            let (o, _) = self.descend(target, q, self.opts.max_iterations - used);
+            used += o.iterations + 1;
+            if !o.converged || dist(&o.q) >= dist(&best.q) {
+                break;
+            }
+            best = o;
+        }
+        best.iterations = used;
+        best
+    }
+
+    /// The task rows of the geometric Jacobian at `st`: the position rows, or all six with the
+    /// orientation rows times the characteristic length (all rows mm/rad).
+    fn task_jacobian(&self, st: &ChainState, rows: usize) -> SMatrix<f64, 6, MAX_DOF> {
+        let mut jac = st.jacobian();
+        if rows == 3 {
+            jac.fixed_rows_mut::<3>(3).fill(0.0);
+        } else {
+            jac.fixed_rows_mut::<3>(3).scale_mut(self.l_char);
+        }
+        jac
+    }
+
     /// At most `budget` damped Gauss-Newton iterations from `q` (inside the ranges); `true` with
     /// the outcome when it stopped because no step decreased the error.
     fn descend(&self, target: &Target, mut q: [f64; MAX_DOF], budget: usize) -> (Outcome, bool) {
         let n = self.robot.dof();
-        let rows = match target {
-            Target::Position(_) => 3,
-            Target::Pose(_) => 6,
-        };
+        let rows = task_rows(target);
         let mut st = self.robot.chain.forward(&q[..n]);
         let (mut e, mut mm, mut rad) = self.residual(target, &st);
         let out = |q: [f64; MAX_DOF], it, mm, rad, ok| Outcome {
@@ -166,50 +219,47 @@ impl<'a> Dls<'a> {
             if self.converged(mm, rad) {
                 return (out(q, it, mm, rad, true), false);
             }
-            let mut jac = st.jacobian();
-            if rows == 3 {
-                jac.fixed_rows_mut::<3>(3).fill(0.0);
-            } else {
-                jac.fixed_rows_mut::<3>(3).scale_mut(self.l_char);
-            }
-            let Some(dq) = self.projected_step(&jac, &q, &e, rows) else {
+            let Some(dq) = self.projected_step(&self.task_jacobian(&st, rows), &q, None, &e, rows) else {
                 return (out(q, it, mm, rad, false), true);
             };
-            let big = dq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let mut alpha = if big > MAX_STEP_RAD {
-                MAX_STEP_RAD / big
-            } else {
-                1.0
-            };
-            let merit = e.norm();
-            let mut accepted = false;
-            for _ in 0..=BACKTRACK_HALVINGS {
-                let mut qn = q;
-                for j in 0..n {
-                    qn[j] = (q[j] + alpha * dq[j]).clamp(self.lo[j], self.hi[j]);
-                }
-                let stn = self.robot.chain.forward(&qn[..n]);
-                let (en, mmn, radn) = self.residual(target, &stn);
-                if en.norm() < merit {
-                    (q, st, e, mm, rad) = (qn, stn, en, mmn, radn);
-                    accepted = true;
-                    break;
-                }
-                alpha *= 0.5;
-            }
-            if !accepted {
-                return (out(q, it + 1, mm, rad, false), true);
+            match self.line_search(target, &q, &dq, e.norm()) {
+                Some(x) => (q, st, e, mm, rad) = x,
+                None => return (out(q, it + 1, mm, rad, false), true),
             }
         }
         let ok = self.converged(mm, rad);
         (out(q, budget, mm, rad, ok), false)
     }
 
-    /// The DLS step with joints at their bounds frozen when the step pushes them outwards.
+    /// The step `dq` from `q` (capped at [`MAX_STEP_RAD`] per joint, clamped into the ranges),
+    /// halved up to [`BACKTRACK_HALVINGS`] times until the task error is below `merit`: the new
+    /// joints, their forward pass and residual.
+    fn line_search(&self, target: &Target, q: &[f64; MAX_DOF], dq: &SVector<f64, MAX_DOF>, merit: f64) -> Option<([f64; MAX_DOF], ChainState, Vector6<f64>, f64, f64)> {
+        let n = self.robot.dof();
+        let big = dq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut alpha = if big > MAX_STEP_RAD { MAX_STEP_RAD / big } else { 1.0 };
+        for _ in 0..=BACKTRACK_HALVINGS {
+            let mut qn = *q;
+            for j in 0..n {
+                qn[j] = (q[j] + alpha * dq[j]).clamp(self.lo[j], self.hi[j]);
+            }
+            let stn = self.robot.chain.forward(&qn[..n]);
+            let (en, mmn, radn) = self.residual(target, &stn);
+            if en.norm() < merit {
+                return Some((qn, stn, en, mmn, radn));
+            }
+            alpha *= 0.5;
+        }
+        None
+    }
+
+    /// The DLS step with joints at their bounds frozen when the step pushes them outwards, with
+    /// null-space motion towards `home` if given.
     fn projected_step(
         &self,
         jac: &SMatrix<f64, 6, MAX_DOF>,
         q: &[f64; MAX_DOF],
+        home: Option<&[f64; MAX_DOF]>,
         e: &Vector6<f64>,
         rows: usize,
     ) -> Option<SVector<f64, MAX_DOF>> {
@@ -225,7 +275,11 @@ impl<'a> Dls<'a> {
             if n_active == 0 {
                 return None;
             }
-            let dq = self.damped_step(&ja, e, rows, &active, n_active)?;
+            let z = SVector::<f64, MAX_DOF>::from_fn(|j, _| match home {
+                Some(h) if active[j] => h[j] - q[j],
+                _ => 0.0,
+            });
+            let dq = self.damped_step(&ja, e, &z, rows, &active, n_active)?;
             let mut frozen = false;
             for j in 0..n {
                 let outwards =
@@ -241,11 +295,13 @@ impl<'a> Dls<'a> {
         }
     }
 
-    /// One damped least-squares step for the (column-masked) task Jacobian `ja`.
+    /// One damped least-squares step for the (column-masked) task Jacobian `ja`, with
+    /// null-space motion by `z` where the active joints outnumber the rows.
     fn damped_step(
         &self,
         ja: &SMatrix<f64, 6, MAX_DOF>,
         e: &Vector6<f64>,
+        z: &SVector<f64, MAX_DOF>,
         rows: usize,
         active: &[bool; MAX_DOF],
         n_active: usize,
@@ -276,7 +332,7 @@ impl<'a> Dls<'a> {
         // MAX_STEP_RAD per joint): damping would only turn Gauss-Newton's quadratic convergence
         // into a crawl there. The damped step is for the large steps a singularity provokes.
         if lambda2 > 0.0 {
-            if let Some(dq) = self.solve_with(ja, &g, e, rows, active, n_active, 0.0) {
+            if let Some(dq) = self.solve_with(ja, &g, e, z, rows, active, n_active, 0.0) {
                 if dq.iter().all(|v| v.abs() <= MAX_STEP_RAD) {
                     return Some(dq);
                 }
@@ -285,28 +341,34 @@ impl<'a> Dls<'a> {
         // If the factorisation fails at lambda (numerically singular), retry at lambda_max.
         [lambda2, lambda_max2]
             .into_iter()
-            .find_map(|l2| self.solve_with(ja, &g, e, rows, active, n_active, l2))
+            .find_map(|l2| self.solve_with(ja, &g, e, z, rows, active, n_active, l2))
     }
 
-    /// With `g = J J^T`: `J^T (g + l2 I)^-1 e` or `(J^T J + l2 I)^-1 J^T e`; `None` if the factorisation fails.
+    /// With `g = J J^T`: `J^T (g + l2 I)^-1 e`, `z + J^T (g + l2 I)^-1 (e - J z)` (redundant),
+    /// or `(J^T J + l2 I)^-1 J^T e`; `None` if the factorisation fails.
     #[allow(clippy::too_many_arguments)]
     fn solve_with(
         &self,
         ja: &SMatrix<f64, 6, MAX_DOF>,
         g: &Matrix6<f64>,
         e: &Vector6<f64>,
+        z: &SVector<f64, MAX_DOF>,
         rows: usize,
         active: &[bool; MAX_DOF],
         n_active: usize,
         l2: f64,
     ) -> Option<SVector<f64, MAX_DOF>> {
+        let (z, e) = match n_active > rows {
+            true => (*z, e - ja * z),
+            false => (SVector::zeros(), *e),
+        };
         if n_active >= rows && rows == 3 {
             // Position task: the 3×3 block only.
             let a = g.fixed_view::<3, 3>(0, 0) + Matrix3::identity() * l2;
             let y = a.cholesky()?.solve(&e.fixed_rows::<3>(0).into_owned());
-            Some(ja.fixed_rows::<3>(0).transpose() * y)
+            Some(z + ja.fixed_rows::<3>(0).transpose() * y)
         } else if n_active >= rows {
-            (g + Matrix6::identity() * l2).cholesky().map(|c| ja.transpose() * c.solve(e))
+            (g + Matrix6::identity() * l2).cholesky().map(|c| z + ja.transpose() * c.solve(&e))
         } else {
             let mut h = ja.transpose() * ja + SMatrix::<f64, MAX_DOF, MAX_DOF>::identity() * l2;
             for (j, _) in active.iter().enumerate().filter(|(_, &a)| !a) {
@@ -314,6 +376,14 @@ impl<'a> Dls<'a> {
             }
             h.cholesky().map(|c| c.solve(&(ja.transpose() * e)))
         }
+    }
+}
+
+/// 3 for a position task, 6 for a pose.
+fn task_rows(target: &Target) -> usize {
+    match target {
+        Target::Position(_) => 3,
+        Target::Pose(_) => 6,
     }
 }
 

@@ -1,20 +1,22 @@
-//! Inverse kinematics along a path: every point seeded with the previous point's solution so
-//! that the path stays on one branch, by the paper arm's closed form ([`super::paper_arm`]) or
-//! damped least squares ([`super::dls`]); the cheap reach test of the request scan; and the
-//! errors, each naming the point's index: out of reach, reachable only outside the joint
-//! ranges, or near a singularity.
+//! Inverse kinematics along a path: every point seeded with the previous point's solution, by
+//! the paper arm's closed form ([`super::paper_arm`]), the UR family's ([`super::ur`]) or
+//! damped least squares ([`super::dls`]), and every step checked to stay on one branch (a
+//! large joint step is followed by halving the way); the cheap reach test of the request scan;
+//! and the errors, each naming the point's index: out of reach, reachable only outside the
+//! joint ranges, near a singularity, or reached only by a branch jump.
 
-use nalgebra::{Isometry3, Matrix3, Vector3};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Vector3};
 
 use super::chain::Frame;
-use super::dls::{Dls, Outcome, Target};
+use super::dls::{rotation_vector, Dls, Outcome, Target};
 use super::forward::{check_finite_rows, pose_condition, position_condition};
 use super::paper_arm::{PaperArm, Solution};
+use super::ur::UrArm;
 use super::{Robot, MAX_DOF};
 use crate::checks::check_positive;
 use crate::error::{PlanError, Result};
 use crate::path::Point;
-use crate::tolerances::{IK_TOL_MM, IK_TOL_RAD, REACH_SLACK, SINGULAR_COND};
+use crate::tolerances::{DEFAULT_ORIENTATION_TOLERANCE_RAD, IK_TOL_MM, IK_TOL_RAD, REACH_SLACK, SINGULAR_COND};
 
 /// Default iteration cap of the numerical IK. From a neighbouring point's solution it
 /// converges in 3-6 iterations; the cap only ends hopeless solves.
@@ -87,7 +89,9 @@ impl Robot {
 
     /// Joint angles (flat row-major `N × p`, rad) reaching `points` (mm) in order, each seeded
     /// with the previous point's solution; the first with `seed` (default: all zeros, the paper's
-    /// initial pose, clamped into the ranges). On a chain of 6 or more joints solved numerically
+    /// initial pose, clamped into the ranges). Every step is on one branch: a point whose
+    /// solution the previous one's branch does not reach (followed by halving the way between
+    /// them) is [`PlanError::BranchJump`] at its index. On a chain of 6 or more joints solved numerically
     /// the tool also keeps one orientation: that of point 0's solution, solved for its position
     /// from `seed` (see [`Robot::holds_orientation`]). Errors name the point's index.
     pub fn ik_path(
@@ -100,9 +104,12 @@ impl Robot {
     }
 
     /// [`Robot::ik_path`] of a pose path: the tool at `points[i]` (mm) with the orientation
-    /// `rotations[i]` (base frame), by damped least squares on the full 6-D error. The paper
-    /// arm's closed form solves the position alone: its orientation follows from it, and the
-    /// caller compares it with the asked one.
+    /// `rotations[i]` (base frame), by the UR family's closed form on a chain built like a UR
+    /// (the solution nearest the previous point's, polished), else damped least squares on the
+    /// full 6-D error. The paper arm's closed form solves the position alone: its orientation
+    /// follows from it, and a point asking for another one (beyond
+    /// [`DEFAULT_ORIENTATION_TOLERANCE_RAD`]) is `InvalidInput` at its index. A point reached
+    /// only off the previous point's branch is [`PlanError::BranchJump`].
     pub fn ik_poses(
         &self,
         points: &[Point],
@@ -127,13 +134,23 @@ impl Robot {
         let solver = PointSolver::new(self, opts);
         let mut prev = self.first_seed(seed)?;
         let mut held = None;
+        let mut last: Option<Waypoint> = None;
         let mut out = Vec::with_capacity(points.len() * n);
         for (i, p) in points.iter().enumerate() {
-            prev = solver.solve(i, p, &prev, aim_at(rotations, held.as_ref(), i))?;
+            let here = Waypoint { p: *p, aim: aim_at(rotations, held.as_ref(), i) };
+            let q = solver.solve(i, p, &prev, here.aim)?;
+            if let (PointSolver::ClosedForm { .. }, Some((r, _))) = (&solver, here.aim) {
+                self.check_taken(i, &q[..n], &r)?;
+            }
+            if let Some(before) = &last {
+                solver.continuous(i, before, &prev, &here, &q, 0)?;
+            }
+            prev = q;
             if held.is_none() && rotations.is_none() {
                 held = self.held_orientation(opts, &prev[..n]);
             }
             out.extend_from_slice(&prev[..n]);
+            last = Some(here);
         }
         Ok(out)
     }
@@ -191,17 +208,23 @@ impl Robot {
         let mut prev = self.first_seed(seed)?;
         let mut held = None;
         let mut failures = Vec::new();
+        let mut last: Option<Waypoint> = None;
         for (i, p) in points.iter().enumerate() {
             if skip(i) {
                 continue;
             }
             check_points(std::slice::from_ref(p)).map_err(|e| PlanError::invalid_at(i, e.message()))?;
-            match solver.solve(i, p, &prev, aim_at(rotations, held.as_ref(), i)) {
+            let here = Waypoint { p: *p, aim: aim_at(rotations, held.as_ref(), i) };
+            match solver.solve(i, p, &prev, here.aim) {
                 Ok(q) => {
+                    if let Some(Err(e)) = last.as_ref().map(|before| solver.continuous(i, before, &prev, &here, &q, 0)) {
+                        failures.push(e);
+                    }
                     prev = q;
                     if held.is_none() && rotations.is_none() {
                         held = self.held_orientation(opts, &prev[..n]);
                     }
+                    last = Some(here);
                 }
                 Err(e) => failures.push(e),
             }
@@ -227,6 +250,19 @@ impl Robot {
             ),
             index: i,
         })
+    }
+
+    /// The paper arm's closed form solves a pose's position alone: point `i`'s orientation
+    /// must then be the one the arm takes at `q` (within the default orientation tolerance).
+    fn check_taken(&self, i: usize, q: &[f64], aim: &Matrix3<f64>) -> Result<()> {
+        let off = rotation_vector(&(self.chain.forward(q).tool.r * aim.transpose())).norm();
+        if off > DEFAULT_ORIENTATION_TOLERANCE_RAD {
+            return Err(PlanError::invalid_at(
+                i,
+                format!("point {i}'s orientation is {off:.6} rad from the one the paper's arm takes there (more than {DEFAULT_ORIENTATION_TOLERANCE_RAD} rad): it holds its pitch and its position fixes its yaw"),
+            ));
+        }
+        Ok(())
     }
 
     /// The seed of a path's first point: `seed` (default zeros) clamped into the ranges.
@@ -357,10 +393,10 @@ enum Aim {
 }
 
 /// Point `i`'s orientation target: the pose path's if there is one, else the held one (if any).
-fn aim_at<'r>(rotations: Option<&'r [Matrix3<f64>]>, held: Option<&'r Matrix3<f64>>, i: usize) -> Option<(&'r Matrix3<f64>, Aim)> {
+fn aim_at(rotations: Option<&[Matrix3<f64>]>, held: Option<&Matrix3<f64>>, i: usize) -> Option<(Matrix3<f64>, Aim)> {
     match rotations {
-        Some(r) => Some((&r[i], Aim::Given)),
-        None => held.map(|r| (r, Aim::Held)),
+        Some(r) => Some((r[i], Aim::Given)),
+        None => held.map(|r| (*r, Aim::Held)),
     }
 }
 
@@ -371,12 +407,44 @@ fn check_rotations(points: &[Point], rotations: &[Matrix3<f64>]) -> Result<()> {
     Ok(())
 }
 
+/// A joint step between two neighbouring solutions up to this (rad) is taken as continuous;
+/// a larger one is checked by halving the way between them.
+const BRANCH_STEP_RAD: f64 = 0.1;
+/// Halvings before a step that does not shrink is a jump: the piece left is 2^-24 of the way.
+const BRANCH_DEPTH: usize = 24;
+/// A joint this close to a range bound (rad) where a branch ends is the joint that ends it.
+const BRANCH_AT_BOUND_RAD: f64 = 1e-4;
+
+/// A point of the path with its orientation target, as the IK takes it.
+#[derive(Debug, Clone, Copy)]
+struct Waypoint {
+    p: Point,
+    aim: Option<(Matrix3<f64>, Aim)>,
+}
+
+impl Waypoint {
+    /// Halfway to `b`: the position's midpoint, the orientations' slerp.
+    fn halfway(&self, b: &Waypoint) -> Waypoint {
+        let p = std::array::from_fn(|k| 0.5 * (self.p[k] + b.p[k]));
+        let aim = match (self.aim, b.aim) {
+            (Some((ra, _)), Some((rb, kind))) => {
+                let (ra, rb) = (Rotation3::from_matrix_unchecked(ra), Rotation3::from_matrix_unchecked(rb));
+                Some((*ra.slerp(&rb, 0.5).matrix(), kind))
+            }
+            (None, aim) => aim,
+            (Some(_), None) => None,
+        };
+        Waypoint { p, aim }
+    }
+}
+
 /// The IK of one path point from the previous point's solution: the paper arm's closed form
-/// when it applies, else damped least squares (retried without the ranges to tell an
-/// unreachable point from one outside them).
+/// when it applies; else the UR family's closed form (the solution nearest the previous one,
+/// polished) for a pose on a chain built like a UR, and damped least squares otherwise (retried
+/// without the ranges to tell an unreachable point from one outside them).
 enum PointSolver<'a> {
     ClosedForm { robot: &'a Robot, arm: PaperArm, max_condition: f64 },
-    Numerical { robot: &'a Robot, dls: Dls<'a>, opts: &'a IkOptions },
+    Numerical { robot: &'a Robot, dls: Dls<'a>, opts: &'a IkOptions, ur: Option<&'a UrArm> },
 }
 
 impl<'a> PointSolver<'a> {
@@ -386,13 +454,22 @@ impl<'a> PointSolver<'a> {
                 let max_condition = if opts.allow_singular { f64::INFINITY } else { SINGULAR_COND };
                 PointSolver::ClosedForm { robot, arm, max_condition }
             }
-            _ => PointSolver::Numerical { robot, dls: Dls::new(robot, opts, true), opts },
+            _ => {
+                let ur = robot.ur.as_ref().filter(|_| opts.method == IkMethod::Auto);
+                PointSolver::Numerical { robot, dls: Dls::new(robot, opts, true), opts, ur }
+            }
+        }
+    }
+
+    fn robot(&self) -> &Robot {
+        match self {
+            PointSolver::ClosedForm { robot, .. } | PointSolver::Numerical { robot, .. } => robot,
         }
     }
 
     /// Joint angles (the first `dof` entries) reaching point `i` at `p`, with the tool's
     /// orientation `aim` if given (numerical only); errors name `i`.
-    fn solve(&self, i: usize, p: &Point, prev: &[f64; MAX_DOF], aim: Option<(&Matrix3<f64>, Aim)>) -> Result<[f64; MAX_DOF]> {
+    fn solve(&self, i: usize, p: &Point, prev: &[f64; MAX_DOF], aim: Option<(Matrix3<f64>, Aim)>) -> Result<[f64; MAX_DOF]> {
         match self {
             PointSolver::ClosedForm { robot, arm, max_condition } => {
                 let (lo, hi) = (&robot.limits.range_lo[..], &robot.limits.range_hi[..]);
@@ -408,10 +485,10 @@ impl<'a> PointSolver<'a> {
                     Solution::OutOfReach { wrist_mm } => Err(out_of_reach_error(i, p, wrist_mm)),
                 }
             }
-            PointSolver::Numerical { robot, dls, opts } => {
+            PointSolver::Numerical { robot, dls, opts, ur } => {
                 let n = robot.dof();
                 let target = match aim {
-                    Some((r, _)) => Target::Pose(Frame { r: *r, p: Vector3::from(*p) }),
+                    Some((r, _)) => Target::Pose(Frame { r, p: Vector3::from(*p) }),
                     None => Target::Position(Vector3::from(*p)),
                 };
                 let note = match aim.map(|a| a.1) {
@@ -424,10 +501,27 @@ impl<'a> PointSolver<'a> {
                     PlanError::JointRange { message, index, joint } => PlanError::JointRange { message: format!("{message}{note}"), index, joint },
                     e => e,
                 };
-                let mut sol = dls.solve(&target, &prev[..n]);
-                if !sol.converged {
-                    sol = robot.retry_without_ranges(i, p, &target, &prev[..n], opts).map_err(held_note)?;
-                }
+                // The closed form picks the branch nearest the previous point; the polish
+                // takes it from the closed form's rounding to the IK tolerance.
+                let lim = &robot.limits;
+                let closed = match (ur, &target) {
+                    (Some(ur), Target::Pose(f)) => ur
+                        .nearest(f, &prev[..n], &lim.range_lo, &lim.range_hi)
+                        .map(|q| dls.solve(&target, &q))
+                        .filter(|s| s.converged),
+                    _ => None,
+                };
+                let sol = match closed {
+                    Some(s) => s,
+                    None => {
+                        let s = dls.solve(&target, &prev[..n]);
+                        if s.converged {
+                            s
+                        } else {
+                            robot.retry_without_ranges(i, p, &target, &prev[..n], opts).map_err(held_note)?
+                        }
+                    }
+                };
                 let st = robot.chain.forward(&sol.q[..n]);
                 // Point 0 too: its orientation is the one held from there on.
                 let (condition, what) = match robot.holds_orientation(opts) {
@@ -440,6 +534,47 @@ impl<'a> PointSolver<'a> {
                 Ok(sol.q)
             }
         }
+    }
+
+    /// Whether the solution `qb` of point `i` at `b` is on the branch of `qa`, the previous
+    /// point's at `a`: a joint step above [`BRANCH_STEP_RAD`] is halved (the waypoint halfway
+    /// solved from `qa`, both halves checked) until every piece's step is small. A branch that
+    /// ends on the way (out of the ranges, out of reach, at a singularity) leaves a piece
+    /// whose step does not shrink, or a halfway point that fails: [`PlanError::BranchJump`],
+    /// naming `i` and the joint that jumps.
+    fn continuous(&self, i: usize, a: &Waypoint, qa: &[f64; MAX_DOF], b: &Waypoint, qb: &[f64; MAX_DOF], depth: usize) -> Result<()> {
+        let n = self.robot().dof();
+        let (joint, step) = (0..n).map(|j| (j, (qb[j] - qa[j]).abs())).fold((0, 0.0), |m, s| if s.1 > m.1 { s } else { m });
+        if step <= BRANCH_STEP_RAD {
+            return Ok(());
+        }
+        let jump = |why: &str| PlanError::BranchJump {
+            message: format!(
+                "point {i} {} cannot be reached on the IK branch of the point before it: joint {joint} jumps by {step:.6} rad {why}",
+                fmt_point(&b.p)
+            ),
+            index: i,
+            joint,
+        };
+        if depth == BRANCH_DEPTH {
+            let lim = &self.robot().limits;
+            let at_bound = (0..n)
+                .flat_map(|j| [(j, lim.range_lo[j]), (j, lim.range_hi[j])])
+                .map(|(j, bound)| (j, bound, (qa[j] - bound).abs()))
+                .min_by(|x, y| x.2.total_cmp(&y.2))
+                .filter(|x| x.2 < BRANCH_AT_BOUND_RAD);
+            return Err(jump(&match at_bound {
+                Some((j, bound, _)) => format!("however close to it the way is followed: the branch ends where joint {j} reaches its range bound, {bound:.6} rad"),
+                None => "however close to it the way is followed (a singularity ends the branch)".into(),
+            }));
+        }
+        let m = a.halfway(b);
+        let qm = self.solve(i, &m.p, qa, m.aim).map_err(|e| {
+            let what = e.message().split_once(" mm ").map_or(e.message(), |s| s.1);
+            jump(&format!("(the branch ends on the way: the point {} {what})", fmt_point(&m.p)))
+        })?;
+        self.continuous(i, a, qa, &m, &qm, depth + 1)?;
+        self.continuous(i, &m, &qm, b, qb, depth + 1)
     }
 }
 

@@ -14,7 +14,8 @@
 //! | `jet.rs` | the tool point's exact time derivatives up to snap, and the reach bound of its partial derivatives |
 //! | `inverse.rs` | IK along a path (seeded point to point), the reach test, the errors naming the index |
 //! | `paper_arm.rs` | the paper arm's closed form (pen pitch held, both elbows, branch continuity) |
-//! | `dls.rs` | numerical IK of any chain: damped least squares with the ranges projected |
+//! | `ur.rs` | the UR family's closed form (three parallel axes, the last two meeting: 8 solutions) |
+//! | `dls.rs` | numerical IK of any chain: damped least squares with the ranges projected, null-space motion towards the seed |
 //!
 //! - Forward kinematics ([`Robot::fk_position`], [`Robot::fk_pose`], batched
 //!   [`Robot::fk_positions`], [`Robot::fk_poses`]), the geometric Jacobian (rows: linear
@@ -42,6 +43,7 @@ mod inverse;
 mod jet;
 mod paper_arm;
 mod robot;
+mod ur;
 mod urdf;
 #[cfg(test)]
 mod tests;
@@ -49,5 +51,6 @@ mod tests;
 pub use jet::{angular_bound, angular_jet, bell, PointJet, JET_LEN};
 pub use inverse::{IkMethod, IkOptions, IkSolution, IK_MAX_ITERATIONS};
 pub use paper_arm::{PaperArm, PAPER_A2_MM, PAPER_A3_MM, PAPER_A4_MM, PAPER_D1_MM, PAPER_PEN_MM};
+pub use ur::UrArm;
 pub use urdf::UrdfChain;
 pub use robot::{check_dh_table, check_transform, isometry_from_matrix, Convention, DhLink, JointLimits, Robot, MAX_DOF};

@@ -8,6 +8,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use nalgebra::{Isometry3, Matrix4, Rotation3, Translation3, UnitQuaternion};
 
 use super::chain::{Chain, Frame, LinkConst, Links};
+use super::ur::UrArm;
 use super::paper_arm::{PaperArm, PAPER_A2_MM, PAPER_A3_MM, PAPER_A4_MM, PAPER_D1_MM};
 use crate::checks::{check_non_negative, Found};
 use crate::error::{PlanError, Result};
@@ -133,6 +134,8 @@ pub struct Robot {
     tool: Isometry3<f64>,
     pub(super) limits: JointLimits,
     pub(super) closed_form: Option<PaperArm>,
+    /// The UR family's closed form, for a chain built like a UR ([`UrArm::detect`]).
+    pub(super) ur: Option<UrArm>,
     pub(super) chain: Chain,
     l_char: f64,
     joint_names: Vec<String>,
@@ -158,17 +161,19 @@ impl Robot {
             .map(|l| l.a_mm.abs() + l.d_mm.abs())
             .sum::<f64>()
             + tool.translation.vector.norm();
+        let chain = Chain {
+            links: Links::Dh(convention, links.iter().map(LinkConst::new).collect()),
+            base: Frame::from_isometry(&base),
+            tool: Frame::from_isometry(&tool),
+        };
         Ok(Robot {
             links: Some(links.to_vec()),
             base,
             tool,
             limits,
             closed_form: None,
-            chain: Chain {
-                links: Links::Dh(convention, links.iter().map(LinkConst::new).collect()),
-                base: Frame::from_isometry(&base),
-                tool: Frame::from_isometry(&tool),
-            },
+            ur: UrArm::detect(&chain),
+            chain,
             l_char: l_char.max(1.0),
             joint_names: (0..links.len()).map(|j| format!("joint_{j}")).collect(),
         })
@@ -190,17 +195,19 @@ impl Robot {
         limits.validate(after.len())?;
         limits.check_envelope()?;
         let l_char = after.iter().map(|f| f.translation.vector.norm()).sum::<f64>() + tool.translation.vector.norm();
+        let chain = Chain {
+            links: Links::Axes(after.iter().map(Frame::from_isometry).collect()),
+            base: Frame::from_isometry(&first),
+            tool: Frame::from_isometry(&tool),
+        };
         Robot {
             links: None,
             base: Isometry3::identity(),
             tool,
             limits,
             closed_form: None,
-            chain: Chain {
-                links: Links::Axes(after.iter().map(Frame::from_isometry).collect()),
-                base: Frame::from_isometry(&first),
-                tool: Frame::from_isometry(&tool),
-            },
+            ur: UrArm::detect(&chain),
+            chain,
             l_char: l_char.max(1.0),
             joint_names: Vec::new(),
         }
@@ -302,6 +309,12 @@ impl Robot {
     /// The closed-form solver, for the paper's arm.
     pub fn closed_form(&self) -> Option<&PaperArm> {
         self.closed_form.as_ref()
+    }
+
+    /// The UR family's closed form, if this chain is built like a UR (six joints, axes 1-3
+    /// parallel, the last two meeting), whatever its D-H convention or URDF.
+    pub fn ur_closed_form(&self) -> Option<&UrArm> {
+        self.ur.as_ref()
     }
 
     /// Scale of the chain (mm): the sum of its `|a|`, `|d|` and the tool offset, at least 1.

@@ -9,7 +9,7 @@ use nalgebra::{Isometry3, Matrix4, Vector3};
 use super::*;
 use crate::error::PlanError;
 use crate::path::{reference_path, Point};
-use crate::tolerances::SINGULAR_COND;
+use crate::tolerances::{IK_TOL_MM, IK_TOL_RAD, SINGULAR_COND};
 
 /// xorshift64*: a tiny reproducible PRNG (no `rand` dependency).
 struct Rng(u64);
@@ -380,7 +380,9 @@ fn numerical_ik_converges_from_nearby_seeds() {
             if sol.converged {
                 ok += 1;
                 assert!(dist(&robot.fk_position(&sol.q).unwrap(), &p) < 1e-9);
-                assert!(sol.iterations <= 12, "{} iterations", sol.iterations);
+                // At most 12 for the descent, and (these chains are redundant for a position)
+                // a few more for the null-space rounds towards the seed.
+                assert!(sol.iterations <= 24, "{} iterations", sol.iterations);
             }
             // Full pose as well.
             let target = {
@@ -421,9 +423,12 @@ fn numerical_ik_leaves_a_stretched_singular_seed() {
 #[test]
 fn numerical_ik_follows_a_path_on_one_branch() {
     // The reference path moved into each arm's workspace, where the orientation at point 0
-    // can be held all along (nearer the iiwa's base, joint 3 would leave its range).
+    // can be held all along (nearer the iiwa's base, joint 3 would leave its range). The UR5
+    // starts at a configuration reaching point 0 whose orientation keeps it away from
+    // singularities along the path (from [0, -1.2, 1.6, -1.9, -pi/2, 0] point 0's solution
+    // nearest the seed holds an orientation that reaches a condition number of 1.2e3).
     for (robot, seed, off) in [
-        (ur5(), vec![0.0, -1.2, 1.6, -1.9, -FRAC_PI_2, 0.0], [0.0, 0.0, 0.0]),
+        (ur5(), vec![0.025, -2.18, 3.51, -0.91, -1.10, 0.0], [0.0, 0.0, 0.0]),
         (iiwa(), vec![0.0, 0.6, 0.0, -1.4, 0.0, 1.0, 0.0], [200.0, 0.0, 150.0]),
     ] {
         let n = robot.dof();
@@ -1074,4 +1079,186 @@ fn six_joint_paths_hold_the_tools_orientation_and_four_joint_ones_do_not() {
     let first = robot.fk_pose(&q[..6]).unwrap();
     let last = robot.fk_pose(&q[q.len() - 6..]).unwrap();
     assert!((first.fixed_view::<3, 3>(0, 0) - last.fixed_view::<3, 3>(0, 0)).abs().max() < 1e-9);
+}
+
+// ------------------------------------------------------------------------ UR closed form
+
+/// The UR5e of [`ur5e_dh`] in modified (Craig) D-H: row i holds `a_(i-1)`, `alpha_(i-1)`, `d_i`.
+fn ur5e_modified() -> Robot {
+    let s = ur5e_dh();
+    let links: Vec<DhLink> = (0..6)
+        .map(|i| {
+            let (a, al) = if i == 0 { (0.0, 0.0) } else { (s[i - 1].a_mm, s[i - 1].alpha_rad) };
+            DhLink::new(s[i].d_mm, a, al, 0.0)
+        })
+        .collect();
+    Robot::from_dh(&links, Convention::Modified, limits(&[(-2.0 * PI, 2.0 * PI); 6]), Isometry3::identity(), Isometry3::identity()).unwrap()
+}
+
+/// UR-built chains in every form the library takes: D-H of both conventions, a URDF, with a
+/// base, a tool and joint offsets.
+fn ur_family() -> Vec<(&'static str, Robot)> {
+    let tool = Isometry3::new(Vector3::new(10.0, -5.0, 120.0), Vector3::new(0.3, -0.2, 0.1));
+    let base = Isometry3::new(Vector3::new(100.0, 50.0, -20.0), Vector3::new(0.0, 0.4, 0.2));
+    let offsets: Vec<DhLink> = ur5e_dh().iter().zip([0.2, -FRAC_PI_2, 0.0, -FRAC_PI_2, 0.3, -0.1]).map(|(l, o)| DhLink::new(l.d_mm, l.a_mm, l.alpha_rad, o)).collect();
+    let lim = || limits(&[(-2.0 * PI, 2.0 * PI); 6]);
+    vec![
+        ("ur5 D-H", ur5()),
+        ("ur5e D-H, offsets, base and tool", Robot::from_dh(&offsets, Convention::Standard, lim(), base, tool).unwrap()),
+        ("ur5e modified D-H", ur5e_modified()),
+        ("ur5e URDF with a tool", urdf_robot(&dh_as_urdf(&ur5e_dh()), tool)),
+    ]
+}
+
+#[test]
+fn the_ur_closed_form_is_found_for_ur_built_chains_only() {
+    for (name, robot) in ur_family() {
+        assert!(robot.ur_closed_form().is_some(), "{name}: not recognised");
+    }
+    assert!(iiwa().ur_closed_form().is_none());
+    assert!(craig_chain().ur_closed_form().is_none());
+    assert!(odd_robot().ur_closed_form().is_none());
+    assert!(Robot::paper_arm(60.0).unwrap().ur_closed_form().is_none());
+    // Axes 1-3 no longer parallel: alpha of row 1 off by 1e-3 rad.
+    let mut bent = ur5e_dh();
+    bent[1].alpha_rad = 1e-3;
+    let robot = Robot::from_dh(&bent, Convention::Standard, limits(&[(-PI, PI); 6]), Isometry3::identity(), Isometry3::identity()).unwrap();
+    assert!(robot.ur_closed_form().is_none());
+}
+
+#[test]
+fn the_ur_closed_form_finds_eight_exact_solutions_one_of_them_the_configuration() {
+    let mut rng = Rng(0x5eed_0e11);
+    for (name, robot) in ur_family() {
+        let ur = robot.ur_closed_form().unwrap();
+        let mut eight = 0;
+        let cases = sweep() / 4;
+        for _ in 0..cases {
+            let q = rng.config(&robot);
+            let target = robot.chain.forward(&q).tool;
+            let sols = ur.solutions(&target, q[5]);
+            if sols.len() == 8 {
+                eight += 1;
+            }
+            let mut found = false;
+            for s in &sols {
+                let f = robot.chain.forward(s).tool;
+                let mm = (f.p - target.p).norm();
+                let rad = super::dls::rotation_vector(&(f.r * target.r.transpose())).norm();
+                assert!(mm < 1e-8 && rad < 1e-10, "{name}: a solution misses by {mm:e} mm, {rad:e} rad at q = {q:?}");
+                // The polish to the IK tolerance is one or two iterations.
+                let polish = super::dls::Dls::new(&robot, &IkOptions::default(), false).solve(&super::dls::Target::Pose(target), s);
+                assert!(polish.converged && polish.iterations <= 2, "{name}: {polish:?}");
+                let off = (0..6).map(|j| (s[j] - q[j] + PI).rem_euclid(2.0 * PI) - PI).fold(0.0f64, |m, v| m.max(v.abs()));
+                found |= off < 1e-7;
+            }
+            assert!(found, "{name}: q = {q:?} is not among the {} solutions", sols.len());
+        }
+        // All eight where the other shoulder's elbow reaches too: most random configurations.
+        assert!(eight as f64 >= 0.5 * cases as f64, "{name}: eight solutions in only {eight} of {cases}");
+    }
+}
+
+/// A pose path on a UR: a 300 mm line tilting and turning the tool, from `q0`.
+fn ur_pose_path(robot: &Robot, q0: &[f64], n: usize, turn: f64) -> (Vec<Point>, Vec<nalgebra::Matrix3<f64>>) {
+    let start = robot.chain.forward(q0).tool;
+    (0..n)
+        .map(|k| {
+            let u = k as f64 / (n - 1) as f64;
+            let p = start.p + Vector3::new(-150.0, 120.0, 80.0) * u;
+            let r = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), turn * u) * nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), 0.4 * u);
+            ([p.x, p.y, p.z], r.matrix() * start.r)
+        })
+        .unzip()
+}
+
+#[test]
+fn the_ur_closed_form_and_the_numerical_ik_agree_along_a_path() {
+    let q0 = [0.3, -1.6, 1.6, -1.57, -1.57, 0.2];
+    for (name, robot) in ur_family() {
+        let (pts, rot) = ur_pose_path(&robot, &q0, 61, 1.2);
+        let closed = robot.ik_poses(&pts, &rot, Some(&q0), &IkOptions::default()).unwrap();
+        let numerical = robot.ik_poses(&pts, &rot, Some(&q0), &IkOptions { method: IkMethod::Numerical, ..Default::default() }).unwrap();
+        let diff = closed.iter().zip(&numerical).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(diff < 1e-7, "{name}: the closed form and the DLS differ by {diff} rad");
+        for (k, qk) in closed.chunks(6).enumerate() {
+            let f = robot.chain.forward(qk).tool;
+            assert!((f.p - Vector3::from(pts[k])).norm() <= IK_TOL_MM, "{name}: point {k}");
+            assert!(super::dls::rotation_vector(&(f.r * rot[k].transpose())).norm() <= IK_TOL_RAD, "{name}: point {k}");
+        }
+        // Coarse points (steps of about 0.5 rad) on one branch pass the continuity check.
+        let coarse: Vec<usize> = (0..61).step_by(15).collect();
+        let (cp, cr): (Vec<Point>, Vec<_>) = coarse.iter().map(|&k| (pts[k], rot[k])).unzip();
+        let q = robot.ik_poses(&cp, &cr, Some(&q0), &IkOptions::default()).unwrap();
+        for (c, &k) in coarse.iter().enumerate() {
+            let d = (0..6).fold(0.0f64, |m, j| m.max((q[c * 6 + j] - closed[k * 6 + j]).abs()));
+            assert!(d < 1e-7, "{name}: coarse point {c} left the branch by {d} rad");
+        }
+    }
+}
+
+#[test]
+fn a_path_with_no_continuous_branch_is_refused_at_the_point_where_it_jumps() {
+    // The tool spins about its axis 2 rad over the path from q5 = 2.0: on a UR whose last
+    // joint turns only within [-pi, pi] the branch ends where q5 would pass pi. Another
+    // solution exists there (q5 a turn back, or the wrist flipped) but is a jump.
+    let q0 = [0.3, -1.6, 1.6, -1.57, -1.57, 2.0];
+    let free = ur5();
+    let mut r = [(-2.0 * PI, 2.0 * PI); 6];
+    r[5] = (-PI, PI);
+    let (d, _) = free.dh().unwrap();
+    let tight = Robot::from_dh(d, Convention::Standard, limits(&r), Isometry3::identity(), Isometry3::identity()).unwrap();
+    let start = free.chain.forward(&q0).tool;
+    let n = 41;
+    let (pts, rot): (Vec<Point>, Vec<_>) = (0..n)
+        .map(|k| {
+            let u = k as f64 / (n - 1) as f64;
+            let p = start.p + Vector3::new(0.0, 60.0, 0.0) * u;
+            ([p.x, p.y, p.z], start.r * *nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), 2.0 * u).matrix())
+        })
+        .unzip();
+    // Where the continuous branch leaves [-pi, pi], by the unrestricted robot's DLS.
+    let q = free.ik_poses(&pts, &rot, Some(&q0), &IkOptions { method: IkMethod::Numerical, ..Default::default() }).unwrap();
+    let first_out = (0..n).find(|&k| q[k * 6 + 5].abs() > PI).expect("the spin passes pi");
+    assert!(first_out > 5 && first_out < n - 5, "{first_out}");
+    match tight.ik_poses(&pts, &rot, Some(&q0), &IkOptions::default()) {
+        Err(PlanError::BranchJump { index, joint, message }) => {
+            assert_eq!(index, first_out, "{message}");
+            assert!(message.contains(&format!("point {first_out} ")), "{message}");
+            assert!(joint < 6 && message.contains(&format!("joint {joint} jumps")), "{message}");
+        }
+        other => panic!("expected a branch jump at point {first_out}, got {other:?}"),
+    }
+    // The numerical IK stops at the range, and says so at the same point.
+    match tight.ik_poses(&pts, &rot, Some(&q0), &IkOptions { method: IkMethod::Numerical, ..Default::default() }) {
+        Err(e @ (PlanError::BranchJump { .. } | PlanError::JointRange { .. })) => assert_eq!(e.index(), Some(first_out), "{e:?}"),
+        other => panic!("expected an error at point {first_out}, got {other:?}"),
+    }
+    // The check that goes on past failures finds the same point.
+    let failures = tight.ik_pose_failures(&pts, &rot, Some(&q0), &IkOptions::default(), |_| false).unwrap();
+    assert_eq!(failures.first().and_then(|e| e.index()), Some(first_out), "{failures:?}");
+    // Unrestricted, the closed form follows the branch through pi.
+    let closed = free.ik_poses(&pts, &rot, Some(&q0), &IkOptions::default()).unwrap();
+    let diff = closed.iter().zip(&q).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(diff < 1e-7, "{diff}");
+}
+
+#[test]
+fn a_seven_joint_arm_takes_the_pose_nearest_the_previous_joints() {
+    // On the self-motion manifold of each pose, the solution is where the distance to the
+    // previous point's joints is stationary: its step has no null-space component.
+    let robot = iiwa();
+    let q0 = [0.1, 0.6, -0.2, -1.2, 0.3, 0.8, 0.0];
+    let (pts, rot) = ur_pose_path(&robot, &q0, 81, 0.6);
+    let q = robot.ik_poses(&pts, &rot, Some(&q0), &IkOptions::default()).unwrap();
+    let mut worst = 0.0f64;
+    for k in 1..81 {
+        let (a, b) = (&q[(k - 1) * 7..k * 7], &q[k * 7..(k + 1) * 7]);
+        let j = robot.jacobian(b).unwrap();
+        let pinv = j.clone().pseudo_inverse(1e-12).unwrap();
+        let step = nalgebra::DVector::from_iterator(7, b.iter().zip(a).map(|(x, y)| x - y));
+        let null = &step - &pinv * (&j * &step);
+        worst = worst.max(null.amax() / step.amax());
+    }
+    assert!(worst < 1e-6, "a step's null-space share is {worst}");
 }

@@ -218,6 +218,7 @@ pub fn check(case: &Case) -> &'static str {
                 PlanError::UnreachablePoint { .. } => "unreachable",
                 PlanError::JointRange { .. } => "joint range",
                 PlanError::Singularity { .. } => "singular",
+                PlanError::BranchJump { .. } => "branch jump",
                 PlanError::Internal { .. } => unreachable!(),
             }
         }
