@@ -10,7 +10,7 @@ import pickle
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import cobotraj as ct
@@ -296,8 +296,21 @@ def test_the_cli_plans_a_pose_csv(tmp_path):
     assert rows[-1, 0] == pytest.approx(one.duration, rel=1e-9)
 
 
+# Found by this test: a straight line whose orientation starts turning at a point where the
+# position does not turn. The tolerance's re-plans shortened pieces only at position corners,
+# so the fit's rounding of the orientation's kink (0.02 rad) never shrank.
+TURN_ON_A_LINE = np.array([
+    [418.582403, 269.097721, 487.639451, 8.04835229e-01, -5.93498051e-01, -5.56765146e-04, 8.41468217e-05],
+    [418.582403, 274.097721, 487.639451, 8.04835229e-01, -5.93498051e-01, -5.56765146e-04, 8.41468217e-05],
+    [418.582403, 279.097721, 487.639451, 8.04835229e-01, -5.93498051e-01, -5.56765146e-04, 8.41468217e-05],
+    [418.582403, 284.097721, 487.639451, 7.24561426e-01, -6.89209999e-01, -5.41930096e-04, 1.52904826e-04],
+    [418.582403, 289.097721, 487.639451, 6.32981084e-01, -7.74167056e-01, -5.18638409e-04, 2.19276802e-04],
+])
+
+
 @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(pose_paths())
+@example(TURN_ON_A_LINE)
 def test_random_pose_paths_on_the_panda_hold_every_limit(poses):
     # The 7-joint arm: the same legs from its ready pose (the damped least squares from the
     # previous point's solution moves its remaining freedom as little as it can).

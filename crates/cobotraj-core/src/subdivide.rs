@@ -266,9 +266,11 @@ fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result
         if k >= REVERSAL_K && k.is_finite() {
             h = h.min(REVERSAL_PIECE_MM).min(l_in.min(l_out) / 4.0).max(floor);
         }
-        // The tolerance's piece size (module docs); at the ends, where the tool is at rest,
-        // only once the certificate asked for it.
-        let turn = if k.is_finite() { vertex_turn(&poly, i) } else if factor[i] < 1.0 { ROUNDING_TURN_CAP_RAD } else { 0.0 };
+        // The tolerance's piece size (module docs). Once the certificate asked for it, also
+        // at the ends, where the tool is at rest, and wherever the position hardly turns: an
+        // orientation that starts or stops turning there is rounded by the fit like a corner.
+        let turn = if k.is_finite() { vertex_turn(&poly, i) } else { 0.0 };
+        let turn = if factor[i] < 1.0 { turn.max(ROUNDING_TURN_CAP_RAD) } else { turn };
         if turn > 0.0 {
             h_tol[i] = tolerance_piece(factor[i] * opts.tolerance, turn).max(floor);
             // Two turns within two pieces of each other: their roundings add up.
