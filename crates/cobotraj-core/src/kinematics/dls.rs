@@ -18,9 +18,10 @@
 //!    stalled, and is restarted from a kicked pose at most [`STALL_RESTARTS`] times).
 //! 5. On a redundant chain (a 7-joint arm's pose, a 6-joint arm's position) the converged
 //!    solution is then moved in the null space towards the seed (the previous point's joints):
-//!    `dq = z + J^T (J J^T + lambda^2 I)^-1 (e - J z)`, `z = q_seed - q` on the active joints,
-//!    and the task re-converged from there by steps 1-4, for as long as that brings the joints
-//!    nearer the seed (at most [`NULL_ROUNDS`] rounds). The solution is then where the distance
+//!    `dq = z + J^T (J J^T)^-1 (e - J z)`, `z = q_seed - q` (undamped: a solution kept is
+//!    away from singularities; none from a joint at a range bound), and the task re-converged
+//!    from there by steps 1-4, for as long as that brings the joints nearer the seed (at most
+//!    [`NULL_ROUNDS`] rounds). The solution is then where the distance
 //!    to the seed is stationary on the pose's self-motion manifold, not wherever the minimal-norm
 //!    steps drifted.
 
@@ -166,9 +167,18 @@ impl<'a> Dls<'a> {
             if n <= rows || used >= self.opts.max_iterations {
                 break;
             }
+            // A joint at a range bound stays out of it: no null-space motion from there.
+            if (0..n).any(|j| best.q[j] <= self.lo[j] || best.q[j] >= self.hi[j]) {
+                break;
+            }
+            // Undamped: a converged solution the caller keeps is away from singularities.
             let st = self.robot.chain.forward(&best.q[..n]);
             let (e, _, _) = self.residual(target, &st);
-            let Some(dq) = self.projected_step(&self.task_jacobian(&st, rows), &best.q, Some(home), &e, rows) else { break };
+            let jac = self.task_jacobian(&st, rows);
+            let z = SVector::<f64, MAX_DOF>::from_fn(|j, _| if j < n { home[j] - best.q[j] } else { 0.0 });
+            let mut active = [false; MAX_DOF];
+            active[..n].fill(true);
+            let Some(dq) = self.solve_with(&jac, &(jac * jac.transpose()), &e, &z, rows, &active, n, 0.0) else { break };
             let big = dq.amax();
             if big <= self.opts.tol_rad {
                 break; // stationary already
@@ -219,7 +229,7 @@ impl<'a> Dls<'a> {
             if self.converged(mm, rad) {
                 return (out(q, it, mm, rad, true), false);
             }
-            let Some(dq) = self.projected_step(&self.task_jacobian(&st, rows), &q, None, &e, rows) else {
+            let Some(dq) = self.projected_step(&self.task_jacobian(&st, rows), &q, &e, rows) else {
                 return (out(q, it, mm, rad, false), true);
             };
             match self.line_search(target, &q, &dq, e.norm()) {
@@ -253,13 +263,11 @@ impl<'a> Dls<'a> {
         None
     }
 
-    /// The DLS step with joints at their bounds frozen when the step pushes them outwards, with
-    /// null-space motion towards `home` if given.
+    /// The DLS step with joints at their bounds frozen when the step pushes them outwards.
     fn projected_step(
         &self,
         jac: &SMatrix<f64, 6, MAX_DOF>,
         q: &[f64; MAX_DOF],
-        home: Option<&[f64; MAX_DOF]>,
         e: &Vector6<f64>,
         rows: usize,
     ) -> Option<SVector<f64, MAX_DOF>> {
@@ -275,11 +283,7 @@ impl<'a> Dls<'a> {
             if n_active == 0 {
                 return None;
             }
-            let z = SVector::<f64, MAX_DOF>::from_fn(|j, _| match home {
-                Some(h) if active[j] => h[j] - q[j],
-                _ => 0.0,
-            });
-            let dq = self.damped_step(&ja, e, &z, rows, &active, n_active)?;
+            let dq = self.damped_step(&ja, e, rows, &active, n_active)?;
             let mut frozen = false;
             for j in 0..n {
                 let outwards =
@@ -295,18 +299,17 @@ impl<'a> Dls<'a> {
         }
     }
 
-    /// One damped least-squares step for the (column-masked) task Jacobian `ja`, with
-    /// null-space motion by `z` where the active joints outnumber the rows.
+    /// One damped least-squares step for the (column-masked) task Jacobian `ja`.
     fn damped_step(
         &self,
         ja: &SMatrix<f64, 6, MAX_DOF>,
         e: &Vector6<f64>,
-        z: &SVector<f64, MAX_DOF>,
         rows: usize,
         active: &[bool; MAX_DOF],
         n_active: usize,
     ) -> Option<SVector<f64, MAX_DOF>> {
         let g: Matrix6<f64> = ja * ja.transpose();
+        let z = SVector::zeros();
         // sigma_min over the min(rows, n_active) singular values J can have.
         let mut eig = [0.0; 6];
         if rows == 3 {
@@ -332,7 +335,7 @@ impl<'a> Dls<'a> {
         // MAX_STEP_RAD per joint): damping would only turn Gauss-Newton's quadratic convergence
         // into a crawl there. The damped step is for the large steps a singularity provokes.
         if lambda2 > 0.0 {
-            if let Some(dq) = self.solve_with(ja, &g, e, z, rows, active, n_active, 0.0) {
+            if let Some(dq) = self.solve_with(ja, &g, e, &z, rows, active, n_active, 0.0) {
                 if dq.iter().all(|v| v.abs() <= MAX_STEP_RAD) {
                     return Some(dq);
                 }
@@ -341,7 +344,7 @@ impl<'a> Dls<'a> {
         // If the factorisation fails at lambda (numerically singular), retry at lambda_max.
         [lambda2, lambda_max2]
             .into_iter()
-            .find_map(|l2| self.solve_with(ja, &g, e, z, rows, active, n_active, l2))
+            .find_map(|l2| self.solve_with(ja, &g, e, &z, rows, active, n_active, l2))
     }
 
     /// With `g = J J^T`: `J^T (g + l2 I)^-1 e`, `z + J^T (g + l2 I)^-1 (e - J z)` (redundant),
