@@ -1,7 +1,8 @@
 //! Criterion benches of stage 3 (kinematics): closed-form IK of the 686-point reference path on
 //! the paper's arm (target ≤ 30 µs; peers: numpy 50 µs, RTB `ik_LM` 14 µs per point), the same
 //! path through the numerical IK (DLS, seeded from the previous point) on the paper arm and a
-//! UR5-like 6-DOF chain, and FK + Jacobian per configuration; and the same UR5 from a URDF
+//! UR5-like 6-DOF chain, and on the UR5 through the UR family's closed form (its orientation
+//! held: a pose per point); FK + Jacobian per configuration; and the same UR5 from a URDF
 //! (joint frames) against its D-H table: FK and the certificate's order-4 tool jets.
 
 use std::f64::consts::FRAC_PI_2;
@@ -38,7 +39,9 @@ fn ur5() -> Robot {
     .unwrap()
 }
 
-const UR5_SEED: [f64; 6] = [0.0, -1.2, 1.6, -1.9, -FRAC_PI_2, 0.0];
+/// A configuration reaching the reference path's point 0 whose orientation the UR5 can hold
+/// along the whole path away from singularities.
+const UR5_SEED: [f64; 6] = [0.025, -2.18, 3.51, -0.91, -1.10, 0.0];
 
 fn bench_ik(c: &mut Criterion) {
     let path: Vec<Point> = reference_path();
@@ -66,6 +69,9 @@ fn bench_ik(c: &mut Criterion) {
             ur.ik_path(black_box(&path), Some(&UR5_SEED), &numerical)
                 .unwrap()
         })
+    });
+    g.bench_function("ur5_closed_form", |b| {
+        b.iter(|| ur.ik_path(black_box(&path), Some(&UR5_SEED), &opts).unwrap())
     });
     g.finish();
 }
