@@ -178,7 +178,7 @@ impl<'a> Dls<'a> {
             let z = SVector::<f64, MAX_DOF>::from_fn(|j, _| if j < n { home[j] - best.q[j] } else { 0.0 });
             let mut active = [false; MAX_DOF];
             active[..n].fill(true);
-            let Some(dq) = self.solve_with(&jac, &(jac * jac.transpose()), &e, &z, rows, &active, n, 0.0) else { break };
+            let Some(dq) = self.solve_with(&jac, &(jac * jac.transpose()), &e, Some(&z), rows, &active, n, 0.0) else { break };
             let big = dq.amax();
             if big <= self.opts.tol_rad {
                 break; // stationary already
@@ -309,7 +309,6 @@ impl<'a> Dls<'a> {
         n_active: usize,
     ) -> Option<SVector<f64, MAX_DOF>> {
         let g: Matrix6<f64> = ja * ja.transpose();
-        let z = SVector::zeros();
         // sigma_min over the min(rows, n_active) singular values J can have.
         let mut eig = [0.0; 6];
         if rows == 3 {
@@ -335,7 +334,7 @@ impl<'a> Dls<'a> {
         // MAX_STEP_RAD per joint): damping would only turn Gauss-Newton's quadratic convergence
         // into a crawl there. The damped step is for the large steps a singularity provokes.
         if lambda2 > 0.0 {
-            if let Some(dq) = self.solve_with(ja, &g, e, &z, rows, active, n_active, 0.0) {
+            if let Some(dq) = self.solve_with(ja, &g, e, None, rows, active, n_active, 0.0) {
                 if dq.iter().all(|v| v.abs() <= MAX_STEP_RAD) {
                     return Some(dq);
                 }
@@ -344,26 +343,27 @@ impl<'a> Dls<'a> {
         // If the factorisation fails at lambda (numerically singular), retry at lambda_max.
         [lambda2, lambda_max2]
             .into_iter()
-            .find_map(|l2| self.solve_with(ja, &g, e, &z, rows, active, n_active, l2))
+            .find_map(|l2| self.solve_with(ja, &g, e, None, rows, active, n_active, l2))
     }
 
-    /// With `g = J J^T`: `J^T (g + l2 I)^-1 e`, `z + J^T (g + l2 I)^-1 (e - J z)` (redundant),
-    /// or `(J^T J + l2 I)^-1 J^T e`; `None` if the factorisation fails.
+    /// With `g = J J^T`: `J^T (g + l2 I)^-1 e`, or with null-space motion `z` (redundant only)
+    /// `z + J^T (g + l2 I)^-1 (e - J z)`, or `(J^T J + l2 I)^-1 J^T e`; `None` if the
+    /// factorisation fails.
     #[allow(clippy::too_many_arguments)]
     fn solve_with(
         &self,
         ja: &SMatrix<f64, 6, MAX_DOF>,
         g: &Matrix6<f64>,
         e: &Vector6<f64>,
-        z: &SVector<f64, MAX_DOF>,
+        z: Option<&SVector<f64, MAX_DOF>>,
         rows: usize,
         active: &[bool; MAX_DOF],
         n_active: usize,
         l2: f64,
     ) -> Option<SVector<f64, MAX_DOF>> {
-        let (z, e) = match n_active > rows {
-            true => (*z, e - ja * z),
-            false => (SVector::zeros(), *e),
+        let (z, e) = match z.filter(|_| n_active > rows) {
+            Some(z) => (*z, e - ja * z),
+            None => (SVector::zeros(), *e),
         };
         if n_active >= rows && rows == 3 {
             // Position task: the 3×3 block only.

@@ -130,27 +130,10 @@ impl Robot {
     ) -> Result<Vec<f64>> {
         opts.validate()?;
         check_points(points)?;
-        let n = self.dof();
-        let solver = PointSolver::new(self, opts);
-        let mut prev = self.first_seed(seed)?;
-        let mut held = None;
-        let mut last: Option<Waypoint> = None;
-        let mut out = Vec::with_capacity(points.len() * n);
+        let mut walk = Walk::new(self, rotations, seed, opts)?;
+        let mut out = Vec::with_capacity(points.len() * self.dof());
         for (i, p) in points.iter().enumerate() {
-            let here = Waypoint { p: *p, aim: aim_at(rotations, held.as_ref(), i) };
-            let q = solver.solve(i, p, &prev, here.aim)?;
-            if let (PointSolver::ClosedForm { .. }, Some((r, _))) = (&solver, here.aim) {
-                self.check_taken(i, &q[..n], &r)?;
-            }
-            if let Some(before) = &last {
-                solver.continuous(i, before, &prev, &here, &q, 0)?;
-            }
-            prev = q;
-            if held.is_none() && rotations.is_none() {
-                held = self.held_orientation(opts, &prev[..n]);
-            }
-            out.extend_from_slice(&prev[..n]);
-            last = Some(here);
+            out.extend_from_slice(walk.step(i, p)?);
         }
         Ok(out)
     }
@@ -203,30 +186,15 @@ impl Robot {
         skip: impl Fn(usize) -> bool,
     ) -> Result<Vec<PlanError>> {
         opts.validate()?;
-        let solver = PointSolver::new(self, opts);
-        let n = self.dof();
-        let mut prev = self.first_seed(seed)?;
-        let mut held = None;
+        let mut walk = Walk::new(self, rotations, seed, opts)?;
         let mut failures = Vec::new();
-        let mut last: Option<Waypoint> = None;
         for (i, p) in points.iter().enumerate() {
             if skip(i) {
                 continue;
             }
             check_points(std::slice::from_ref(p)).map_err(|e| PlanError::invalid_at(i, e.message()))?;
-            let here = Waypoint { p: *p, aim: aim_at(rotations, held.as_ref(), i) };
-            match solver.solve(i, p, &prev, here.aim) {
-                Ok(q) => {
-                    if let Some(Err(e)) = last.as_ref().map(|before| solver.continuous(i, before, &prev, &here, &q, 0)) {
-                        failures.push(e);
-                    }
-                    prev = q;
-                    if held.is_none() && rotations.is_none() {
-                        held = self.held_orientation(opts, &prev[..n]);
-                    }
-                    last = Some(here);
-                }
-                Err(e) => failures.push(e),
+            if let Err(e) = walk.step(i, p) {
+                failures.push(e);
             }
         }
         Ok(failures)
@@ -435,6 +403,48 @@ impl Waypoint {
             (Some(_), None) => None,
         };
         Waypoint { p, aim }
+    }
+}
+
+/// The IK along a path, point by point: the last solution (the next point's seed), the
+/// orientation held on a position path once point 0 is solved, and the last waypoint, from
+/// which the branch check starts.
+struct Walk<'a> {
+    robot: &'a Robot,
+    solver: PointSolver<'a>,
+    rotations: Option<&'a [Matrix3<f64>]>,
+    opts: &'a IkOptions,
+    prev: [f64; MAX_DOF],
+    held: Option<Matrix3<f64>>,
+    last: Option<Waypoint>,
+}
+
+impl<'a> Walk<'a> {
+    fn new(robot: &'a Robot, rotations: Option<&'a [Matrix3<f64>]>, seed: Option<&[f64]>, opts: &'a IkOptions) -> Result<Self> {
+        Ok(Walk { robot, solver: PointSolver::new(robot, opts), rotations, opts, prev: robot.first_seed(seed)?, held: None, last: None })
+    }
+
+    /// Point `i` at `p`: solved from the last solution and checked (the paper arm's
+    /// orientation, the branch). A solution off the last one's branch still becomes the last
+    /// (later points are judged from it) and its [`PlanError::BranchJump`] is returned; any
+    /// other error leaves the walk where it was.
+    fn step(&mut self, i: usize, p: &Point) -> Result<&[f64]> {
+        let n = self.robot.dof();
+        let here = Waypoint { p: *p, aim: aim_at(self.rotations, self.held.as_ref(), i) };
+        let q = self.solver.solve(i, p, &self.prev, here.aim)?;
+        if let (PointSolver::ClosedForm { .. }, Some((r, _))) = (&self.solver, here.aim) {
+            self.robot.check_taken(i, &q[..n], &r)?;
+        }
+        let branch = match &self.last {
+            Some(before) => self.solver.continuous(i, before, &self.prev, &here, &q, 0),
+            None => Ok(()),
+        };
+        self.prev = q;
+        if self.held.is_none() && self.rotations.is_none() {
+            self.held = self.robot.held_orientation(self.opts, &q[..n]);
+        }
+        self.last = Some(here);
+        branch.map(|()| &self.prev[..n])
     }
 }
 

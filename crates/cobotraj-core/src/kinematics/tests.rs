@@ -1136,7 +1136,8 @@ fn the_ur_closed_form_finds_eight_exact_solutions_one_of_them_the_configuration(
         for _ in 0..cases {
             let q = rng.config(&robot);
             let target = robot.chain.forward(&q).tool;
-            let sols = ur.solutions(&target, q[5]);
+            let mut sols = Vec::new();
+            ur.for_each_solution(&target, q[5], |s| sols.push(s));
             if sols.len() == 8 {
                 eight += 1;
             }

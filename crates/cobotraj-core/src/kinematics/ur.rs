@@ -78,23 +78,23 @@ impl UrArm {
         Some(UrArm { w, o, p56, m_inv: inverse(&st.tool), s2: n.dot(&w[2]).signum(), s3: n.dot(&w[3]).signum(), t })
     }
 
-    /// Every solution (rad, each joint in `(-pi, pi]` before the caller's wrapping) that puts the
-    /// tool at `target`; `q5_singular` is `q_5` where the wrist is singular.
-    pub(crate) fn solutions(&self, target: &Frame, q5_singular: f64) -> Vec<[f64; 6]> {
+    /// `each` of the solutions (rad, each joint in `(-pi, pi]` before the caller's wrapping)
+    /// that put the tool at `target`; `q5_singular` is `q_5` where the wrist is singular. No
+    /// allocation: this runs at every planned point.
+    pub(crate) fn for_each_solution(&self, target: &Frame, q5_singular: f64, mut each: impl FnMut([f64; 6])) {
         let (w, o, n) = (&self.w, &self.o, self.w[1]);
         let gm = target.compose(&self.m_inv);
         let x = gm.r * self.p56 + gm.p;
-        let mut out = Vec::with_capacity(8);
         // Step 1: n · Rot(w_0, -q_0)(x - o_0) = n · (p56 - o_0).
         let (a, b, c) = dot_turned(&n, &w[0], &(x - o[0]));
-        for phi in trig_roots(a, b, n.dot(&(self.p56 - o[0])) - c) {
+        for phi in trig_roots(a, b, n.dot(&(self.p56 - o[0])) - c).into_iter().flatten() {
             let q0 = -phi;
             let e0_inv = inverse(&turn_about(&w[0], &o[0], q0));
             let g0 = e0_inv.compose(&gm);
             let wm = g0.r;
             // Step 2.
             let (a, b, c) = dot_turned(&n, &w[4], &w[5]);
-            for q4 in trig_roots(a, b, n.dot(&(wm * w[5])) - c) {
+            for q4 in trig_roots(a, b, n.dot(&(wm * w[5])) - c).into_iter().flatten() {
                 let r4 = rot(&w[4], q4);
                 let q5 = turn_taking(&w[5], &(wm.transpose() * n), &(r4.transpose() * n)).unwrap_or(q5_singular);
                 let r5 = rot(&w[5], q5);
@@ -110,17 +110,16 @@ impl UrArm {
                 let (u, v) = (flat(o[3] - o[2]), flat(o[1] - o[2]));
                 // |Rot(q_2) u - v|^2 = reach2, i.e. v · Rot(w_2, q_2) u = (|u|^2 + |v|^2 - reach2) / 2.
                 let (a, b, c) = dot_turned(&v, &w[2], &u);
-                for q2 in trig_roots(a, b, 0.5 * (u.norm_squared() + v.norm_squared() - reach2) - c) {
+                for q2 in trig_roots(a, b, 0.5 * (u.norm_squared() + v.norm_squared() - reach2) - c).into_iter().flatten() {
                     let elbow = o[2] + rot(&w[2], q2) * (o[3] - o[2]);
                     let Some(q1) = turn_taking(&w[1], &(elbow - o[1]), &(y - o[1])) else {
                         continue;
                     };
                     let q3 = self.s3 * (psi - q1 - self.s2 * q2);
-                    out.push([q0, q1, q2, q3, q4, q5].map(wrap_pi));
+                    each([q0, q1, q2, q3, q4, q5].map(wrap_pi));
                 }
             }
         }
-        out
     }
 }
 
@@ -139,16 +138,21 @@ impl UrArm {
             (lo[j] <= t && t <= hi[j]).then_some(t)
         };
         let dist = |q: &[f64; 6]| q.iter().zip(prev).map(|(a, b)| (a - b) * (a - b)).sum::<f64>();
-        self.solutions(target, prev[5])
-            .into_iter()
-            .filter_map(|s| {
-                let mut q = [0.0; 6];
-                for j in 0..6 {
-                    q[j] = place(j, s[j])?;
+        let mut best: Option<([f64; 6], f64)> = None;
+        self.for_each_solution(target, prev[5], |s| {
+            let mut q = [0.0; 6];
+            for j in 0..6 {
+                match place(j, s[j]) {
+                    Some(t) => q[j] = t,
+                    None => return,
                 }
-                Some(q)
-            })
-            .min_by(|a, b| dist(a).total_cmp(&dist(b)))
+            }
+            let d = dist(&q);
+            if best.is_none_or(|(_, bd)| d < bd) {
+                best = Some((q, d));
+            }
+        });
+        best.map(|(q, _)| q)
     }
 }
 
@@ -159,14 +163,14 @@ fn dot_turned(a: &Vector3<f64>, w: &Vector3<f64>, b: &Vector3<f64>) -> (f64, f64
 }
 
 /// The roots of `a cos(theta) + b sin(theta) = c`: none, or two (equal at a tangent).
-fn trig_roots(a: f64, b: f64, c: f64) -> Vec<f64> {
+fn trig_roots(a: f64, b: f64, c: f64) -> Option<[f64; 2]> {
     let r = a.hypot(b);
     if r == 0.0 || c.abs() > r * (1.0 + TANGENT_SLACK) {
-        return Vec::new();
+        return None;
     }
     let base = b.atan2(a);
     let d = (c / r).clamp(-1.0, 1.0).acos();
-    vec![base + d, base - d]
+    Some([base + d, base - d])
 }
 
 /// The turn about `w` taking `u` to `v` (both seen along `w`); `None` where `u` is along `w`.
