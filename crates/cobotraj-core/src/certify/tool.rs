@@ -72,6 +72,9 @@ struct Node {
     /// The angular velocity and its first two derivatives (spline time; 0 unless an angular
     /// quantity is certified).
     omega: [[f64; 3]; 3],
+    /// The tool's orientation (its axes as columns; identity unless an angular quantity is
+    /// certified).
+    rot: Matrix3<f64>,
     /// The true values there: speed, acceleration, jerk norms, distance from the corridor,
     /// angular speed and acceleration norms, angle from the path's orientation (spline time, mm,
     /// rad; 0 for an inactive quantity).
@@ -151,8 +154,14 @@ pub(super) struct ToolPass<'a> {
     orient: Option<OrientNear>,
     /// [`Robot::reach_bound`] (mm).
     reach: f64,
-    /// The intervals awaiting their bounds (ends and bisection depth), reused across spans.
-    stack: Vec<(Node, Node, usize)>,
+    /// The current span's nodes, and its intervals awaiting their bounds (their ends' indices
+    /// into `nodes` and their bisection depth); both reused across spans.
+    nodes: Vec<Node>,
+    stack: Vec<(usize, usize, usize)>,
+    /// The last span's end node and the span it starts: the spline is C⁴ at every breakpoint
+    /// (its interior knots are simple), so the jet there is that span's start jet too, and each
+    /// breakpoint's jet is computed once.
+    carry: Option<(usize, Node)>,
 }
 
 impl<'a> ToolPass<'a> {
@@ -189,7 +198,9 @@ impl<'a> ToolPass<'a> {
             order: if with_jerk { 4 } else { 3 },
             orient: None,
             reach: robot.reach_bound(),
+            nodes: Vec::new(),
             stack: Vec::new(),
+            carry: None,
         }
     }
 
@@ -211,13 +222,29 @@ impl<'a> ToolPass<'a> {
                 }
             }
             let bell = bell(&sums);
-            self.span(span, h, &polys[..p], &bell, tally)?;
+            // The span's ends from the breakpoint derivatives (the B-spline's values, exact to
+            // rounding; the monomial form at `h` can cancel on a ringing span).
+            let at = |i: usize| -> [[f64; JET_LEN]; MAX_DOF] {
+                std::array::from_fn(|j| std::array::from_fn(|r| if j < p { ends[(r * nb + i) * p + j] } else { 0.0 }))
+            };
+            self.orient = self.limits.orientation.as_ref().filter(|_| self.active[ORIENT]).map(|o| OrientNear::new(&o.points, &o.rotations, span));
+            let start = match self.carry.take() {
+                Some((next, mut node)) if next == span => {
+                    node.tau = 0.0;
+                    self.place(&mut node, span);
+                    node
+                }
+                _ => self.node_at(span, &at(k), 0.0),
+            };
+            let end = self.node_at(span, &at(k + 1), h);
+            self.span(span, &polys[..p], &bell, start, end, tally)?;
+            self.carry = Some((span + 1, end));
         }
         Ok(())
     }
 
-    /// One span of length `h` (spline time) with its joint polynomials and Bell bounds.
-    fn span(&mut self, span: usize, h: f64, polys: &[[[f64; 6]; JET_LEN]], bell: &[f64; 8], tally: &mut Tally) -> Result<()> {
+    /// One span with its joint polynomials, Bell bounds and end nodes.
+    fn span(&mut self, span: usize, polys: &[[[f64; 6]; JET_LEN]], bell: &[f64; 8], start: Node, end: Node, tally: &mut Tally) -> Result<()> {
         // The remainder constant of each quantity, R B_(k+4) for the tool point's (the
         // deviation's R B_4: of p itself), the bound of |w^(k+3)| for the angular ones (spline
         // time); the orientation's is made of these and R B_5. The span starts as one
@@ -230,7 +257,6 @@ impl<'a> ToolPass<'a> {
         });
         let mut best = [Best { ratio: f64::NEG_INFINITY, tau: 0.0 }; NQ];
         let mut jets = 2;
-        self.orient = self.limits.orientation.as_ref().filter(|_| self.active[ORIENT]).map(|o| OrientNear::new(&o.points, &o.rotations, span));
         // The segments the span may be near and their vertices' bisector planes, once per span.
         let near = self.limits.corridor.as_ref().filter(|_| self.active[DEV]).map(|corridor| {
             let pts = &corridor.points;
@@ -238,16 +264,21 @@ impl<'a> ToolPass<'a> {
             let (lo, hi) = (span.min(last).saturating_sub(1), (span + 1).min(last));
             Near::new(&pts[lo..=hi + 1])
         });
-        self.stack.push((self.node(span, polys, 0.0), self.node(span, polys, h), 0));
-        while let Some((a, b, depth)) = self.stack.pop() {
-            let bounds = self.bounds(&a, &b, &rem, near.as_ref());
+        self.nodes.clear();
+        self.nodes.extend([start, end]);
+        self.stack.push((0, 1, 0));
+        while let Some((ia, ib, depth)) = self.stack.pop() {
+            let (a, b) = (&self.nodes[ia], &self.nodes[ib]);
+            let bounds = self.bounds(a, b, &rem, near.as_ref());
             let loose = bounds.iter().enumerate().any(|(q, e)| e.bound - e.ends > allowed_gap(q, e.bound, e.ends));
             if loose && depth < MAX_BISECTIONS && jets < MAX_SPAN_JETS {
                 let mid = self.node(span, polys, 0.5 * (a.tau + b.tau));
                 jets += 1;
+                let im = self.nodes.len();
+                self.nodes.push(mid);
                 // Left first: the stack pops the last pushed.
-                self.stack.push((mid, b, depth + 1));
-                self.stack.push((a, mid, depth + 1));
+                self.stack.push((im, ib, depth + 1));
+                self.stack.push((ia, im, depth + 1));
             } else {
                 for (bq, e) in best.iter_mut().zip(bounds) {
                     // NaN is kept so that the span's check reports it.
@@ -286,26 +317,41 @@ impl<'a> ToolPass<'a> {
                 qj[r] = horner(&pj[r], tau);
             }
         }
+        self.node_at(span, &q, tau)
+    }
+
+    /// The node of span `span` at local time `tau` where the joints' derivatives are `q[j][r]`.
+    #[inline]
+    fn node_at(&self, span: usize, q: &[[f64; JET_LEN]; MAX_DOF], tau: f64) -> Node {
         let jet = self.robot.tool_jet(&q[..self.p], self.order);
         let mut value = [0.0; NQ];
         for q in (0..3).filter(|&q| self.active[q]) {
             value[q] = norm(&jet[KINDS[q].1]);
         }
-        if let Some(c) = self.limits.corridor.as_ref().filter(|_| self.active[DEV]) {
-            value[DEV] = c.deviation(span, &jet[0]);
-        }
         let mut omega = [[0.0; 3]; 3];
+        let mut rot = Matrix3::identity();
         if self.angular {
             let axes = self.robot.axes_jet(&q[..self.p]);
             omega = angular_jet(&axes);
             value[W] = norm(&omega[0]);
             value[ALPHA] = norm(&omega[1]);
-            if let Some(o) = &self.orient {
-                let r = Matrix3::from_fn(|i, a| axes[a][0][i]);
-                value[ORIENT] = o.angle(&jet[0], &r);
-            }
+            rot = Matrix3::from_fn(|i, a| axes[a][0][i]);
         }
-        Node { tau, jet, omega, value }
+        let mut node = Node { tau, jet, omega, rot, value };
+        self.place(&mut node, span);
+        node
+    }
+
+    /// The node's values that depend on the span's piece of the path: its distance from the
+    /// corridor and its angle from the path's orientation.
+    #[inline]
+    fn place(&self, node: &mut Node, span: usize) {
+        if let Some(c) = self.limits.corridor.as_ref().filter(|_| self.active[DEV]) {
+            node.value[DEV] = c.deviation(span, &node.jet[0]);
+        }
+        if let Some(o) = &self.orient {
+            node.value[ORIENT] = o.angle(&node.jet[0], &node.rot);
+        }
     }
 
     /// The enclosure of every active quantity on `[a, b]` (inactive ones: `-inf`), the
