@@ -84,7 +84,6 @@ fn plan_route(points: &[Point], rotations: Option<&[UnitQuaternion<f64>]>, robot
                 (on_path.clone(), q)
             }
         };
-        let mut limits = opts.limits(robot).with_corridor(on_path.path.points.clone(), opts.tolerance);
         // The orientations the tool keeps: the pose path's, or on a 6- or 7-joint arm the one
         // held from point 0. The paper arm's follows from its position: nothing to hold.
         let kept = match planned_rot {
@@ -95,11 +94,18 @@ fn plan_route(points: &[Point], rotations: Option<&[UnitQuaternion<f64>]>, robot
             }
             None => None,
         };
+        // The corridor is the planned path before smoothing, moved rather than copied (a
+        // 10⁶-point path's copy is 24 MB at the fit's peak).
+        let corridor = on_path.path.points;
+        let mut limits = opts.limits(robot);
         if let Some(r) = kept {
-            limits = limits.with_orientation(on_path.path.points.clone(), r, opts.orientation_tolerance);
+            limits = limits.with_orientation(corridor.clone(), r, opts.orientation_tolerance);
         }
-        let (q_timed, joint_timed) = with_turning(&q, robot, &limits.joint, opts)?;
-        let geom = Geometry::new(&planned.path, &q_timed, &cart, &joint_timed, opts.profile, opts.j_max)?;
+        let limits = limits.with_corridor(corridor, opts.tolerance);
+        let turning = with_turning(&q, robot, &limits.joint, opts)?;
+        let (q_timed, joint_timed) = turning.as_ref().map_or((&q[..], &limits.joint), |(q, j)| (&q[..], j));
+        let geom = Geometry::new(&planned.path, q_timed, &cart, joint_timed, opts.profile, opts.j_max)?;
+        drop(turning);
         // A fit outside the tolerance will be planned again with shorter pieces: no repair.
         let last = round == MAX_TOLERANCE_ROUNDS;
         let fitted = fit_with_local_repair(&geom, &q, robot, &cart, &limits, opts.max_repair_rounds, last, |cert| {
@@ -231,10 +237,11 @@ fn matrices(r: &[UnitQuaternion<f64>]) -> Vec<Matrix3<f64>> {
 /// The joint path and limits the timing works on: with a tool angular speed or acceleration
 /// limit, one more coordinate, the angle the tool has turned so far (rad, from the planned
 /// points' orientations), limited by `w_max` and `alpha_max` as a joint is. The timing then
-/// caps the path speed by `w_max / |dtheta/ds|` and shares the acceleration with it.
-fn with_turning(q: &[f64], robot: &Robot, joint: &JointLimits, opts: &PlanOptions) -> Result<(Vec<f64>, JointLimits)> {
+/// caps the path speed by `w_max / |dtheta/ds|` and shares the acceleration with it. `None`
+/// without such a limit: the timing works on the joints' own path and limits.
+fn with_turning(q: &[f64], robot: &Robot, joint: &JointLimits, opts: &PlanOptions) -> Result<Option<(Vec<f64>, JointLimits)>> {
     if opts.w_max.is_none() && opts.alpha_max.is_none() {
-        return Ok((q.to_vec(), joint.clone()));
+        return Ok(None);
     }
     let p = robot.dof();
     let n = q.len() / p;
@@ -258,7 +265,7 @@ fn with_turning(q: &[f64], robot: &Robot, joint: &JointLimits, opts: &PlanOption
     if let Some(jj) = &mut j.j_max {
         jj.push(f64::INFINITY);
     }
-    Ok((out, j))
+    Ok(Some((out, j)))
 }
 
 /// A fit that leaves a joint range between two points is a `JointRange` error naming them:

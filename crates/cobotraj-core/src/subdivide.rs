@@ -176,14 +176,23 @@ fn grade(segs: &mut [Vec<f64>]) {
     for backward in [false, true] {
         let mut prev = f64::INFINITY;
         let order: Vec<usize> = if backward { (0..segs.len()).rev().collect() } else { (0..segs.len()).collect() };
+        let fits = |l: f64, prev: f64| l <= GRADE_RATIO * prev * (1.0 + PIECE_COUNT_SLACK);
         for i in order {
+            // Most segments need no split: they stay as they are, without a new vector.
+            let mut last = prev;
+            let mut fits_after = |l: &f64| fits(*l, std::mem::replace(&mut last, *l));
+            let unsplit = if backward { segs[i].iter().rev().all(&mut fits_after) } else { segs[i].iter().all(&mut fits_after) };
+            if unsplit {
+                prev = last;
+                continue;
+            }
             let mut todo = std::mem::take(&mut segs[i]);
             if backward {
                 todo.reverse();
             }
             let mut out = Vec::with_capacity(todo.len());
             for l in todo {
-                if l <= GRADE_RATIO * prev * (1.0 + PIECE_COUNT_SLACK) {
+                if fits(l, prev) {
                     out.push(l);
                     prev = l;
                     continue;

@@ -104,6 +104,7 @@ pub(crate) fn fit_quintic_unchecked(
             band.set(2 + i, i + c, b)?;
         }
     }
+    drop(recips); // 5 (n + 10) floats, not kept through the factorisation
     // Row n + 1: q(t_(n-1)) = d_m.
     band.set(n + 1, m, 1.0)?;
     // Rows n + 2 and n + 3: q'(t_(n-1)) = d^(1)_m and q''(t_(n-1)) = d^(2)_m (Eqs. 21-22).
