@@ -139,12 +139,19 @@ limits = st.tuples(
 
 
 def independent_check(traj: ct.Trajectory, robot: ct.Robot, v_max: float, a_max: float, rate: float = RATE_HZ, max_samples: int = 400_000):
-    """Largest ratio of every limit, sampled at `rate` (or as fine as max_samples allows)."""
+    """Largest ratio of every limit, sampled at `rate` (or as fine as max_samples allows, or
+    as the rounding of the second differences allows: below)."""
     T = traj.duration
+    bs = traj.to_scipy()
+    # The second difference of FK positions carries a rounding of about 8 eps max|x| / dt²
+    # (mm/s²): at 10 kHz and 600 mm that is 5e-5 mm/s², 0.5 % of a 0.01 mm/s² limit, more than
+    # the sweep's tolerance. So the rate is lowered until it is 1e-4 of a_max (only limits below
+    # about 1 mm/s² need it; a_max 0.01 mm/s² gets 4.3 kHz).
+    reach = float(np.abs(robot.fk(bs(traj.times))).max())
+    rate = min(rate, 1.0 / np.sqrt(8.0 * np.finfo(float).eps * reach / (1e-4 * a_max)))
     n = int(min(max_samples, np.ceil(T * rate))) + 1
     t = np.linspace(0.0, T, n)
     dt = t[1] - t[0]
-    bs = traj.to_scipy()
     q, qd, qdd = bs(t), bs(t, 1), bs(t, 2)
     lo, hi = robot.joint_ranges.T
     x = robot.fk(q)

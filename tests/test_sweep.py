@@ -186,3 +186,18 @@ def test_random_sweep_never_exceeds_a_limit():
     assert not bad, "\n".join(bad[:20])
     # The sweep must mostly plan, or it checks little.
     assert outcomes["planned"] >= 0.8 * n, outcomes
+
+
+def test_checker_rounding_at_a_tiny_acceleration_limit_regression():
+    """Case 19702 of seed 7 (a_max 0.01 mm/s², certified tool acceleration 0.999): at 10 kHz
+    the checker's second differences of FK positions read 1.0023, their own rounding (about
+    8 eps max|x| / dt², 0.5 % of that limit), not the trajectory's; at 3 and 1 kHz they read
+    0.99917 and 0.99898. The checker now lowers its rate below such limits."""
+    kw = sweep_limits(7, 19702 // BATCH)
+    assert kw["a_max"] == 0.01
+    pts = sweep_case(7, 19702)
+    traj = ct.plan(pts, ARM, **kw)
+    assert traj.report()["limit_ratios"]["tool_acceleration"] <= 1.0
+    ratios, problems = check(traj, pts, kw)
+    assert not problems, problems
+    assert 0.99 < ratios["a"] <= SAMPLED
