@@ -165,3 +165,43 @@ def independent_check(traj: ct.Trajectory, robot: ct.Robot, v_max: float, a_max:
         "a": float(a.max() / a_max),
         "dt": dt,
     }
+
+
+def exact_span_max(bs, t: float, joint: int, order: int, samples: int = 200) -> float:
+    """The largest |q_joint^(order)| (rad/s^order) on the span of the scipy BSpline `bs` that
+    holds time `t`, evaluated in exact rational arithmetic from its stored knots and control
+    points at the span's ends and `samples - 1` times inside it: on spans of microseconds the
+    float evaluation of a third derivative (divided differences over knot gaps of 1e-6 s)
+    rounds by up to 1 % of the value, in scipy's evaluation as in any other. Slow: only for a
+    float check that found a joint over its limit."""
+    from fractions import Fraction as F
+
+    k = bs.k
+    kn = bs.t
+    span = int(np.clip(np.searchsorted(kn, t, side="right") - 1, k, len(kn) - k - 2))
+    tt = [F(float(x)) for x in kn]
+    c = [F(float(x)) for x in bs.c[:, joint]]
+    memo: dict[tuple[int, int], F] = {}
+
+    def d(i: int, r: int) -> F:  # derivative control point d^(r)_i (de Boor)
+        if r == 0:
+            return c[i]
+        if (i, r) not in memo:
+            memo[i, r] = (k - r + 1) * (d(i, r - 1) - d(i - 1, r - 1)) / (tt[i + k - r + 1] - tt[i])
+        return memo[i, r]
+
+    def basis(i: int, p: int, x: F) -> F:  # Cox-de Boor on the span, x in [t_span, t_span+1]
+        if p == 0:
+            return F(1) if i == span else F(0)
+        v = F(0)
+        if tt[i + p] != tt[i]:
+            v += (x - tt[i]) / (tt[i + p] - tt[i]) * basis(i, p - 1, x)
+        if tt[i + p + 1] != tt[i + 1]:
+            v += (tt[i + p + 1] - x) / (tt[i + p + 1] - tt[i + 1]) * basis(i + 1, p - 1, x)
+        return v
+
+    a, b = tt[span], tt[span + 1]
+    return max(
+        abs(float(sum(d(i, order) * basis(i, k - order, x) for i in range(span - k + order, span + 1))))
+        for x in (a + (b - a) * m / samples for m in range(samples + 1))
+    )

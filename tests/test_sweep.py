@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 import cobotraj as ct
-from helpers import DUPLICATE_MM, independent_check
+from helpers import DUPLICATE_MM, exact_span_max, independent_check
 
 ARM = ct.Robot.paper_arm(tool_length=60.0)
 # Paths in one plan_batch call share their limits.
@@ -120,7 +120,14 @@ def check(traj: ct.Trajectory, points: np.ndarray, kw: dict[str, Any]) -> tuple[
     bs = traj.to_scipy()
     if "joint_j_max" in kw:
         t = np.linspace(0.0, traj.duration, int(min(400_000, np.ceil(traj.duration * 10_000.0))) + 1)
-        ratios["qddd"] = float(np.max(np.abs(bs(t, 3))) / kw["joint_j_max"])
+        r3 = np.abs(bs(t, 3)) / kw["joint_j_max"]
+        ratios["qddd"] = float(r3.max())
+        if ratios["qddd"] > EXACT:
+            # A float q''' rounds by up to 1 % on spans of microseconds (case 64212): the spans
+            # of the samples over the limit are evaluated again exactly.
+            over = {(int(np.searchsorted(bs.t, t[i], side="right")), j): (t[i], j) for i, j in zip(*np.nonzero(r3 > EXACT))}
+            exact = [exact_span_max(bs, ti, j, 3) / kw["joint_j_max"] for ti, j in list(over.values())[:20]]
+            ratios["qddd"] = max(float(r3[r3 <= EXACT].max(initial=0.0)), *exact)
     if "j_max" in kw:
         # Third differences at 2 kHz: at 10 kHz the rounding of the FK (~1e-13 mm) divided by
         # dt³ is ~0.5 mm/s³, a false 0.1 % over a 300 mm/s³ limit.
@@ -201,3 +208,16 @@ def test_checker_rounding_at_a_tiny_acceleration_limit_regression():
     ratios, problems = check(traj, pts, kw)
     assert not problems, problems
     assert 0.99 < ratios["a"] <= SAMPLED
+
+
+def test_checker_evaluates_microsecond_spans_exactly_regression():
+    """Case 64212 of seed 7 (joint jerk limit 1.15 rad/s³, certified 0.9985): on a 27.6 µs span
+    scipy's float third derivative reads 1.0121 at its worst, exact rational arithmetic on the
+    same knots and control points 0.99859. The checker evaluates such spans again exactly."""
+    kw = sweep_limits(7, 64212 // BATCH)
+    pts = sweep_case(7, 64212)
+    traj = ct.plan_batch([pts], ARM, threads=1, errors="return", **kw)[0]
+    assert isinstance(traj, ct.Trajectory)
+    ratios, problems = check(traj, pts, kw)
+    assert not problems, problems
+    assert 0.998 < ratios["qddd"] <= EXACT
