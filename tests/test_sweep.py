@@ -210,14 +210,24 @@ def test_checker_rounding_at_a_tiny_acceleration_limit_regression():
     assert 0.99 < ratios["a"] <= SAMPLED
 
 
-def test_checker_evaluates_microsecond_spans_exactly_regression():
-    """Case 64212 of seed 7 (joint jerk limit 1.15 rad/s³, certified 0.9985): on a 27.6 µs span
-    scipy's float third derivative reads 1.0121 at its worst, exact rational arithmetic on the
-    same knots and control points 0.99859. The checker evaluates such spans again exactly."""
+def test_microsecond_spans_checked_and_certified_exactly_regression():
+    """Case 64212 of seed 7 (joint jerk limit 1.15 rad/s³, a trajectory stretched 7.66 times
+    with spans of 27.6 µs). On its worst span a float third derivative rounds by about 1 %:
+    scipy's read 1.0121 where exact rational arithmetic on the same knots and control points
+    gives 0.99859, and the certificate's own float evaluation gave 0.9985015, below that. The
+    checker now evaluates such spans again exactly, and the certificate adds the evaluation's
+    rounding bound to every joint value, so its ratio is at least the exact maximum."""
     kw = sweep_limits(7, 64212 // BATCH)
     pts = sweep_case(7, 64212)
     traj = ct.plan_batch([pts], ARM, threads=1, errors="return", **kw)[0]
     assert isinstance(traj, ct.Trajectory)
+    worst = traj.report()["binding"]["joint_jerk"]
+    bs = traj.to_scipy()
+    exact = exact_span_max(bs, worst["time"], worst["joint"], 3) / kw["joint_j_max"]
+    assert 0.998 < exact <= worst["ratio"] <= 1.0
+    span = int(np.searchsorted(bs.t, worst["time"], side="right")) - 1
+    t = np.linspace(bs.t[span], bs.t[span + 1], 20_001)
+    floated = float(np.max(np.abs(bs(t, 3)[:, worst["joint"]]))) / kw["joint_j_max"]
+    assert abs(floated - exact) > 1e-3  # the float rounding the checker must not trust
     ratios, problems = check(traj, pts, kw)
     assert not problems, problems
-    assert 0.998 < ratios["qddd"] <= EXACT

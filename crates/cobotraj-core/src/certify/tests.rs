@@ -183,7 +183,8 @@ fn certify_known_interior_extrema() {
     limits.joint.range_lo = vec![-10.0; 4];
     limits.joint.range_hi = vec![10.0; 4];
     let c = certify(&spline, 1.0, &arm(), &limits).unwrap();
-    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+    // Exact, plus at most the evaluation's rounding bound (below 1e-9 of the limit, here 1).
+    let close = |a: f64, b: f64| a - b >= -1e-12 * b.abs().max(1.0) && a - b <= 1e-12 * b.abs().max(1.0) + 1e-9;
 
     let v = c.worst[LimitKind::JointVelocity as usize].unwrap();
     assert!(close(v.ratio, 1.875 * 3.0), "{v:?}");
