@@ -354,14 +354,7 @@ impl SpanConsts {
                 *v = 1.0 / (knots[l + m] - knots[l + m - j]);
             }
         }
-        let mut dfac = [[0.0; ORDER]; ORDER];
-        for (r, row) in dfac.iter_mut().enumerate().take(max_deriv + 1).skip(1) {
-            for (i, v) in row.iter_mut().enumerate().take(ORDER - r) {
-                // d^(r)_j with j = l-k+r+i: denominator u_(j+k-r+1) - u_j (Eq. 21).
-                *v = (K - r + 1) as f64 / (knots[l + 1 + i] - knots[l - K + r + i]);
-            }
-        }
-        SpanConsts { l, tri_inv, dfac, max_deriv }
+        SpanConsts { l, tri_inv, dfac: eq21_factors(knots, l, max_deriv), max_deriv }
     }
 
     /// The triangle at `x` (clamped into the span by the caller).
@@ -372,16 +365,38 @@ impl SpanConsts {
     /// The derivative control points of Eq. 21 for one column, levels `0..=max_deriv`, from the
     /// six control points `d_(l-k) .. d_l` of the span.
     fn derivative_control_points(&self, d: [f64; ORDER]) -> Table {
-        let mut dcp = [[0.0; ORDER]; ORDER];
-        dcp[0] = d;
-        for r in 1..=self.max_deriv {
-            for i in 0..ORDER - r {
-                dcp[r][i] = self.dfac[r][i] * (dcp[r - 1][i + 1] - dcp[r - 1][i]);
-            }
-        }
-        dcp
+        derivative_control_points(&self.dfac, d, self.max_deriv)
     }
 }
+
+/// Eq. 21 from the factors `f` of [`eq21_factors`]: `dcp[r][i] = d^(r)_(l-k+r+i)`, levels
+/// `0..=max_deriv`, from the six control points `d_(l-k) .. d_l` of one column.
+fn derivative_control_points(f: &Table, d: [f64; ORDER], max_deriv: usize) -> Table {
+    let mut dcp = [[0.0; ORDER]; ORDER];
+    dcp[0] = d;
+    for r in 1..=max_deriv {
+        for i in 0..ORDER - r {
+            dcp[r][i] = f[r][i] * (dcp[r - 1][i + 1] - dcp[r - 1][i]);
+        }
+    }
+    dcp
+}
+
+/// The factors `(k - r + 1) / (u_(j+k-r+1) - u_j)` of Eq. 21 on the span with knot index `l`:
+/// `f[r][i]` multiplies the difference that gives `d^(r)_(l-k+r+i)`, `1 <= r <= max_deriv`.
+fn eq21_factors(knots: &[f64], l: usize, max_deriv: usize) -> Table {
+    let mut f = [[0.0; ORDER]; ORDER];
+    for (r, row) in f.iter_mut().enumerate().take(max_deriv + 1).skip(1) {
+        for (i, v) in row.iter_mut().enumerate().take(ORDER - r) {
+            // d^(r)_j with j = l-k+r+i: denominator u_(j+k-r+1) - u_j (Eq. 21).
+            *v = (K - r + 1) as f64 / (knots[l + 1 + i] - knots[l - K + r + i]);
+        }
+    }
+    f
+}
+
+/// Unit roundoff of f64.
+const U: f64 = f64::EPSILON / 2.0;
 
 /// The `r`-th derivative from the triangle and the derivative control points: Eq. 20,
 /// `q^(r)(x) = sum_i d^(r)_(l-k+r+i) N_(l-k+r+i, k-r)(x)`.
@@ -573,6 +588,71 @@ impl QuinticSpline {
             }
         }
         Ok(())
+    }
+
+    /// A bound of the rounding of the float evaluation ([`Self::eval_many_derivs`]) of the
+    /// derivatives `0..=max_deriv` of every column anywhere on `span`, into `out[c][r]` (units
+    /// of the derivative: mm or rad per s^r). A running error analysis of the evaluation's
+    /// steps: the derivative control points of Eq. 21, `d^(r)_i = f (d^(r-1)_i - d^(r-1)_(i-1))`,
+    /// carry the errors of the level below times `|f|` plus `4u |d^(r)_i|` (the knot
+    /// difference, the division, the difference and the product); the value is their convex
+    /// combination by the basis of degree `k - r`, whose own rounding is below
+    /// `(3 (k - r) + 4) u max |d^(r)_i|`. The control points are exact (they are the spline);
+    /// every bound is doubled for the second-order terms. On a span of a millisecond it is
+    /// ~1e-13 of the value; on one of a few microseconds a third derivative is a divided
+    /// difference over gaps of 1e-6 s and its rounding reaches 1e-4 of it.
+    ///
+    /// First the a priori bound: every factor is at most `1 / g`, `g` the shortest knot gap
+    /// the factors span, so `|d^(r)| <= (2 / g)^r max |d_i|` and the errors are at most `4u r`
+    /// of that. Where it is at most `negligible[c][r]` for every column and order it is
+    /// returned (still a bound, only looser, at one division per span); the recursion runs
+    /// only where it is not (short or uneven spans, and the clamped ends).
+    pub(crate) fn evaluation_rounding(
+        &self,
+        span: usize,
+        max_deriv: usize,
+        negligible: &[[f64; ORDER]],
+        out: &mut [[f64; ORDER]],
+    ) {
+        debug_assert!(span < self.n_spans() && max_deriv <= K);
+        debug_assert!(negligible.len() == self.columns && out.len() == self.columns);
+        let l = span + K;
+        // The factors of levels 1..=k use the knots u_(l-k+1) ..= u_(l+k).
+        let g = self.knots[l - K + 1..=l + K].windows(2).fold(f64::INFINITY, |a, w| a.min(w[1] - w[0]));
+        if g > 0.0 {
+            let inv = 2.0 / g;
+            let mut coarse_ok = true;
+            for (c, (o, neg)) in out.iter_mut().zip(negligible).enumerate() {
+                let d0 = self.span_control_points(span, c).iter().fold(0.0f64, |a, x| a.max(x.abs()));
+                let mut grow = d0;
+                for r in 0..=max_deriv {
+                    if r > 0 {
+                        grow *= inv;
+                    }
+                    o[r] = 2.0 * (4 * r + 3 * (K - r) + 4) as f64 * U * grow;
+                    coarse_ok &= o[r] <= neg[r];
+                }
+            }
+            if coarse_ok {
+                return;
+            }
+        }
+        let f = eq21_factors(&self.knots, l, max_deriv);
+        for (c, o) in out.iter_mut().enumerate() {
+            // e[r][i]: the bound of the error of d[r][i], computed as the evaluation computes it.
+            let d = derivative_control_points(&f, self.span_control_points(span, c), max_deriv);
+            let mut e = [[0.0; ORDER]; ORDER];
+            for r in 0..=max_deriv {
+                if r > 0 {
+                    for i in 0..ORDER - r {
+                        e[r][i] = f[r][i].abs() * (e[r - 1][i + 1] + e[r - 1][i]) + 4.0 * U * d[r][i].abs();
+                    }
+                }
+                let (dmax, emax) =
+                    (0..ORDER - r).fold((0.0f64, 0.0f64), |(a, b), i| (a.max(d[r][i].abs()), b.max(e[r][i])));
+                o[r] = 2.0 * (emax + (3 * (K - r) + 4) as f64 * U * dmax);
+            }
+        }
     }
 
     /// The monomial coefficients `c_0 .. c_5` of column `column` on span `span`, in local time

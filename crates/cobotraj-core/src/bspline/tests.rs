@@ -457,3 +457,120 @@ fn a_fit_whose_derivatives_overflow_is_refused_and_a_normal_one_passes() {
     ok.eval_many_derivs(&times, 5, &mut out).unwrap();
     assert!(out.iter().all(|v| v.is_finite()));
 }
+
+/// Double-double arithmetic (a value `hi + lo` to about 1e-32): the exact reference of the
+/// rounding test below, accurate far beyond the float evaluation it checks.
+#[derive(Clone, Copy)]
+struct Dd(f64, f64);
+
+impl Dd {
+    fn of(x: f64) -> Dd {
+        Dd(x, 0.0)
+    }
+    fn renorm(s: f64, e: f64) -> Dd {
+        let hi = s + e;
+        Dd(hi, e - (hi - s))
+    }
+    fn add(self, o: Dd) -> Dd {
+        let s = self.0 + o.0;
+        let v = s - self.0;
+        let e = (self.0 - (s - v)) + (o.0 - v);
+        Dd::renorm(s, e + self.1 + o.1)
+    }
+    fn sub(self, o: Dd) -> Dd {
+        self.add(Dd(-o.0, -o.1))
+    }
+    fn mul(self, o: Dd) -> Dd {
+        let p = self.0 * o.0;
+        let e = self.0.mul_add(o.0, -p) + self.0 * o.1 + self.1 * o.0;
+        Dd::renorm(p, e)
+    }
+    fn div(self, o: Dd) -> Dd {
+        let q1 = self.0 / o.0;
+        let r = self.sub(o.mul(Dd::of(q1)));
+        let q2 = r.0 / o.0;
+        let r = r.sub(o.mul(Dd::of(q2)));
+        Dd::renorm(q1, q2).add(Dd::of(r.0 / o.0))
+    }
+}
+
+/// `S^(r)(x)` of column `c` on span `s` in double-double: Eq. 21's derivative control points
+/// and the Cox–de Boor basis of degree `k - r` (Eqs. 16-17), from the float knots and control
+/// points taken as exact.
+fn dd_derivative(spline: &QuinticSpline, s: usize, c: usize, r: usize, x: f64) -> Dd {
+    let (u, p) = (spline.knots(), spline.columns());
+    let l = s + K;
+    let at = |i: usize| Dd::of(u[i]);
+    let mut d: Vec<Dd> = (l - K..=l).map(|i| Dd::of(spline.control_points()[i * p + c])).collect();
+    for level in 1..=r {
+        // d^(level)_i, i = l-k+level ..= l.
+        d = (0..d.len() - 1)
+            .map(|m| {
+                let i = l - K + level + m;
+                let f = Dd::of((K - level + 1) as f64).div(at(i + K - level + 1).sub(at(i)));
+                f.mul(d[m + 1].sub(d[m]))
+            })
+            .collect();
+    }
+    // N_(i, deg)(x) for i = l-deg ..= l.
+    let deg = K - r;
+    let mut n = vec![Dd::of(1.0)];
+    for e in 1..=deg {
+        let mut next = vec![Dd::of(0.0); e + 1];
+        for (m, &nm) in n.iter().enumerate() {
+            let i = l - (e - 1) + m;
+            // N_(i, e-1) feeds N_(i-1, e) (right term) and N_(i, e) (left term).
+            let right = at(i + e).sub(Dd::of(x)).div(at(i + e).sub(at(i)));
+            let left = Dd::of(x).sub(at(i)).div(at(i + e).sub(at(i)));
+            next[m] = next[m].add(right.mul(nm));
+            next[m + 1] = next[m + 1].add(left.mul(nm));
+        }
+        n = next;
+    }
+    d.iter().zip(&n).fold(Dd::of(0.0), |acc, (&dm, &nm)| acc.add(dm.mul(nm)))
+}
+
+#[test]
+fn evaluation_rounding_bounds_the_float_evaluation_on_microsecond_spans() {
+    // Spans of 1-30 µs at t ~ 40 s (a stretched trajectory's), and one of 10 ms: the float
+    // third derivative rounds by a visible fraction of itself there.
+    let mut rng = Rng(5);
+    let mut t = vec![40.0];
+    for k in 1..30 {
+        let h = if k == 15 { 1e-2 } else { 1e-6 * (1.0 + 29.0 * rng.uniform()) };
+        t.push(t[k - 1] + h);
+    }
+    let mut knots = vec![t[0]; 5];
+    knots.extend(&t);
+    knots.extend([t[29]; 5]);
+    let p = 2;
+    let cp: Vec<f64> = (0..(knots.len() - 6) * p).map(|_| rng.signed()).collect();
+    let spline = QuinticSpline::from_parts(knots, cp, p).unwrap();
+    let (exact_only, coarse_too) = ([[0.0; ORDER]; 2], [[f64::INFINITY; ORDER]; 2]);
+    let mut worst_share = 0.0f64;
+    for s in 0..spline.n_spans() {
+        let (mut bound, mut coarse) = ([[0.0; ORDER]; 2], [[0.0; ORDER]; 2]);
+        spline.evaluation_rounding(s, 3, &exact_only, &mut bound);
+        spline.evaluation_rounding(s, 3, &coarse_too, &mut coarse);
+        let (b0, b1) = (spline.breakpoints()[s], spline.breakpoints()[s + 1]);
+        let times: Vec<f64> = (0..=16).map(|k| b0 + (b1 - b0) * k as f64 / 16.0).filter(|&x| x < b1).collect();
+        let mut out = vec![0.0; 4 * times.len() * p];
+        spline.eval_many_derivs(&times, 3, &mut out).unwrap();
+        for c in 0..p {
+            for r in 0..=3 {
+                assert!(bound[c][r].is_finite() && bound[c][r] >= 0.0);
+                // The a priori bound is looser (it is only used where it is negligible).
+                assert!(coarse[c][r] >= bound[c][r], "span {s} column {c} order {r}");
+                for (i, &x) in times.iter().enumerate() {
+                    let exact = dd_derivative(&spline, s, c, r, x);
+                    let err = ((out[(r * times.len() + i) * p + c] - exact.0) - exact.1).abs();
+                    assert!(err <= bound[c][r], "span {s} column {c} order {r} at {x}: error {err:e} > {:e}", bound[c][r]);
+                    worst_share = worst_share.max(err / bound[c][r]);
+                }
+            }
+        }
+    }
+    // Not vacuous, and not loose by orders of magnitude: somewhere the float evaluation is off
+    // by a sizeable part of its bound (0.099 of it when written).
+    assert!(worst_share > 0.02, "{worst_share}");
+}

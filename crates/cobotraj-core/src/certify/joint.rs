@@ -4,7 +4,7 @@
 
 use super::tool::{derivative_bound, ToolPass};
 use super::{roots, LimitKind, Peak, Tally, INV_FACT};
-use crate::bspline::QuinticSpline;
+use crate::bspline::{QuinticSpline, DEGREE};
 use crate::error::{PlanError, Result};
 use crate::kinematics::{JointLimits, MAX_DOF};
 use crate::tolerances::RANGE_SLACK_RAD;
@@ -28,78 +28,8 @@ fn check_finite(what: &str, values: &[f64]) -> Result<()> {
     }
 }
 
-/// Unit roundoff of f64.
-const U: f64 = f64::EPSILON / 2.0;
-
-/// A bound of the rounding of the float evaluation of `S_j^(r)`, `r = 0..=max_r`, anywhere on
-/// `span` (rad/s^r, spline time), by a running error analysis of the evaluation's steps: the
-/// derivative control points of Eq. 21, `d^(r)_i = f (d^(r-1)_i - d^(r-1)_(i-1))` with
-/// `f = (k - r + 1) / (u_(i+k-r+1) - u_i)`, carry the errors of the level below times `|f|`
-/// plus `4u |d^(r)_i|` (the knot difference, the division, the difference and the product);
-/// the value is their convex combination by the basis of degree `k - r`, whose own rounding is
-/// below `(3 (k - r) + 4) u max |d^(r)_i|`. The control points are exact (they are the
-/// spline); every bound is doubled for the second-order terms. On a span of a millisecond it
-/// is ~1e-13 of the value; on one of a few microseconds a third derivative is a divided
-/// difference over gaps of 1e-6 s and its rounding reaches 1e-4 of it.
-fn evaluation_rounding(knots: &[f64], cp: &[f64], p: usize, span: usize, max_r: usize, negligible: &[[f64; MAX_DOF]; 4]) -> [[f64; MAX_DOF]; 4] {
-    const K: usize = 5;
-    let l = span + K;
-    // f[r][m]: the factor of d^(r)_(l-K+m), m = r..=K, shared by the joints.
-    let mut f = [[0.0; K + 1]; 4];
-    for (r, fr) in f.iter_mut().enumerate().take(max_r + 1).skip(1) {
-        for (m, fm) in fr.iter_mut().enumerate().skip(r) {
-            let i = l - K + m;
-            *fm = (K - r + 1) as f64 / (knots[i + K - r + 1] - knots[i]);
-        }
-    }
-    // Level r: d^(r)_i for i = l-K+r ..= l and the bounds of their errors, all joints at once
-    // (rows of MAX_DOF, zero past p).
-    let mut d = [[0.0; MAX_DOF]; K + 1];
-    for (m, dm) in d.iter_mut().enumerate() {
-        dm[..p].copy_from_slice(&cp[(l - K + m) * p..(l - K + m + 1) * p]);
-    }
-    // First the a priori bound from |d^(r)| <= prod_(rho <= r) 2 max|f_rho| max|d_i| (then the
-    // errors are at most 4u r of that, the value's own 3 (k - r) + 4 more): where it is below
-    // `negligible` of the value's scale it is kept (still a bound, only looser), and the exact
-    // recursion below, which costs 12 % of a certificate, runs only on short spans.
-    let mut out = [[0.0; MAX_DOF]; 4];
-    let mut grow = 1.0f64;
-    let mut coarse_ok = true;
-    for r in 0..=max_r {
-        if r > 0 {
-            grow *= 2.0 * f[r][r..].iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        }
-        for j in 0..p {
-            let d0 = (0..=K).fold(0.0f64, |a, m| a.max(d[m][j].abs()));
-            out[r][j] = 2.0 * (4 * r + 3 * (K - r) + 4) as f64 * U * grow * d0;
-            coarse_ok &= out[r][j] <= negligible[r][j];
-        }
-    }
-    if coarse_ok {
-        return out;
-    }
-    let mut e = [[0.0; MAX_DOF]; K + 1];
-    for r in 0..=max_r {
-        if r > 0 {
-            // In place, descending: row m becomes d^(r)_(l-K+m) for m = r..=K.
-            for m in (r..=K).rev() {
-                let (fm, fa) = (f[r][m], f[r][m].abs());
-                let (lo, hi) = d.split_at_mut(m);
-                let (elo, ehi) = e.split_at_mut(m);
-                for j in 0..MAX_DOF {
-                    hi[0][j] = fm * (hi[0][j] - lo[m - 1][j]);
-                    ehi[0][j] = fa * (ehi[0][j] + elo[m - 1][j]) + 4.0 * U * hi[0][j].abs();
-                }
-            }
-        }
-        let c = (3 * (K - r) + 4) as f64 * U;
-        for j in 0..MAX_DOF {
-            let (dmax, emax) = (r..=K).fold((0.0f64, 0.0f64), |(a, b), m| (a.max(d[m][j].abs()), b.max(e[m][j])));
-            out[r][j] = 2.0 * (emax + c * dmax);
-        }
-    }
-    out
-}
+/// Per joint, the rounding bound of each derivative order's evaluation on a span.
+type Rounding = [[f64; DEGREE + 1]; MAX_DOF];
 
 /// The largest ratio and where, of one (kind, joint) on the current span.
 #[derive(Debug, Clone, Copy)]
@@ -149,30 +79,33 @@ pub(super) fn joint_pass(
         scaled[3][j] = lim.j_max.as_ref().map_or(f64::INFINITY, |jm| jm[j] * s * s * s);
     }
     // Fold row `i` (time `t`) of `vals` (blocks of `m x p` per derivative) into `best`, each
-    // value widened by the bound `err[r][j]` of its rounding.
-    let scan = |best: &mut [[Best; MAX_DOF]; 4], err: &[[f64; MAX_DOF]; 4], vals: &[f64], m: usize, i: usize, t: f64| {
+    // value widened by the bound `err[j][r]` of its rounding.
+    let scan = |best: &mut [[Best; MAX_DOF]; 4], err: &Rounding, vals: &[f64], m: usize, i: usize, t: f64| {
         for (r, best_r) in best.iter_mut().enumerate().take(max_d + 1) {
             let row = &vals[(r * m + i) * p..(r * m + i + 1) * p];
             for (j, (&v, bj)) in row.iter().zip(best_r.iter_mut()).enumerate() {
                 let centred = if r == 0 { v - mid[j] } else { v };
-                bj.update((centred.abs() + err[r][j]) / scaled[r][j], t);
+                bj.update((centred.abs() + err[j][r]) / scaled[r][j], t);
             }
         }
     };
-    // The rounding bounds of each span's evaluation, joint by joint (`evaluation_rounding`); a
-    // span's end values come from the evaluation of the next span (right-hand derivatives), so
-    // a span takes the larger of its own and its successor's.
-    let (knots, cp) = (spline.knots(), spline.control_points());
-    // A coarse rounding bound below 1e-9 of a limit (spline time), the tool enclosures' own
+    // The rounding bounds of each span's evaluation, joint by joint
+    // (`QuinticSpline::evaluation_rounding`); a span's end values come from the evaluation of
+    // the next span (right-hand derivatives), so a span takes the larger of its own and its
+    // successor's. A coarse bound below 1e-9 of a limit (spline time), the tool enclosures' own
     // rounding allowance, is kept as it is.
-    let negligible: [[f64; MAX_DOF]; 4] = std::array::from_fn(|r| std::array::from_fn(|j| 1e-9 * scaled[r][j]));
-    let rounding = |span: usize| evaluation_rounding(knots, cp, p, span.min(spline.n_spans() - 1), max_d, &negligible);
+    let negligible: Rounding = std::array::from_fn(|j| std::array::from_fn(|r| if r <= 3 { 1e-9 * scaled[r][j] } else { 0.0 }));
+    let rounding = |span: usize| {
+        let mut out = [[0.0; DEGREE + 1]; MAX_DOF];
+        spline.evaluation_rounding(span.min(spline.n_spans() - 1), max_d, &negligible[..p], &mut out[..p]);
+        out
+    };
     let mut ends = Vec::new();
     let mut times = Vec::with_capacity(JOINT_CHUNK_SPANS * 10 * p);
     let mut starts = Vec::with_capacity(JOINT_CHUNK_SPANS + 1);
     let mut vals = Vec::new();
     let mut bounds: Vec<[f64; 6]> = Vec::with_capacity(JOINT_CHUNK_SPANS * p);
-    let mut errs: Vec<[[f64; MAX_DOF]; 4]> = Vec::with_capacity(JOINT_CHUNK_SPANS);
+    let mut errs: Vec<Rounding> = Vec::with_capacity(JOINT_CHUNK_SPANS + 1);
     for s0 in own.clone().step_by(JOINT_CHUNK_SPANS) {
         let s1 = (s0 + JOINT_CHUNK_SPANS).min(own.end);
         // Derivatives 0..5 at the chunk's breakpoints, once: at b[span] they are the span's
@@ -211,11 +144,14 @@ pub(super) fn joint_pass(
             }
             *floor_r = worst.min(1.0);
         }
+        // The previous chunk's last bound (its own, not merged) is this chunk's first.
+        let first = errs.last().copied().unwrap_or_else(|| rounding(s0));
         errs.clear();
-        errs.extend((s0..=s1).map(rounding));
+        errs.push(first);
+        errs.extend((s0 + 1..=s1).map(rounding));
         for k in 0..s1 - s0 {
             let next = errs[k + 1];
-            for (row, next) in errs[k].iter_mut().zip(next).take(max_d + 1) {
+            for (row, next) in errs[k].iter_mut().zip(next).take(p) {
                 for (e, n) in row.iter_mut().zip(next) {
                     *e = e.max(n);
                 }
@@ -231,7 +167,7 @@ pub(super) fn joint_pass(
                 let (e0, e1) = ((ends[k * p + j] - mid[j]).abs(), (ends[(k + 1) * p + j] - mid[j]).abs());
                 bound[0] = 0.5 * (e0 + e1 + h * bound[1]);
                 let need: [bool; 4] = std::array::from_fn(|r| {
-                    r <= max_d && (bound[r] + errs[k][r][j]) / scaled[r][j] * (1.0 + BOUND_ROUNDING) > floor[r]
+                    r <= max_d && (bound[r] + errs[k][j][r]) / scaled[r][j] * (1.0 + BOUND_ROUNDING) > floor[r]
                 });
                 roots::extremum_candidates(&c, h, need, |x| times.push(t0 + x * h));
             }
