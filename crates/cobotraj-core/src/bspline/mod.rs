@@ -603,10 +603,11 @@ impl QuinticSpline {
     /// difference over gaps of 1e-6 s and its rounding reaches 1e-4 of it.
     ///
     /// First the a priori bound: every factor is at most `1 / g`, `g` the shortest knot gap
-    /// the factors span, so `|d^(r)| <= (2 / g)^r max |d_i|` and the errors are at most `4u r`
-    /// of that. Where it is at most `negligible[c][r]` for every column and order it is
-    /// returned (still a bound, only looser, at one division per span); the recursion runs
-    /// only where it is not (short or uneven spans, and the clamped ends).
+    /// the factors span, so `|d^(r)| <= (2 / g)^(r-1) max |d_i - d_(i-1)| / g` and the errors
+    /// are at most `4u r` of that (by induction on the recursion below). Where it is at most
+    /// `negligible[c][r]` for every column and order it is returned (still a bound, only
+    /// looser, at one division per span); the recursion runs only where it is not (short or
+    /// uneven spans, and the clamped ends).
     pub(crate) fn evaluation_rounding(
         &self,
         span: usize,
@@ -623,10 +624,14 @@ impl QuinticSpline {
             let inv = 2.0 / g;
             let mut coarse_ok = true;
             for (c, (o, neg)) in out.iter_mut().zip(negligible).enumerate() {
-                let d0 = self.span_control_points(span, c).iter().fold(0.0f64, |a, x| a.max(x.abs()));
-                let mut grow = d0;
-                for r in 0..=max_deriv {
-                    if r > 0 {
+                let d = self.span_control_points(span, c);
+                let d0 = d.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+                // |d^(1)| <= max |d_i - d_(i-1)| / g: the differences, not the values, grow.
+                let mut grow = d.windows(2).fold(0.0f64, |a, w| a.max((w[1] - w[0]).abs())) / g;
+                o[0] = 2.0 * (3 * K + 4) as f64 * U * d0;
+                coarse_ok &= o[0] <= neg[0];
+                for r in 1..=max_deriv {
+                    if r > 1 {
                         grow *= inv;
                     }
                     o[r] = 2.0 * (4 * r + 3 * (K - r) + 4) as f64 * U * grow;
