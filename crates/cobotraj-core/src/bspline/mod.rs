@@ -347,14 +347,23 @@ struct SpanConsts {
 
 impl SpanConsts {
     fn new(knots: &[f64], s: usize, max_deriv: usize) -> Self {
+        let mut c = SpanConsts { l: 0, tri_inv: [[0.0; ORDER]; ORDER], dfac: [[0.0; ORDER]; ORDER], max_deriv };
+        c.load(knots, s);
+        c
+    }
+
+    /// Refill the constants for span `s`, in place: a span change in an evaluation loop then
+    /// writes the tables once instead of building them and copying them over.
+    #[inline]
+    fn load(&mut self, knots: &[f64], s: usize) {
         let l = s + K;
-        let mut tri_inv = [[0.0; ORDER]; ORDER];
-        for (j, row) in tri_inv.iter_mut().enumerate().skip(1) {
+        self.l = l;
+        for (j, row) in self.tri_inv.iter_mut().enumerate().skip(1) {
             for (m, v) in row.iter_mut().enumerate().take(j + 1).skip(1) {
                 *v = 1.0 / (knots[l + m] - knots[l + m - j]);
             }
         }
-        SpanConsts { l, tri_inv, dfac: eq21_factors(knots, l, max_deriv), max_deriv }
+        eq21_factors(knots, l, self.max_deriv, &mut self.dfac);
     }
 
     /// The triangle at `x` (clamped into the span by the caller).
@@ -363,36 +372,36 @@ impl SpanConsts {
     }
 
     /// The derivative control points of Eq. 21 for one column, levels `0..=max_deriv`, from the
-    /// six control points `d_(l-k) .. d_l` of the span.
-    fn derivative_control_points(&self, d: [f64; ORDER]) -> Table {
-        derivative_control_points(&self.dfac, d, self.max_deriv)
+    /// six control points `d_(l-k) .. d_l` of the span, into `dcp`.
+    #[inline]
+    fn derivative_control_points(&self, d: [f64; ORDER], dcp: &mut Table) {
+        derivative_control_points(&self.dfac, d, self.max_deriv, dcp);
     }
 }
 
 /// Eq. 21 from the factors `f` of [`eq21_factors`]: `dcp[r][i] = d^(r)_(l-k+r+i)`, levels
 /// `0..=max_deriv`, from the six control points `d_(l-k) .. d_l` of one column.
-fn derivative_control_points(f: &Table, d: [f64; ORDER], max_deriv: usize) -> Table {
-    let mut dcp = [[0.0; ORDER]; ORDER];
+#[inline]
+fn derivative_control_points(f: &Table, d: [f64; ORDER], max_deriv: usize, dcp: &mut Table) {
     dcp[0] = d;
     for r in 1..=max_deriv {
         for i in 0..ORDER - r {
             dcp[r][i] = f[r][i] * (dcp[r - 1][i + 1] - dcp[r - 1][i]);
         }
     }
-    dcp
 }
 
-/// The factors `(k - r + 1) / (u_(j+k-r+1) - u_j)` of Eq. 21 on the span with knot index `l`:
-/// `f[r][i]` multiplies the difference that gives `d^(r)_(l-k+r+i)`, `1 <= r <= max_deriv`.
-fn eq21_factors(knots: &[f64], l: usize, max_deriv: usize) -> Table {
-    let mut f = [[0.0; ORDER]; ORDER];
+/// The factors `(k - r + 1) / (u_(j+k-r+1) - u_j)` of Eq. 21 on the span with knot index `l`,
+/// into `f`: `f[r][i]` multiplies the difference that gives `d^(r)_(l-k+r+i)`,
+/// `1 <= r <= max_deriv`.
+#[inline]
+fn eq21_factors(knots: &[f64], l: usize, max_deriv: usize, f: &mut Table) {
     for (r, row) in f.iter_mut().enumerate().take(max_deriv + 1).skip(1) {
         for (i, v) in row.iter_mut().enumerate().take(ORDER - r) {
             // d^(r)_j with j = l-k+r+i: denominator u_(j+k-r+1) - u_j (Eq. 21).
             *v = (K - r + 1) as f64 / (knots[l + 1 + i] - knots[l - K + r + i]);
         }
     }
-    f
 }
 
 /// Unit roundoff of f64.
@@ -535,7 +544,8 @@ impl QuinticSpline {
         let consts = SpanConsts::new(&self.knots, s, deriv);
         let tri = consts.triangle(&self.knots, x);
         for (c, o) in out.iter_mut().enumerate() {
-            let dcp = consts.derivative_control_points(self.span_control_points(s, c));
+            let mut dcp = [[0.0; ORDER]; ORDER];
+            consts.derivative_control_points(self.span_control_points(s, c), &mut dcp);
             *o = derivative(&tri, &dcp, deriv);
         }
         Ok(())
@@ -573,9 +583,9 @@ impl QuinticSpline {
             }
             let (s, x) = self.locate(t, loaded);
             if loaded != Some(s) {
-                consts = SpanConsts::new(&self.knots, s, hi);
+                consts.load(&self.knots, s);
                 for (col, d) in dcp.iter_mut().enumerate() {
-                    *d = consts.derivative_control_points(self.span_control_points(s, col));
+                    consts.derivative_control_points(self.span_control_points(s, col), d);
                 }
                 loaded = Some(s);
             }
@@ -642,10 +652,12 @@ impl QuinticSpline {
                 return;
             }
         }
-        let f = eq21_factors(&self.knots, l, max_deriv);
+        let mut f = [[0.0; ORDER]; ORDER];
+        eq21_factors(&self.knots, l, max_deriv, &mut f);
         for (c, o) in out.iter_mut().enumerate() {
             // e[r][i]: the bound of the error of d[r][i], computed as the evaluation computes it.
-            let d = derivative_control_points(&f, self.span_control_points(span, c), max_deriv);
+            let mut d = [[0.0; ORDER]; ORDER];
+            derivative_control_points(&f, self.span_control_points(span, c), max_deriv, &mut d);
             let mut e = [[0.0; ORDER]; ORDER];
             for r in 0..=max_deriv {
                 if r > 0 {
@@ -706,7 +718,8 @@ impl QuinticSpline {
 
     /// `c_r = q^(r)(t_s) / r!` for one column.
     fn monomial(&self, s: usize, column: usize, consts: &SpanConsts, tri: &Table) -> [f64; ORDER] {
-        let dcp = consts.derivative_control_points(self.span_control_points(s, column));
+        let mut dcp = [[0.0; ORDER]; ORDER];
+        consts.derivative_control_points(self.span_control_points(s, column), &mut dcp);
         let mut c = [0.0; ORDER];
         let mut fact = 1.0;
         for (r, cr) in c.iter_mut().enumerate() {

@@ -158,7 +158,8 @@ fn basis_and_end_rows_match_textbook_recursions() {
             for c in 0..ORDER {
                 let mut unit = [0.0; ORDER];
                 unit[c] = 1.0;
-                let dcp = consts.derivative_control_points(unit);
+                let mut dcp = [[0.0; ORDER]; ORDER];
+                consts.derivative_control_points(unit, &mut dcp);
                 for r in 0..=K {
                     let naive = naive_basis(&knots, s + c, K, r, x);
                     let got = derivative(&tri, &dcp, r);
