@@ -594,16 +594,23 @@ fn derivative_bounds_enclose_the_span_polynomials() {
     }
 }
 
-/// The corridor bound of a cubic Bézier curve (cut at the vertices' bisector planes, control
-/// polygons against the segments) is never below its distance from the polyline at 10^4
-/// points of the curve, and within 5 % (or 1e-3 of the tolerance) of it: random polylines of 2
-/// to 4 points turning by up to 90°, curves that pass their vertices within 0.1 mm. (The
-/// halvings stop at 1 %, or `CORRIDOR_SPLITS` deep.)
+/// The corridor bound of a cubic or quintic Bézier curve (cut at the vertices' bisector
+/// planes, control polygons against the segments) is never below its distance from the polyline
+/// at 10^4 points of the curve, and within 5 % (or 1e-3 of the tolerance) of it; the distance it
+/// saw on the curve is not above that maximum: random polylines of 2 to 4 points turning by up
+/// to 90°, curves that pass their vertices within 0.1 mm. (The halvings stop at 1 %, or
+/// `CORRIDOR_SPLITS` deep.)
 #[test]
 fn corridor_bounds_enclose_bezier_curves_past_vertices() {
-    let mut rng = Rng(0xC0DD);
+    corridor_bounds_enclose::<4>(0xC0DD);
+    corridor_bounds_enclose::<6>(0xC0DE);
+}
+
+fn corridor_bounds_enclose<const N: usize>(seed: u64) {
+    let mut rng = Rng(seed);
     let tol = 0.1;
     let mut worst = 0.0f64;
+    let binomial = |i: usize| (0..i).fold(1.0, |c, k| c * (N - 1 - k) as f64 / (k + 1) as f64);
     for case in 0..3000 {
         let m = 2 + case % 3;
         let mut pts: Vec<Point> = vec![[0.0, 0.0, 0.0]];
@@ -616,26 +623,31 @@ fn corridor_bounds_enclose_bezier_curves_past_vertices() {
         }
         // Control points near the polyline: along it, off it by up to 0.1 mm.
         let total = pts.len() - 1;
-        let c: [[f64; 3]; 4] = std::array::from_fn(|i| {
-            let u = (i as f64 + rng.uniform() * 0.5) / 3.5 * total as f64;
+        let c: [[f64; 3]; N] = std::array::from_fn(|i| {
+            let u = (i as f64 + rng.uniform() * 0.5) / (N as f64 - 0.5) * total as f64;
             let (k, f) = ((u.floor() as usize).min(total - 1), u - u.floor().min((total - 1) as f64));
             let (a, b) = (pts[k], pts[k + 1]);
             [a[0] + f * (b[0] - a[0]) + 0.1 * rng.signed(), a[1] + f * (b[1] - a[1]) + 0.1 * rng.signed(), 0.02 * rng.signed()]
         });
         let at = |t: f64| -> [f64; 3] {
-            let s = 1.0 - t;
-            std::array::from_fn(|r| s * s * s * c[0][r] + 3.0 * s * s * t * c[1][r] + 3.0 * s * t * t * c[2][r] + t * t * t * c[3][r])
+            let w: [f64; N] = std::array::from_fn(|i| binomial(i) * t.powi(i as i32) * (1.0 - t).powi((N - 1 - i) as i32));
+            std::array::from_fn(|r| (0..N).map(|i| w[i] * c[i][r]).sum())
         };
         let dist = |x: &[f64; 3]| {
             pts.windows(2).map(|s| crate::path::distance_to_segment(x, &s[0], &s[1])).fold(f64::INFINITY, f64::min)
         };
         let sampled = (0..=10_000).map(|i| dist(&at(i as f64 / 1e4))).fold(0.0, f64::max);
-        let bound = deviation_hull(&c, [dist(&c[0]), dist(&c[3])], &Near::new(&pts), 1.0 / tol);
-        assert!(bound >= sampled * (1.0 - 1e-12), "case {case}: bound {bound} < sampled {sampled}");
-        assert!(bound <= sampled * 1.05 + 1e-3 * tol, "case {case}: bound {bound}, sampled {sampled}");
+        let (bound, seen) = deviation_hull(&c, [dist(&c[0]), dist(&c[N - 1])], &Near::new(&pts), 1.0 / tol);
+        assert!(bound >= sampled * (1.0 - 1e-12), "N {N} case {case}: bound {bound} < sampled {sampled}");
+        // `seen` is the curve's distance at points of its own: at most the sampled maximum plus
+        // what the distance can change between two samples (|B'| <= (N - 1) max |c_(i+1) - c_i|).
+        let step = (0..N - 1).map(|i| crate::path::distance(&c[i + 1], &c[i])).fold(0.0, f64::max);
+        assert!(seen <= sampled + (N - 1) as f64 * step * 0.5e-4 + 1e-12, "N {N} case {case}: seen {seen} > sampled {sampled}");
+        assert!(seen >= dist(&c[0]).max(dist(&c[N - 1])), "N {N} case {case}: seen {seen} below an end");
+        assert!(bound <= sampled * 1.05 + 1e-3 * tol, "N {N} case {case}: bound {bound}, sampled {sampled}");
         worst = worst.max((bound - 1e-3 * tol) / sampled);
     }
-    eprintln!("corridor bound / sampled distance, worst: {worst:.4}");
+    eprintln!("corridor bound / sampled distance (N = {N}), worst: {worst:.4}");
 }
 
 /// A UR5 (published D-H) with a tool 120 mm out and tilted, so that every axis of the tool

@@ -18,9 +18,12 @@
 //! For the distance from the corridor the same curve (position and velocity), cut where it
 //! crosses a vertex's bisector plane, is bounded piece by piece by the largest distance of the
 //! piece's control points from one of the span's segments (the distance from a convex set is
-//! convex), plus the remainder with `B_4` ([`deviation_hull`]). An interval is bisected while a
-//! bound is further above the larger of its two end values (true values, so a lower bound of
-//! the maximum) than `allowed_gap` lets it be, at most [`MAX_BISECTIONS`] deep and
+//! convex), plus the remainder with `B_4` ([`deviation_hull`]); on long spans, where that
+//! remainder is large, the quintic Hermite curve of position, velocity and acceleration, with
+//! the remainder `h⁶ / 46080 R B_6`. An interval is bisected while a bound is further above the
+//! larger of its two end values (true values, so a lower bound of the maximum; for the
+//! deviation also the curve's distance where its hull was cut, less the remainder) than
+//! `allowed_gap` lets it be, at most [`MAX_BISECTIONS`] deep and
 //! [`MAX_SPAN_JETS`] jets per span. Every ratio then gets [`ENCLOSURE_ROUNDING`] for the
 //! floating-point rounding.
 
@@ -30,7 +33,7 @@ use crate::bspline::QuinticSpline;
 use crate::error::{PlanError, Result};
 use crate::kinematics::{angular_bound, angular_jet, bell, PointJet, Robot, JET_LEN, MAX_DOF};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
-use crate::path::{distance_to_segment_sq, Point};
+use crate::path::Point;
 use crate::tolerances::{
     ENCLOSURE_ABS_GAP, ENCLOSURE_GAP, ENCLOSURE_REL_GAP, ENCLOSURE_ROUNDING, ENCLOSURE_TIGHT_FROM, MAX_BISECTIONS,
     MAX_SPAN_JETS,
@@ -117,8 +120,9 @@ impl OrientNear {
     }
 }
 
-/// One quantity on one interval, as ratios to its limit: the upper bound, the larger of the two
-/// end values (true values: a lower bound of the maximum), and whether that is the later end.
+/// One quantity on one interval, as ratios to its limit: the upper bound, a lower bound of the
+/// maximum (the larger of the two end values, true values; for the deviation also the
+/// interpolant's inner points less its remainder), and whether the later end is the larger.
 #[derive(Debug, Clone, Copy)]
 struct Enclosure {
     bound: f64,
@@ -228,23 +232,46 @@ impl<'a> ToolPass<'a> {
                 std::array::from_fn(|j| std::array::from_fn(|r| if j < p { ends[(r * nb + i) * p + j] } else { 0.0 }))
             };
             self.orient = self.limits.orientation.as_ref().filter(|_| self.active[ORIENT]).map(|o| OrientNear::new(&o.points, &o.rotations, span));
+            let near = self.near(span);
+            let near = near.as_ref();
             let start = match self.carry.take() {
                 Some((next, mut node)) if next == span => {
                     node.tau = 0.0;
-                    self.place(&mut node, span);
+                    self.place(&mut node, near);
                     node
                 }
-                _ => self.node_at(span, &at(k), 0.0),
+                _ => self.node_at(near, &at(k), 0.0),
             };
-            let end = self.node_at(span, &at(k + 1), h);
-            self.span(span, &polys[..p], &bell, start, end, tally)?;
+            let end = self.node_at(near, &at(k + 1), h);
+            self.span(span, &polys[..p], &bell, near, start, end, tally)?;
             self.carry = Some((span + 1, end));
         }
         Ok(())
     }
 
-    /// One span with its joint polynomials, Bell bounds and end nodes.
-    fn span(&mut self, span: usize, polys: &[[[f64; 6]; JET_LEN]], bell: &[f64; 8], start: Node, end: Node, tally: &mut Tally) -> Result<()> {
+    /// The segments span `span` may be near and their vertices' bisector planes, if the
+    /// deviation is certified.
+    fn near(&self, span: usize) -> Option<Near<'a>> {
+        self.limits.corridor.as_ref().filter(|_| self.active[DEV]).map(|corridor| {
+            let pts = &corridor.points;
+            let last = pts.len() - 2;
+            let (lo, hi) = (span.min(last).saturating_sub(1), (span + 1).min(last));
+            Near::new(&pts[lo..=hi + 1])
+        })
+    }
+
+    /// One span with its joint polynomials, Bell bounds, piece of the corridor and end nodes.
+    #[allow(clippy::too_many_arguments)]
+    fn span(
+        &mut self,
+        span: usize,
+        polys: &[[[f64; 6]; JET_LEN]],
+        bell: &[f64; 8],
+        near: Option<&Near>,
+        start: Node,
+        end: Node,
+        tally: &mut Tally,
+    ) -> Result<()> {
         // The remainder constant of each quantity, R B_(k+4) for the tool point's (the
         // deviation's R B_4: of p itself), the bound of |w^(k+3)| for the angular ones (spline
         // time); the orientation's is made of these and R B_5. The span starts as one
@@ -255,24 +282,19 @@ impl<'a> ToolPass<'a> {
             ORIENT => self.reach * bell[5],
             _ => self.reach * bell[KINDS[q].1 + 4],
         });
+        // The deviation's quintic Hermite curve's remainder constant: R B_6, of p^(6).
+        let rem_quintic = self.reach * bell[6];
         let mut best = [Best { ratio: f64::NEG_INFINITY, tau: 0.0 }; NQ];
         let mut jets = 2;
-        // The segments the span may be near and their vertices' bisector planes, once per span.
-        let near = self.limits.corridor.as_ref().filter(|_| self.active[DEV]).map(|corridor| {
-            let pts = &corridor.points;
-            let last = pts.len() - 2;
-            let (lo, hi) = (span.min(last).saturating_sub(1), (span + 1).min(last));
-            Near::new(&pts[lo..=hi + 1])
-        });
         self.nodes.clear();
         self.nodes.extend([start, end]);
         self.stack.push((0, 1, 0));
         while let Some((ia, ib, depth)) = self.stack.pop() {
             let (a, b) = (&self.nodes[ia], &self.nodes[ib]);
-            let bounds = self.bounds(a, b, &rem, near.as_ref());
+            let bounds = self.bounds(a, b, &rem, rem_quintic, near);
             let loose = bounds.iter().enumerate().any(|(q, e)| e.bound - e.ends > allowed_gap(q, e.bound, e.ends));
             if loose && depth < MAX_BISECTIONS && jets < MAX_SPAN_JETS {
-                let mid = self.node(span, polys, 0.5 * (a.tau + b.tau));
+                let mid = self.node(near, polys, 0.5 * (a.tau + b.tau));
                 jets += 1;
                 let im = self.nodes.len();
                 self.nodes.push(mid);
@@ -308,21 +330,22 @@ impl<'a> ToolPass<'a> {
         Ok(())
     }
 
-    /// The jet of the tool at local time `tau` of the span.
+    /// The jet of the tool at local time `tau` of the span (`near`: its piece of the corridor).
     #[inline]
-    fn node(&self, span: usize, polys: &[[[f64; 6]; JET_LEN]], tau: f64) -> Node {
+    fn node(&self, near: Option<&Near>, polys: &[[[f64; 6]; JET_LEN]], tau: f64) -> Node {
         let mut q = [[0.0; JET_LEN]; MAX_DOF];
         for (qj, pj) in q.iter_mut().zip(polys) {
             for r in 0..=self.order {
                 qj[r] = horner(&pj[r], tau);
             }
         }
-        self.node_at(span, &q, tau)
+        self.node_at(near, &q, tau)
     }
 
-    /// The node of span `span` at local time `tau` where the joints' derivatives are `q[j][r]`.
+    /// The node at local time `tau` of the span whose piece of the corridor is `near`, where the
+    /// joints' derivatives are `q[j][r]`.
     #[inline]
-    fn node_at(&self, span: usize, q: &[[f64; JET_LEN]; MAX_DOF], tau: f64) -> Node {
+    fn node_at(&self, near: Option<&Near>, q: &[[f64; JET_LEN]; MAX_DOF], tau: f64) -> Node {
         let jet = self.robot.tool_jet(&q[..self.p], self.order);
         let mut value = [0.0; NQ];
         for q in (0..3).filter(|&q| self.active[q]) {
@@ -338,16 +361,17 @@ impl<'a> ToolPass<'a> {
             rot = Matrix3::from_fn(|i, a| axes[a][0][i]);
         }
         let mut node = Node { tau, jet, omega, rot, value };
-        self.place(&mut node, span);
+        self.place(&mut node, near);
         node
     }
 
     /// The node's values that depend on the span's piece of the path: its distance from the
-    /// corridor and its angle from the path's orientation.
+    /// corridor (from the segments `near`, as [`Corridor::deviation`](super::Corridor::deviation))
+    /// and its angle from the path's orientation.
     #[inline]
-    fn place(&self, node: &mut Node, span: usize) {
-        if let Some(c) = self.limits.corridor.as_ref().filter(|_| self.active[DEV]) {
-            node.value[DEV] = c.deviation(span, &node.jet[0]);
+    fn place(&self, node: &mut Node, near: Option<&Near>) {
+        if let Some(near) = near {
+            node.value[DEV] = near.nearest(&node.jet[0]);
         }
         if let Some(o) = &self.orient {
             node.value[ORIENT] = o.angle(&node.jet[0], &node.rot);
@@ -355,9 +379,10 @@ impl<'a> ToolPass<'a> {
     }
 
     /// The enclosure of every active quantity on `[a, b]` (inactive ones: `-inf`), the
-    /// deviation's from the segments `near`.
+    /// deviation's from the segments `near` (`rem_quintic`: its quintic curve's remainder
+    /// constant).
     #[inline]
-    fn bounds(&self, a: &Node, b: &Node, rem: &[f64; NQ], near: Option<&Near>) -> [Enclosure; NQ] {
+    fn bounds(&self, a: &Node, b: &Node, rem: &[f64; NQ], rem_quintic: f64, near: Option<&Near>) -> [Enclosure; NQ] {
         let h = b.tau - a.tau;
         let h4 = h * h * h * h / 384.0;
         let none = Enclosure { bound: f64::NEG_INFINITY, ends: f64::NEG_INFINITY, later: false };
@@ -373,10 +398,34 @@ impl<'a> ToolPass<'a> {
         }
         if let Some(near) = near {
             let (x0, x1) = (&a.jet[0], &b.jet[0]);
-            let c = [*x0, axpy(h / 3.0, &a.jet[1], x0), axpy(-h / 3.0, &b.jet[1], x1), *x1];
             let (e0, e1) = (a.value[DEV], b.value[DEV]);
-            let hull = deviation_hull(&c, [e0, e1], near, self.inv[DEV]);
-            out[DEV] = Enclosure { bound: (hull + h4 * rem[DEV]) * self.inv[DEV], ends: e0.max(e1) * self.inv[DEV], later: e1 > e0 };
+            let inv = self.inv[DEV];
+            // The cubic Hermite curve of p, p' where its remainder is small against the gap;
+            // else the quintic of p, p', p'' (control points P_1 = p_a + h p'_a / 5,
+            // P_2 = p_a + 2 h p'_a / 5 + h² p''_a / 20 and their mirror images), whose
+            // remainder is (h/2)⁶ / 6! max |p^(6)|: on the long, slow spans the cubic's would
+            // need bisection by new jets, the quintic's hull needs only halvings.
+            let cubic = h4 * rem[DEV];
+            let ((hull, seen), rem) = if cubic * inv <= QUINTIC_FROM * ENCLOSURE_ABS_GAP {
+                let c = [*x0, axpy(h / 3.0, &a.jet[1], x0), axpy(-h / 3.0, &b.jet[1], x1), *x1];
+                (deviation_hull(&c, [e0, e1], near, inv), cubic)
+            } else {
+                let (v0, v1, h2) = (&a.jet[1], &b.jet[1], h * h / 20.0);
+                let c = [
+                    *x0,
+                    axpy(h / 5.0, v0, x0),
+                    axpy(h2, &a.jet[2], &axpy(0.4 * h, v0, x0)),
+                    axpy(h2, &b.jet[2], &axpy(-0.4 * h, v1, x1)),
+                    axpy(-h / 5.0, v1, x1),
+                    *x1,
+                ];
+                let h3 = h * h * h;
+                (deviation_hull(&c, [e0, e1], near, inv), h3 * h3 / 46080.0 * rem_quintic)
+            };
+            // The curve's distance where the hull was cut, less the remainder, is below the
+            // true maximum too: an interior maximum needs no new jet to be recognised.
+            let low = e0.max(e1).max(seen - rem);
+            out[DEV] = Enclosure { bound: (hull + rem) * inv, ends: low * inv, later: e1 > e0 };
         }
         if self.angular {
             self.angular_bounds(a, b, rem, &mut out);
@@ -441,6 +490,10 @@ fn allowed_gap(q: usize, bound: f64, ends: f64) -> f64 {
     }
 }
 
+/// The share of [`ENCLOSURE_ABS_GAP`] up to which the deviation's cubic Hermite remainder is
+/// kept; above it the quintic curve is bounded instead.
+const QUINTIC_FROM: f64 = 0.5;
+
 /// Halvings of a position curve's control polygon (without new jets) when its bound on the
 /// distance from the corridor is still loose after the split at the vertices (below).
 const CORRIDOR_SPLITS: usize = 6;
@@ -459,43 +512,73 @@ const CROSSING_NEWTON: usize = 3;
 pub(super) struct Near<'a> {
     pts: &'a [Point],
     normals: [[f64; 3]; 2],
+    /// Each segment's direction `b - a` and `1 / |b - a|²` (0 for a repeated point), so that a
+    /// distance takes no division.
+    dirs: [([f64; 3], f64); 3],
 }
 
 impl<'a> Near<'a> {
     pub(super) fn new(pts: &'a [Point]) -> Self {
         debug_assert!((2..=4).contains(&pts.len()), "a span's corridor piece has 2 to 4 points");
+        let mut dirs = [([0.0; 3], 0.0); 3];
+        for (k, dir) in dirs.iter_mut().enumerate().take(pts.len() - 1) {
+            let d = sub(&pts[k + 1], &pts[k]);
+            let len2 = dot(&d, &d);
+            *dir = (d, if len2 > 0.0 { 1.0 / len2 } else { 0.0 });
+        }
         let mut normals = [[0.0; 3]; 2];
         for (v, normal) in (1..pts.len() - 1).zip(normals.iter_mut()) {
-            let (u, w) = (unit(&sub(&pts[v], &pts[v - 1])), unit(&sub(&pts[v + 1], &pts[v])));
-            *normal = [u[0] + w[0], u[1] + w[1], u[2] + w[2]];
+            // The sum of the two segments' unit directions (a repeated point's: 0, so that its
+            // bisector is any plane, which only costs tightness, never validity).
+            let ((u, iu), (w, iw)) = (dirs[v - 1], dirs[v]);
+            let (su, sw) = (iu.sqrt(), iw.sqrt());
+            *normal = std::array::from_fn(|i| u[i] * su + w[i] * sw);
         }
-        Near { pts, normals }
+        Near { pts, normals, dirs }
+    }
+
+    /// Squared distance (mm²) of `x` from segment `k`.
+    #[inline]
+    fn distance_sq(&self, k: usize, x: &[f64; 3]) -> f64 {
+        let (d, inv) = &self.dirs[k];
+        let ap = sub(x, &self.pts[k]);
+        let e = axpy(-(dot(&ap, d) * inv).clamp(0.0, 1.0), d, &ap);
+        dot(&e, &e)
+    }
+
+    /// Distance (mm) of `x` from the piece.
+    #[inline]
+    fn nearest(&self, x: &[f64; 3]) -> f64 {
+        (0..self.pts.len() - 1).map(|k| self.distance_sq(k, x)).fold(f64::INFINITY, f64::min).sqrt()
     }
 }
 
 /// An upper bound (mm) of the distance from the polyline `near` of the cubic Bézier curve with
-/// control points `c`, whose ends are `ends` (mm) from it.
+/// control points `c`, whose ends are `ends` (mm) from it, and the largest distance of the
+/// curve's own points that were evaluated on the way (its ends, cuts and halving points: a
+/// lower bound of its maximum distance).
 ///
 /// The curve is first cut where it crosses the bisector plane of an inner vertex, so that each
 /// piece lies by one segment; each piece is then bounded by the
 /// least, over the segments, largest distance of its control points (the piece lies in their
 /// hull, and the distance from a segment is convex), halved further ([`hull_distance`]) where
 /// that is still loose.
-pub(super) fn deviation_hull(c: &[[f64; 3]; 4], ends: [f64; 2], near: &Near, inv: f64) -> f64 {
+pub(super) fn deviation_hull<const N: usize>(c: &[[f64; 3]; N], ends: [f64; 2], near: &Near, inv: f64) -> (f64, f64) {
     let pts = near.pts;
     let mut cuts = [0.0; 4];
     let mut n = 0;
     for (v, normal) in (1..pts.len() - 1).zip(&near.normals) {
-        // sigma(t) = normal . (B(t) - vertex): a cubic with these Bernstein coefficients.
-        let sigma: [f64; 4] = std::array::from_fn(|i| dot(normal, &sub(&c[i], &pts[v])));
-        if sigma[0].signum() != sigma[3].signum() && sigma[0] != 0.0 && sigma[3] != 0.0 {
+        // sigma(t) = normal . (B(t) - vertex): a polynomial with these Bernstein coefficients.
+        let sigma: [f64; N] = std::array::from_fn(|i| dot(normal, &sub(&c[i], &pts[v])));
+        let (s0, s1) = (sigma[0], sigma[N - 1]);
+        if s0.signum() != s1.signum() && s0 != 0.0 && s1 != 0.0 {
             cuts[n] = crossing(&sigma);
             n += 1;
         }
     }
     let cuts = &mut cuts[..n];
     cuts.sort_by(f64::total_cmp);
-    let mut bound = 0.0f64;
+    let mut out = (0.0f64, ends[0].max(ends[1]));
     let (mut t0, mut end0, mut rest) = (0.0, ends[0], *c);
     for &t in cuts.iter() {
         // Split what is left of the curve at the cut's parameter within it.
@@ -504,24 +587,24 @@ pub(super) fn deviation_hull(c: &[[f64; 3]; 4], ends: [f64; 2], near: &Near, inv
             continue;
         }
         let (piece, right) = split(&rest, local);
-        let end1 = nearest(&piece[3], pts);
-        bound = bound.max(hull_distance(&piece, [end0, end1], pts, inv, CORRIDOR_SPLITS));
+        let end1 = near.nearest(&piece[N - 1]);
+        out = max2(out, hull_distance(&piece, [end0, end1], near, inv, CORRIDOR_SPLITS));
         (t0, end0, rest) = (t, end1, right);
     }
-    bound.max(hull_distance(&rest, [end0, ends[1]], pts, inv, CORRIDOR_SPLITS))
+    max2(out, hull_distance(&rest, [end0, ends[1]], near, inv, CORRIDOR_SPLITS))
 }
 
-/// The parameter in `[0, 1]` where the cubic with Bernstein coefficients `sigma` (of opposite
-/// signs at the ends) changes sign: bisection, then Newton inside the bracket.
-fn crossing(sigma: &[f64; 4]) -> f64 {
-    let at = |t: f64| {
-        let s = 1.0 - t;
-        sigma[0] * s * s * s + 3.0 * sigma[1] * s * s * t + 3.0 * sigma[2] * s * t * t + sigma[3] * t * t * t
-    };
-    let slope = |t: f64| {
-        let s = 1.0 - t;
-        3.0 * ((sigma[1] - sigma[0]) * s * s + 2.0 * (sigma[2] - sigma[1]) * s * t + (sigma[3] - sigma[2]) * t * t)
-    };
+/// The larger of each of two (bound, seen) pairs.
+#[inline]
+fn max2(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    (a.0.max(b.0), a.1.max(b.1))
+}
+
+/// The parameter in `[0, 1]` where the polynomial with Bernstein coefficients `sigma` (of
+/// opposite signs at the ends) changes sign: bisection, then Newton inside the bracket.
+fn crossing<const N: usize>(sigma: &[f64; N]) -> f64 {
+    let at = |t: f64| de_casteljau(sigma, t).0;
+    let slope = |t: f64| de_casteljau(sigma, t).1;
     let (mut lo, mut hi) = (0.0, 1.0);
     let negative_first = sigma[0] < 0.0;
     for _ in 0..CROSSING_BISECTIONS {
@@ -545,51 +628,54 @@ fn crossing(sigma: &[f64; 4]) -> f64 {
     t
 }
 
+/// The value and the derivative at `t` of the polynomial with Bernstein coefficients `b`
+/// (de Casteljau: the derivative is the degree times the difference of the last two).
+#[inline]
+fn de_casteljau<const N: usize>(b: &[f64; N], t: f64) -> (f64, f64) {
+    let mut w = *b;
+    for n in (2..N).rev() {
+        for i in 0..n {
+            w[i] += t * (w[i + 1] - w[i]);
+        }
+    }
+    (w[0] + t * (w[1] - w[0]), (N - 1) as f64 * (w[1] - w[0]))
+}
+
 /// The bound of [`deviation_hull`] on one piece: the least largest control-point distance, and
 /// where that is further above the piece's end values than [`allowed_gap`] lets it be (`inv`:
-/// mm to ratio), the halves (de Casteljau), `splits` deep.
-fn hull_distance(c: &[[f64; 3]; 4], ends: [f64; 2], pts: &[Point], inv: f64, splits: usize) -> f64 {
-    let bound = pts
-        .windows(2)
-        .map(|s| c.iter().map(|x| distance_to_segment_sq(x, &s[0], &s[1])).fold(0.0, f64::max))
+/// mm to ratio), the halves (de Casteljau), `splits` deep; with the largest end value seen.
+fn hull_distance<const N: usize>(c: &[[f64; 3]; N], ends: [f64; 2], near: &Near, inv: f64, splits: usize) -> (f64, f64) {
+    let bound = (0..near.pts.len() - 1)
+        .map(|k| c.iter().map(|x| near.distance_sq(k, x)).fold(0.0, f64::max))
         .fold(f64::INFINITY, f64::min)
         .sqrt();
     let end = ends[0].max(ends[1]);
     if splits == 0 || (bound - end) * inv <= allowed_gap(3, bound * inv, end * inv) {
-        return bound;
+        return (bound, end);
     }
     let (left, right) = split(c, 0.5);
-    let at_m = nearest(&left[3], pts);
-    let l = hull_distance(&left, [ends[0], at_m], pts, inv, splits - 1);
-    let r = hull_distance(&right, [at_m, ends[1]], pts, inv, splits - 1);
-    l.max(r)
+    let at_m = near.nearest(&left[N - 1]);
+    let l = hull_distance(&left, [ends[0], at_m], near, inv, splits - 1);
+    let r = hull_distance(&right, [at_m, ends[1]], near, inv, splits - 1);
+    max2(l, r)
 }
 
-/// The two halves of a cubic Bézier curve at parameter `t` (de Casteljau).
-fn split(c: &[[f64; 3]; 4], t: f64) -> ([[f64; 3]; 4], [[f64; 3]; 4]) {
-    let lerp = |a: &[f64; 3], b: &[f64; 3]| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])];
-    let (p01, p12, p23) = (lerp(&c[0], &c[1]), lerp(&c[1], &c[2]), lerp(&c[2], &c[3]));
-    let (p012, p123) = (lerp(&p01, &p12), lerp(&p12, &p23));
-    let m = lerp(&p012, &p123);
-    ([c[0], p01, p012, m], [m, p123, p23, c[3]])
-}
-
-/// Distance (mm) of `x` from the polyline `pts`.
-fn nearest(x: &[f64; 3], pts: &[Point]) -> f64 {
-    pts.windows(2).map(|s| distance_to_segment_sq(x, &s[0], &s[1])).fold(f64::INFINITY, f64::min).sqrt()
+/// The two halves of a Bézier curve at parameter `t` (de Casteljau).
+fn split<const N: usize>(c: &[[f64; 3]; N], t: f64) -> ([[f64; 3]; N], [[f64; 3]; N]) {
+    let (mut left, mut right, mut w) = ([[0.0; 3]; N], [[0.0; 3]; N], *c);
+    for k in 0..N {
+        left[k] = w[0];
+        right[N - 1 - k] = w[N - 1 - k];
+        for i in 0..N - 1 - k {
+            w[i] = [w[i][0] + t * (w[i + 1][0] - w[i][0]), w[i][1] + t * (w[i + 1][1] - w[i][1]), w[i][2] + t * (w[i + 1][2] - w[i][2])];
+        }
+    }
+    (left, right)
 }
 
 #[inline]
 fn sub(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-/// `a / |a|`, or 0 for a zero vector (a repeated point: its bisector is then any plane, and
-/// the split only costs tightness, never validity).
-#[inline]
-fn unit(a: &[f64; 3]) -> [f64; 3] {
-    let l = norm(a);
-    if l > 0.0 { [a[0] / l, a[1] / l, a[2] / l] } else { [0.0; 3] }
 }
 
 /// The ascending coefficients of `S^(r)`, `r = 0..=4`, of the quintic with ascending
@@ -634,17 +720,33 @@ const fn binomial(n: usize, k: usize) -> f64 {
     c
 }
 
+/// `n! / (n - r)!` for `r <= n <= 5`: the factor of `x^(n - r)` in the `r`-th derivative of
+/// `x^n`.
+const FALLING: [[f64; 6]; 6] = {
+    let mut t = [[0.0; 6]; 6];
+    let mut n = 0;
+    while n < 6 {
+        let (mut r, mut f) = (0, 1.0);
+        while r <= n {
+            t[n][r] = f;
+            f *= (n - r) as f64;
+            r += 1;
+        }
+        n += 1;
+    }
+    t
+};
+
 /// An upper bound of `max |S^(r)|` on `[0, h]`, `1 <= r <= 5`, for the quintic with ascending
 /// coefficients `c` (local time): the largest Bernstein coefficient of `S^(r)` on the interval
 /// (its graph lies in the convex hull of its control points).
 pub(super) fn derivative_bound(c: &[f64; 6], r: usize, h: f64) -> f64 {
-    const FACT: [f64; 6] = [1.0, 1.0, 2.0, 6.0, 24.0, 120.0];
     let m = 5 - r;
     // S^(r)(h u) = sum_i e_i u^i
     let mut e = [0.0; 5];
     let mut hp = 1.0;
     for (i, ei) in e.iter_mut().enumerate().take(m + 1) {
-        *ei = c[i + r] * FACT[i + r] / FACT[i] * hp;
+        *ei = c[i + r] * FALLING[i + r][r] * hp;
         hp *= h;
     }
     let w = &TO_BERNSTEIN[m];
