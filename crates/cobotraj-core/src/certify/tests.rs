@@ -542,10 +542,10 @@ fn span_polynomials_match_de_boor_at_the_tool_samples() {
 
 #[test]
 fn certify_in_parts_matches_serial() {
-    // Long enough for two parts; tool limits far above the motion, so that the enclosures stay
+    // Long enough for three parts; tool limits far above the motion, so that the enclosures stay
     // coarse and the test quick (the joints violate).
     let mut rng = Rng(11);
-    let spline = random_spline(&mut rng, 2 * PARALLEL_MIN_SPANS + 5);
+    let spline = random_spline(&mut rng, 3 * PARALLEL_MIN_SPANS + 5);
     let far = Limits { tool_v_max: 1e6, tool_a_max: 1e6, tool_j_max: Some(1e6), tool_w_max: Some(1e6), tool_alpha_max: Some(1e6), ..unit_limits(4) };
     let near = with_corridor(far.clone(), &spline);
     let (corridor, orient) = (near.corridor.unwrap(), near.orientation.unwrap());
@@ -554,19 +554,11 @@ fn certify_in_parts_matches_serial() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| certify(&spline, 1.0, &arm(), &limits).unwrap())
     };
-    let (serial, parts) = (run(1), run(2));
-    // The same spans, certified alike; the values may differ in the last bits.
-    let same = |a: &Peak, b: &Peak| {
-        (a.kind, a.joint, a.span) == (b.kind, b.joint, b.span)
-            && (a.ratio - b.ratio).abs() <= 1e-12 * a.ratio
-            && (a.time - b.time).abs() <= 1e-9
-    };
-    for (a, b) in serial.worst.iter().zip(&parts.worst) {
-        assert!(same(a.as_ref().unwrap(), b.as_ref().unwrap()), "{a:?} {b:?}");
-    }
-    assert_eq!(serial.violations.len(), parts.violations.len());
-    for (a, b) in serial.violations.iter().zip(&parts.violations) {
-        assert!(same(a, b), "{a:?} {b:?}");
+    // Every span is certified on its own, from the same evaluations: the same certificate to
+    // the bit, whatever the number of parts (a plan must not depend on the machine's cores).
+    let serial = run(1);
+    for threads in [2, 3] {
+        assert_eq!(serial, run(threads), "{threads} threads");
     }
     assert!(!serial.violations.is_empty(), "unit limits: the test needs violations to compare");
 }
