@@ -629,7 +629,7 @@ fn corridor_bounds_enclose<const N: usize>(seed: u64) {
             pts.windows(2).map(|s| crate::path::distance_to_segment(x, &s[0], &s[1])).fold(f64::INFINITY, f64::min)
         };
         let sampled = (0..=10_000).map(|i| dist(&at(i as f64 / 1e4))).fold(0.0, f64::max);
-        let (bound, seen) = deviation_hull(&c, [dist(&c[0]), dist(&c[N - 1])], &Near::new(&pts), 1.0 / tol);
+        let (bound, seen) = deviation_hull(&c, [dist(&c[0]), dist(&c[N - 1])], &Near::new(&pts, case % (m - 1)), 1.0 / tol);
         assert!(bound >= sampled * (1.0 - 1e-12), "N {N} case {case}: bound {bound} < sampled {sampled}");
         // `seen` is the curve's distance at points of its own: at most the sampled maximum plus
         // what the distance can change between two samples (|B'| <= (N - 1) max |c_(i+1) - c_i|).

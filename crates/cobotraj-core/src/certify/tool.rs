@@ -256,7 +256,7 @@ impl<'a> ToolPass<'a> {
             let pts = &corridor.points;
             let last = pts.len() - 2;
             let (lo, hi) = (span.min(last).saturating_sub(1), (span + 1).min(last));
-            Near::new(&pts[lo..=hi + 1])
+            Near::new(&pts[lo..=hi + 1], span.min(last) - lo)
         })
     }
 
@@ -515,10 +515,13 @@ pub(super) struct Near<'a> {
     /// Each segment's direction `b - a` and `1 / |b - a|²` (0 for a repeated point), so that a
     /// distance takes no division.
     dirs: [([f64; 3], f64); 3],
+    /// The span's own segment: the first tried for a control polygon.
+    own: usize,
 }
 
 impl<'a> Near<'a> {
-    pub(super) fn new(pts: &'a [Point]) -> Self {
+    /// The piece `pts` of the corridor, whose segment `own` the span follows.
+    pub(super) fn new(pts: &'a [Point], own: usize) -> Self {
         debug_assert!((2..=4).contains(&pts.len()), "a span's corridor piece has 2 to 4 points");
         let mut dirs = [([0.0; 3], 0.0); 3];
         for (k, dir) in dirs.iter_mut().enumerate().take(pts.len() - 1) {
@@ -534,7 +537,7 @@ impl<'a> Near<'a> {
             let (su, sw) = (iu.sqrt(), iw.sqrt());
             *normal = std::array::from_fn(|i| u[i] * su + w[i] * sw);
         }
-        Near { pts, normals, dirs }
+        Near { pts, normals, dirs, own: own.min(pts.len() - 2) }
     }
 
     /// Squared distance (mm²) of `x` from segment `k`.
@@ -588,10 +591,10 @@ pub(super) fn deviation_hull<const N: usize>(c: &[[f64; 3]; N], ends: [f64; 2], 
         }
         let (piece, right) = split(&rest, local);
         let end1 = near.nearest(&piece[N - 1]);
-        out = max2(out, hull_distance(&piece, [end0, end1], near, inv, CORRIDOR_SPLITS));
+        out = max2(out, hull_distance(&piece, [end0, end1], near, near.own, inv, CORRIDOR_SPLITS));
         (t0, end0, rest) = (t, end1, right);
     }
-    max2(out, hull_distance(&rest, [end0, ends[1]], near, inv, CORRIDOR_SPLITS))
+    max2(out, hull_distance(&rest, [end0, ends[1]], near, near.own, inv, CORRIDOR_SPLITS))
 }
 
 /// The larger of each of two (bound, seen) pairs.
@@ -644,19 +647,33 @@ fn de_casteljau<const N: usize>(b: &[f64; N], t: f64) -> (f64, f64) {
 /// The bound of [`deviation_hull`] on one piece: the least largest control-point distance, and
 /// where that is further above the piece's end values than [`allowed_gap`] lets it be (`inv`:
 /// mm to ratio), the halves (de Casteljau), `splits` deep; with the largest end value seen.
-fn hull_distance<const N: usize>(c: &[[f64; 3]; N], ends: [f64; 2], near: &Near, inv: f64, splits: usize) -> (f64, f64) {
-    let bound = (0..near.pts.len() - 1)
-        .map(|k| c.iter().map(|x| near.distance_sq(k, x)).fold(0.0, f64::max))
-        .fold(f64::INFINITY, f64::min)
-        .sqrt();
+/// Segment `first` is tried first (the best one of the parent piece): a segment's control points
+/// are left as soon as one of them is further than the best segment's furthest, which leaves
+/// the same least largest distance.
+fn hull_distance<const N: usize>(c: &[[f64; 3]; N], ends: [f64; 2], near: &Near, first: usize, inv: f64, splits: usize) -> (f64, f64) {
+    let (mut best, mut best_k) = (f64::INFINITY, first);
+    let segments = near.pts.len() - 1;
+    for k in (first..segments).chain(0..first) {
+        let mut furthest = 0.0f64;
+        for x in c {
+            furthest = furthest.max(near.distance_sq(k, x));
+            if furthest >= best {
+                break;
+            }
+        }
+        if furthest < best {
+            (best, best_k) = (furthest, k);
+        }
+    }
+    let bound = best.sqrt();
     let end = ends[0].max(ends[1]);
     if splits == 0 || (bound - end) * inv <= allowed_gap(3, bound * inv, end * inv) {
         return (bound, end);
     }
     let (left, right) = split(c, 0.5);
     let at_m = near.nearest(&left[N - 1]);
-    let l = hull_distance(&left, [ends[0], at_m], near, inv, splits - 1);
-    let r = hull_distance(&right, [at_m, ends[1]], near, inv, splits - 1);
+    let l = hull_distance(&left, [ends[0], at_m], near, best_k, inv, splits - 1);
+    let r = hull_distance(&right, [at_m, ends[1]], near, best_k, inv, splits - 1);
     max2(l, r)
 }
 
