@@ -6,7 +6,7 @@
 //! `COBOTRAJ_CERTIFY_SWEEP` sets the number of random splines of the sweep (default 4).
 
 use super::roots::horner;
-use super::tool::{derivative_bound, derivative_polys, deviation_hull, Near};
+use super::tool::{derivative_bound, derivative_polys, deviation_hull, norm_hull, quintic_hermite, Near, WB, WB5};
 use super::*;
 use crate::bspline::{fit_quintic, fit_quintic_at_rest};
 use crate::cartesian::CartesianPlan;
@@ -767,4 +767,53 @@ fn angular_enclosures_are_never_below_a_dense_sampling() {
             }
         }
     }
+}
+
+/// The norm enclosure of a tool quantity on one interval: the Hermite curve's hull
+/// ([`norm_hull`], cubic from `g, g'`, quintic from `g, g', g''` at the ends) plus its remainder
+/// (`h⁴/384 max |g''''|`, `(h/2)⁶/6! max |g⁽⁶⁾|`) is never below `max |g|` sampled at 10^4 points,
+/// and the norm it saw on the curve, less the remainder, never above it: random vector
+/// polynomials of degree 7, near-constant norm (the binding acceleration along a curve) and
+/// not.
+#[test]
+fn norm_hulls_with_their_remainders_enclose_the_quantity() {
+    let mut rng = Rng(0xACC);
+    let (h, samples) = (1.0f64, 10_000);
+    let deriv = |a: &[f64; 8], r: usize, t: f64| -> f64 {
+        (r..8).map(|i| a[i] * (0..r).map(|k| (i - k) as f64).product::<f64>() * t.powi((i - r) as i32)).sum()
+    };
+    // An upper bound of max |g^(r)| on [0, h]: per component the sum of |coefficients| h^i.
+    let bound = |a: &[[f64; 8]; 3], r: usize| -> f64 {
+        a.iter()
+            .map(|ac| (r..8).map(|i| (ac[i] * (0..r).map(|k| (i - k) as f64).product::<f64>()).abs() * h.powi((i - r) as i32)).sum::<f64>().powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    for case in 0..2000 {
+        let scale = [1.0, 0.3, 0.1, 0.03, 0.01, 0.003, 0.001, 0.0003];
+        let a: [[f64; 8]; 3] = std::array::from_fn(|c| {
+            std::array::from_fn(|i| if i == 0 { (if c == 0 { 5.0 } else { 0.0 }) + rng.signed() } else { scale[i] * rng.signed() * (1 + case % 3) as f64 })
+        });
+        let g = |r: usize, t: f64| -> [f64; 3] { std::array::from_fn(|c| deriv(&a[c], r, t)) };
+        let norm = |x: [f64; 3]| (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+        let sampled = (0..=samples).map(|i| norm(g(0, h * i as f64 / samples as f64))).fold(0.0, f64::max);
+        // |d|g|/dt| <= |g'|: the most the norm can rise between two samples.
+        let slack = bound(&a, 1) * 0.5 * h / samples as f64;
+        let ends = [norm(g(0, 0.0)), norm(g(0, h))];
+        let cubic = [g(0, 0.0), axpy3(h / 3.0, &g(1, 0.0), &g(0, 0.0)), axpy3(-h / 3.0, &g(1, h), &g(0, h)), g(0, h)];
+        let quintic = quintic_hermite(&g(0, 0.0), &g(1, 0.0), &g(2, 0.0), &g(0, h), &g(1, h), &g(2, h), h);
+        let (rem3, rem5) = (h.powi(4) / 384.0 * bound(&a, 4), h.powi(6) / 46080.0 * bound(&a, 6));
+        for (name, (hull, seen), rem) in [
+            ("cubic", norm_hull(&cubic, &WB, ends, 1, 1.0, 4), rem3),
+            ("quintic", norm_hull(&quintic, &WB5, ends, 1, 1.0, 4), rem5),
+        ] {
+            assert!(hull + rem >= sampled * (1.0 - 1e-12), "case {case} {name}: {hull} + {rem} < {sampled}");
+            assert!(seen - rem <= sampled + slack + 1e-12, "case {case} {name}: seen {seen} - {rem} > {sampled}");
+            assert!(seen >= ends[0].max(ends[1]), "case {case} {name}: seen {seen} below an end");
+        }
+    }
+}
+
+fn axpy3(s: f64, x: &[f64; 3], y: &[f64; 3]) -> [f64; 3] {
+    [y[0] + s * x[0], y[1] + s * x[1], y[2] + s * x[2]]
 }

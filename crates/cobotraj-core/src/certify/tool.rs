@@ -7,7 +7,10 @@
 //! ([`Robot::tool_jet`]) of a tool quantity `g = p^(k)` and of its derivative:
 //! * the cubic Hermite interpolant `H` of `g, g'` at `a, b` is the Bézier curve with control
 //!   points `g_a, g_a + h g'_a / 3, g_b - h g'_b / 3, g_b`; `|H|²` is a degree-6 polynomial whose
-//!   Bernstein coefficients (sums of dot products of the control points) bound it from above;
+//!   Bernstein coefficients (sums of dot products of the control points) bound it from above,
+//!   halved where loose ([`norm_hull`]); for the acceleration where the cubic's remainder is
+//!   large, the quintic Hermite curve of `g, g', g''` ([`quintic_hermite`], remainder
+//!   `h⁶ / 46080 R B_8`);
 //! * `|g - H| <= h⁴ / 384 max |g''''|` on `[a, b]` (Hermite's remainder: the divided difference
 //!   is an average of `g''''` with non-negative weights, so it holds for vectors in the norm);
 //! * `max |g''''| = max |p^(k+4)| <= R B_(k+4)(s_1, .., s_5)`: `R` the reach bound
@@ -52,20 +55,45 @@ const KINDS: [(LimitKind, usize); NQ] = [
     (LimitKind::OrientationDeviation, 0),
 ];
 const NQ: usize = 7;
+/// `B_0..B_8`: the quintic curve of the acceleration needs `B_8`.
+const BELL_LEN: usize = 9;
 /// Indices into [`KINDS`].
 const DEV: usize = 3;
 const W: usize = 4;
 const ALPHA: usize = 5;
 const ORIENT: usize = 6;
 
-/// `C(3, i) C(3, j) / C(6, i + j)`: the degree-6 Bernstein coefficients of `|B|²` for the
-/// cubic Bézier curve `B` with control points `P_0..P_3` are `sum_(i+j=k) W[i][j] P_i . P_j`.
-const WB: [[f64; 4]; 4] = [
-    [1.0, 0.5, 0.2, 0.05],
-    [0.5, 0.6, 0.45, 0.2],
-    [0.2, 0.45, 0.6, 0.5],
-    [0.05, 0.2, 0.5, 1.0],
-];
+/// `C(n, i) C(n, j) / C(2n, i + j)`: the degree-2n Bernstein coefficients of `|B|²` for the
+/// Bézier curve `B` of degree `n` with control points `P_0..P_n` are
+/// `sum_(i+j=k) W[i][j] P_i . P_j`; for the cubic (`WB`) and the quintic (`WB5`).
+pub(super) const WB: [[f64; 4]; 4] = norm_weights();
+pub(super) const WB5: [[f64; 6]; 6] = norm_weights();
+
+const fn norm_weights<const N: usize>() -> [[f64; N]; N] {
+    let mut w = [[0.0; N]; N];
+    let n = N - 1;
+    let mut i = 0;
+    while i < N {
+        let mut j = 0;
+        while j < N {
+            w[i][j] = binomial(n, i) * binomial(n, j) / binomial(2 * n, i + j);
+            j += 1;
+        }
+        i += 1;
+    }
+    w
+}
+
+/// The quintic Hermite curve on an interval of length `h` of a quantity `g` with derivatives
+/// `d`, `e` at its ends, as a Bézier curve: `P_0 = g_a`, `P_1 = g_a + h d_a / 5`,
+/// `P_2 = g_a + 2 h d_a / 5 + h² e_a / 20`, and their mirror images at `b`. Its distance from
+/// `g` is at most `(h/2)⁶ / 6! max |g^(6)|` (the divided-difference argument of the cubic's,
+/// nodes of multiplicity 3).
+#[inline]
+pub(super) fn quintic_hermite(ga: &[f64; 3], da: &[f64; 3], ea: &[f64; 3], gb: &[f64; 3], db: &[f64; 3], eb: &[f64; 3], h: f64) -> [[f64; 3]; 6] {
+    let h2 = h * h / 20.0;
+    [*ga, axpy(h / 5.0, da, ga), axpy(h2, ea, &axpy(0.4 * h, da, ga)), axpy(h2, eb, &axpy(-0.4 * h, db, gb)), axpy(-h / 5.0, db, gb), *gb]
+}
 
 /// One end of an interval: its local time in the span and the tool's jet there.
 #[derive(Debug, Clone, Copy)]
@@ -152,7 +180,8 @@ pub(super) struct ToolPass<'a> {
     angular: bool,
     /// `1 / (s^k limit)`: a bound in the spline's time to a ratio.
     inv: [f64; NQ],
-    /// The highest jet order the active quantities need (3, or 4 with the jerk).
+    /// The highest jet order the active quantities need: 4 (the acceleration's quintic curve
+    /// and the jerk's cubic need `p''''`).
     order: usize,
     /// The current span's piece of the orientation corridor.
     orient: Option<OrientNear>,
@@ -199,7 +228,7 @@ impl<'a> ToolPass<'a> {
             active,
             angular: active[W] || active[ALPHA] || active[ORIENT],
             inv: std::array::from_fn(|q| 1.0 / (s.powi(KINDS[q].1 as i32) * limit[q])),
-            order: if with_jerk { 4 } else { 3 },
+            order: 4,
             orient: None,
             reach: robot.reach_bound(),
             nodes: Vec::new(),
@@ -217,7 +246,7 @@ impl<'a> ToolPass<'a> {
         let mut polys = [[[0.0; 6]; JET_LEN]; MAX_DOF];
         for (k, span) in (s0..s1).enumerate() {
             let h = self.b[span + 1] - self.b[span];
-            let mut sums = [0.0; 8];
+            let mut sums = [0.0; BELL_LEN];
             for (j, poly) in polys.iter_mut().enumerate().take(p) {
                 let c: [f64; 6] = std::array::from_fn(|r| ends[(r * nb + k) * p + j] * INV_FACT[r]);
                 *poly = derivative_polys(&c);
@@ -266,7 +295,7 @@ impl<'a> ToolPass<'a> {
         &mut self,
         span: usize,
         polys: &[[[f64; 6]; JET_LEN]],
-        bell: &[f64; 8],
+        bell: &[f64; BELL_LEN],
         near: Option<&Near>,
         start: Node,
         end: Node,
@@ -282,8 +311,9 @@ impl<'a> ToolPass<'a> {
             ORIENT => self.reach * bell[5],
             _ => self.reach * bell[KINDS[q].1 + 4],
         });
-        // The deviation's quintic Hermite curve's remainder constant: R B_6, of p^(6).
-        let rem_quintic = self.reach * bell[6];
+        // The quintic Hermite curves' remainder constants: R B_6 (of p^(6)) for the deviation,
+        // R B_8 (of p^(8)) for the acceleration.
+        let rem_quintic = [self.reach * bell[6], self.reach * bell[8]];
         let mut best = [Best { ratio: f64::NEG_INFINITY, tau: 0.0 }; NQ];
         let mut jets = 2;
         self.nodes.clear();
@@ -382,7 +412,7 @@ impl<'a> ToolPass<'a> {
     /// deviation's from the segments `near` (`rem_quintic`: its quintic curve's remainder
     /// constant).
     #[inline]
-    fn bounds(&self, a: &Node, b: &Node, rem: &[f64; NQ], rem_quintic: f64, near: Option<&Near>) -> [Enclosure; NQ] {
+    fn bounds(&self, a: &Node, b: &Node, rem: &[f64; NQ], rem_quintic: [f64; 2], near: Option<&Near>) -> [Enclosure; NQ] {
         let h = b.tau - a.tau;
         let h4 = h * h * h * h / 384.0;
         let none = Enclosure { bound: f64::NEG_INFINITY, ends: f64::NEG_INFINITY, later: false };
@@ -391,36 +421,41 @@ impl<'a> ToolPass<'a> {
             let k = KINDS[q].1;
             let (g0, g1) = (&a.jet[k], &b.jet[k]);
             let (d0, d1) = (&a.jet[k + 1], &b.jet[k + 1]);
-            let c = [*g0, axpy(h / 3.0, d0, g0), axpy(-h / 3.0, d1, g1), *g1];
-            let hull = bernstein_norm_sq_max(&c).sqrt();
+            let cubic = h4 * rem[q];
+            // The acceleration, where the cubic's remainder is large against the tight gap, from
+            // the quintic Hermite curve of p'', p''', p'''' (remainder (h/2)⁶/6! R B_8): near a
+            // binding acceleration the cubic's needs a bisection on spans of 20 ms.
             let (e0, e1) = (a.value[q], b.value[q]);
-            out[q] = Enclosure { bound: (hull + h4 * rem[q]) * self.inv[q], ends: e0.max(e1) * self.inv[q], later: e1 > e0 };
+            let inv = self.inv[q];
+            let ((hull, seen), rem_q) = if q == 1 && cubic * inv > QUINTIC_FROM * ENCLOSURE_GAP {
+                let c = quintic_hermite(g0, d0, &a.jet[k + 2], g1, d1, &b.jet[k + 2], h);
+                let h3 = h * h * h;
+                (norm_hull(&c, &WB5, [e0, e1], q, inv, NORM_SPLITS), h3 * h3 / 46080.0 * rem_quintic[1])
+            } else {
+                let c = [*g0, axpy(h / 3.0, d0, g0), axpy(-h / 3.0, d1, g1), *g1];
+                (norm_hull(&c, &WB, [e0, e1], q, inv, NORM_SPLITS), cubic)
+            };
+            // As for the deviation: the curve's norm where its hull was halved, less the
+            // remainder, is below the true maximum.
+            let low = e0.max(e1).max(seen - rem_q);
+            out[q] = Enclosure { bound: (hull + rem_q) * inv, ends: low * inv, later: e1 > e0 };
         }
         if let Some(near) = near {
             let (x0, x1) = (&a.jet[0], &b.jet[0]);
             let (e0, e1) = (a.value[DEV], b.value[DEV]);
             let inv = self.inv[DEV];
             // The cubic Hermite curve of p, p' where its remainder is small against the gap;
-            // else the quintic of p, p', p'' (control points P_1 = p_a + h p'_a / 5,
-            // P_2 = p_a + 2 h p'_a / 5 + h² p''_a / 20 and their mirror images), whose
-            // remainder is (h/2)⁶ / 6! max |p^(6)|: on the long, slow spans the cubic's would
-            // need bisection by new jets, the quintic's hull needs only halvings.
+            // else the quintic of p, p', p'' ([`quintic_hermite`]), whose remainder is
+            // (h/2)⁶ / 6! max |p^(6)|: on the long, slow spans the cubic's would need bisection
+            // by new jets, the quintic's hull needs only halvings.
             let cubic = h4 * rem[DEV];
             let ((hull, seen), rem) = if cubic * inv <= QUINTIC_FROM * ENCLOSURE_ABS_GAP {
                 let c = [*x0, axpy(h / 3.0, &a.jet[1], x0), axpy(-h / 3.0, &b.jet[1], x1), *x1];
                 (deviation_hull(&c, [e0, e1], near, inv), cubic)
             } else {
-                let (v0, v1, h2) = (&a.jet[1], &b.jet[1], h * h / 20.0);
-                let c = [
-                    *x0,
-                    axpy(h / 5.0, v0, x0),
-                    axpy(h2, &a.jet[2], &axpy(0.4 * h, v0, x0)),
-                    axpy(h2, &b.jet[2], &axpy(-0.4 * h, v1, x1)),
-                    axpy(-h / 5.0, v1, x1),
-                    *x1,
-                ];
+                let c = quintic_hermite(x0, &a.jet[1], &a.jet[2], x1, &b.jet[1], &b.jet[2], h);
                 let h3 = h * h * h;
-                (deviation_hull(&c, [e0, e1], near, inv), h3 * h3 / 46080.0 * rem_quintic)
+                (deviation_hull(&c, [e0, e1], near, inv), h3 * h3 / 46080.0 * rem_quintic[0])
             };
             // The curve's distance where the hull was cut, less the remainder, is below the
             // true maximum too: an interior maximum needs no new jet to be recognised.
@@ -441,7 +476,7 @@ impl<'a> ToolPass<'a> {
         // |w| and |w'| as |p'| and |p''|, from w, w', w'' at the ends.
         let hermite = |g0: &[f64; 3], d0: &[f64; 3], g1: &[f64; 3], d1: &[f64; 3], rem: f64| {
             let c = [*g0, axpy(h / 3.0, d0, g0), axpy(-h / 3.0, d1, g1), *g1];
-            bernstein_norm_sq_max(&c).sqrt() + h4 * rem
+            bernstein_norm_sq_max(&c, &WB).sqrt() + h4 * rem
         };
         let speed = hermite(&a.omega[0], &a.omega[1], &b.omega[0], &b.omega[1], rem[W]);
         for q in [W, ALPHA] {
@@ -490,8 +525,9 @@ fn allowed_gap(q: usize, bound: f64, ends: f64) -> f64 {
     }
 }
 
-/// The share of [`ENCLOSURE_ABS_GAP`] up to which the deviation's cubic Hermite remainder is
-/// kept; above it the quintic curve is bounded instead.
+/// The share of the allowed gap ([`ENCLOSURE_ABS_GAP`] for the deviation, [`ENCLOSURE_GAP`] for
+/// the acceleration) up to which a cubic Hermite remainder is kept; above it the quintic curve
+/// is bounded instead.
 const QUINTIC_FROM: f64 = 0.5;
 
 /// Halvings of a position curve's control polygon (without new jets) when its bound on the
@@ -770,14 +806,34 @@ pub(super) fn derivative_bound(c: &[f64; 6], r: usize, h: f64) -> f64 {
     (0..=m).map(|k| (0..=k).map(|i| w[k][i] * e[i]).sum::<f64>().abs()).fold(0.0, f64::max)
 }
 
-/// The largest degree-6 Bernstein coefficient of `|B(t)|²` for the cubic Bézier curve with
-/// control points `c`: at least `max |B|²` on the interval.
+/// Halvings of a tool quantity's Hermite curve (de Casteljau, no new jets) while its norm's hull
+/// is loose against the norms at the halving points.
+const NORM_SPLITS: usize = 4;
+
+/// An upper bound of `max |B|` for the Bézier curve `c` (the square root of its norm's largest
+/// Bernstein coefficient, [`bernstein_norm_sq_max`]), halved while that is further above the
+/// larger of the norms at the piece's ends (`ends` at the curve's own) than half the allowed gap
+/// of quantity `q` (`inv`: to a ratio), `splits` deep; with the largest norm seen at the ends.
+pub(super) fn norm_hull<const N: usize>(c: &[[f64; 3]; N], wb: &[[f64; N]; N], ends: [f64; 2], q: usize, inv: f64, splits: usize) -> (f64, f64) {
+    let bound = bernstein_norm_sq_max(c, wb).sqrt();
+    let end = ends[0].max(ends[1]);
+    if splits == 0 || (bound - end) * inv <= 0.5 * allowed_gap(q, bound * inv, end * inv) {
+        return (bound, end);
+    }
+    let (left, right) = split(c, 0.5);
+    let at_m = norm(&left[N - 1]);
+    max2(norm_hull(&left, wb, [ends[0], at_m], q, inv, splits - 1), norm_hull(&right, wb, [at_m, ends[1]], q, inv, splits - 1))
+}
+
+/// The largest Bernstein coefficient (degree `2n`) of `|B(t)|²` for the Bézier curve of degree
+/// `n = N - 1` with control points `c` (`wb`: [`WB`] or [`WB5`]): at least `max |B|²` on the
+/// interval.
 #[inline]
-fn bernstein_norm_sq_max(c: &[[f64; 3]; 4]) -> f64 {
-    let mut coef = [0.0; 7];
-    for i in 0..4 {
-        for j in i..4 {
-            let w = if i == j { WB[i][j] } else { 2.0 * WB[i][j] };
+fn bernstein_norm_sq_max<const N: usize>(c: &[[f64; 3]; N], wb: &[[f64; N]; N]) -> f64 {
+    let mut coef = [0.0; 11];
+    for i in 0..N {
+        for j in i..N {
+            let w = if i == j { wb[i][j] } else { 2.0 * wb[i][j] };
             coef[i + j] += w * dot(&c[i], &c[j]);
         }
     }

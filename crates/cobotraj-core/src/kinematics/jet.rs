@@ -185,13 +185,13 @@ impl Chain {
     }
 }
 
-/// The complete Bell polynomials `B_0..B_7` of `s_1..s_7` (`s[0]` unused):
+/// The complete Bell polynomials `B_0..B_(N-1)` of `s_1..s_(N-1)` (`s[0]` unused):
 /// `B_(n+1) = sum_i C(n, i) B_(n-i) s_(i+1)`. With `s_r` bounds of the joints' `|q^(r)|_1`,
 /// `R B_n` bounds `|p^(n)|` (Faà di Bruno).
-pub fn bell(s: &[f64; 8]) -> [f64; 8] {
-    let mut b = [0.0; 8];
+pub fn bell<const N: usize>(s: &[f64; N]) -> [f64; N] {
+    let mut b = [0.0; N];
     b[0] = 1.0;
-    for n in 0..7 {
+    for n in 0..N - 1 {
         let mut c = 1.0; // C(n, i)
         let mut sum = 0.0;
         for i in 0..=n {
@@ -251,7 +251,7 @@ pub fn angular_jet(axes: &[PointJet; 3]) -> [[f64; 3]; 3] {
 /// ([`bell`]): every axis is a unit vector the joints turn, so `|c_a^(j)| <= B_j` (the reach
 /// bound's argument with a lever of 1), and the sum above gives
 /// `3/2 sum_i C(m, i) B_(m-i) B_(i+1)`; `m <= 6`.
-pub fn angular_bound(bell: &[f64; 8], m: usize) -> f64 {
+pub fn angular_bound<const N: usize>(bell: &[f64; N], m: usize) -> f64 {
     let mut c = 1.0; // C(m, i)
     let mut sum = 0.0;
     for i in 0..=m {
