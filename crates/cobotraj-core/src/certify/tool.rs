@@ -149,8 +149,9 @@ impl OrientNear {
 }
 
 /// One quantity on one interval, as ratios to its limit: the upper bound, a lower bound of the
-/// maximum (the larger of the two end values, true values; for the deviation also the
-/// interpolant's inner points less its remainder), and whether the later end is the larger.
+/// maximum (the larger of the two end values, true values; for the tool point's quantities also
+/// the Hermite curve's values where its hull was cut or halved, less its remainder), and whether
+/// the later end is the larger.
 #[derive(Debug, Clone, Copy)]
 struct Enclosure {
     bound: f64,
@@ -409,8 +410,8 @@ impl<'a> ToolPass<'a> {
     }
 
     /// The enclosure of every active quantity on `[a, b]` (inactive ones: `-inf`), the
-    /// deviation's from the segments `near` (`rem_quintic`: its quintic curve's remainder
-    /// constant).
+    /// deviation's from the segments `near` (`rem_quintic`: the remainder constants of the
+    /// deviation's and the acceleration's quintic curves).
     #[inline]
     fn bounds(&self, a: &Node, b: &Node, rem: &[f64; NQ], rem_quintic: [f64; 2], near: Option<&Near>) -> [Enclosure; NQ] {
         let h = b.tau - a.tau;
@@ -436,7 +437,7 @@ impl<'a> ToolPass<'a> {
                 (norm_hull(&c, &WB, [e0, e1], q, inv, NORM_SPLITS), cubic)
             };
             // As for the deviation: the curve's norm where its hull was halved, less the
-            // remainder, is below the true maximum.
+            // remainder, is below the true maximum too.
             let low = e0.max(e1).max(seen - rem_q);
             out[q] = Enclosure { bound: (hull + rem_q) * inv, ends: low * inv, later: e1 > e0 };
         }
