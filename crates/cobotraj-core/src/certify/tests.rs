@@ -6,7 +6,7 @@
 //! `COBOTRAJ_CERTIFY_SWEEP` sets the number of random splines of the sweep (default 4).
 
 use super::roots::horner;
-use super::tool::{derivative_bound, derivative_polys, deviation_hull, norm_hull, quintic_hermite, Near, WB, WB5};
+use super::tool::{cubic_hermite, derivative_bound, derivative_polys, deviation_hull, norm_hull, quintic_hermite, Near, WB, WB5};
 use super::*;
 use crate::bspline::{fit_quintic, fit_quintic_at_rest};
 use crate::cartesian::CartesianPlan;
@@ -800,7 +800,7 @@ fn norm_hulls_with_their_remainders_enclose_the_quantity() {
         // |d|g|/dt| <= |g'|: the most the norm can rise between two samples.
         let slack = bound(&a, 1) * 0.5 * h / samples as f64;
         let ends = [norm(g(0, 0.0)), norm(g(0, h))];
-        let cubic = [g(0, 0.0), axpy3(h / 3.0, &g(1, 0.0), &g(0, 0.0)), axpy3(-h / 3.0, &g(1, h), &g(0, h)), g(0, h)];
+        let cubic = cubic_hermite(&g(0, 0.0), &g(1, 0.0), &g(0, h), &g(1, h), h);
         let quintic = quintic_hermite(&g(0, 0.0), &g(1, 0.0), &g(2, 0.0), &g(0, h), &g(1, h), &g(2, h), h);
         let (rem3, rem5) = (h.powi(4) / 384.0 * bound(&a, 4), h.powi(6) / 46080.0 * bound(&a, 6));
         for (name, (hull, seen), rem) in [
@@ -812,8 +812,4 @@ fn norm_hulls_with_their_remainders_enclose_the_quantity() {
             assert!(seen >= ends[0].max(ends[1]), "case {case} {name}: seen {seen} below an end");
         }
     }
-}
-
-fn axpy3(s: f64, x: &[f64; 3], y: &[f64; 3]) -> [f64; 3] {
-    [y[0] + s * x[0], y[1] + s * x[1], y[2] + s * x[2]]
 }

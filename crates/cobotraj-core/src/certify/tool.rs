@@ -84,6 +84,21 @@ const fn norm_weights<const N: usize>() -> [[f64; N]; N] {
     w
 }
 
+/// The cubic Hermite curve on an interval of length `h` of a quantity `g` with derivative `d` at
+/// its ends, as a Bézier curve: `g_a, g_a + h d_a / 3, g_b - h d_b / 3, g_b`. Its distance from
+/// `g` is at most `h⁴ / 384 max |g''''|`.
+#[inline]
+pub(super) fn cubic_hermite(ga: &[f64; 3], da: &[f64; 3], gb: &[f64; 3], db: &[f64; 3], h: f64) -> [[f64; 3]; 4] {
+    [*ga, axpy(h / 3.0, da, ga), axpy(-h / 3.0, db, gb), *gb]
+}
+
+/// `(h/2)⁶ / 6!`: the quintic Hermite curve's remainder factor of `max |g^(6)|`.
+#[inline]
+fn quintic_remainder(h: f64) -> f64 {
+    let h3 = h * h * h;
+    h3 * h3 / 46080.0
+}
+
 /// The quintic Hermite curve on an interval of length `h` of a quantity `g` with derivatives
 /// `d`, `e` at its ends, as a Bézier curve: `P_0 = g_a`, `P_1 = g_a + h d_a / 5`,
 /// `P_2 = g_a + 2 h d_a / 5 + h² e_a / 20`, and their mirror images at `b`. Its distance from
@@ -430,11 +445,9 @@ impl<'a> ToolPass<'a> {
             let inv = self.inv[q];
             let ((hull, seen), rem_q) = if q == 1 && cubic * inv > QUINTIC_FROM * ENCLOSURE_GAP {
                 let c = quintic_hermite(g0, d0, &a.jet[k + 2], g1, d1, &b.jet[k + 2], h);
-                let h3 = h * h * h;
-                (norm_hull(&c, &WB5, [e0, e1], q, inv, NORM_SPLITS), h3 * h3 / 46080.0 * rem_quintic[1])
+                (norm_hull(&c, &WB5, [e0, e1], q, inv, NORM_SPLITS), quintic_remainder(h) * rem_quintic[1])
             } else {
-                let c = [*g0, axpy(h / 3.0, d0, g0), axpy(-h / 3.0, d1, g1), *g1];
-                (norm_hull(&c, &WB, [e0, e1], q, inv, NORM_SPLITS), cubic)
+                (norm_hull(&cubic_hermite(g0, d0, g1, d1, h), &WB, [e0, e1], q, inv, NORM_SPLITS), cubic)
             };
             // As for the deviation: the curve's norm where its hull was halved, less the
             // remainder, is below the true maximum too.
@@ -451,12 +464,10 @@ impl<'a> ToolPass<'a> {
             // by new jets, the quintic's hull needs only halvings.
             let cubic = h4 * rem[DEV];
             let ((hull, seen), rem) = if cubic * inv <= QUINTIC_FROM * ENCLOSURE_ABS_GAP {
-                let c = [*x0, axpy(h / 3.0, &a.jet[1], x0), axpy(-h / 3.0, &b.jet[1], x1), *x1];
-                (deviation_hull(&c, [e0, e1], near, inv), cubic)
+                (deviation_hull(&cubic_hermite(x0, &a.jet[1], x1, &b.jet[1], h), [e0, e1], near, inv), cubic)
             } else {
                 let c = quintic_hermite(x0, &a.jet[1], &a.jet[2], x1, &b.jet[1], &b.jet[2], h);
-                let h3 = h * h * h;
-                (deviation_hull(&c, [e0, e1], near, inv), h3 * h3 / 46080.0 * rem_quintic[0])
+                (deviation_hull(&c, [e0, e1], near, inv), quintic_remainder(h) * rem_quintic[0])
             };
             // The curve's distance where the hull was cut, less the remainder, is below the
             // true maximum too: an interior maximum needs no new jet to be recognised.
@@ -476,8 +487,7 @@ impl<'a> ToolPass<'a> {
         let h4 = h * h * h * h / 384.0;
         // |w| and |w'| as |p'| and |p''|, from w, w', w'' at the ends.
         let hermite = |g0: &[f64; 3], d0: &[f64; 3], g1: &[f64; 3], d1: &[f64; 3], rem: f64| {
-            let c = [*g0, axpy(h / 3.0, d0, g0), axpy(-h / 3.0, d1, g1), *g1];
-            bernstein_norm_sq_max(&c, &WB).sqrt() + h4 * rem
+            bernstein_norm_sq_max(&cubic_hermite(g0, d0, g1, d1, h), &WB).sqrt() + h4 * rem
         };
         let speed = hermite(&a.omega[0], &a.omega[1], &b.omega[0], &b.omega[1], rem[W]);
         for q in [W, ALPHA] {
@@ -499,7 +509,7 @@ impl<'a> ToolPass<'a> {
         let mut rate = hermite(&rel(a, 0), &rel(a, 1), &rel(b, 0), &rel(b, 1), rem_rel);
         // u over the position's Bezier hull, widened by the remainder of p (R B_4 h^4 / 384).
         let (x0, x1) = (&a.jet[0], &b.jet[0]);
-        let c = [*x0, axpy(h / 3.0, &a.jet[1], x0), axpy(-h / 3.0, &b.jet[1], x1), *x1];
+        let c = cubic_hermite(x0, &a.jet[1], x1, &b.jet[1], h);
         let slack = h4 * rem[DEV] * o.inv_d2.sqrt();
         let (lo, hi) = c.iter().map(|x| o.u(x)).fold((f64::INFINITY, f64::NEG_INFINITY), |(l, u), v| (l.min(v), u.max(v)));
         if !(lo - slack >= 0.0 && hi + slack <= 1.0) {
