@@ -148,12 +148,9 @@ struct Normal<'a> {
     p1: Vec<f64>,
     p2: Vec<f64>,
     pb: Vec<Point>,
-    /// Scratch of [`Normal::solve`], reused from solve to solve: the factor's `d_i`, `1 / d_i`
-    /// and two subdiagonals.
-    dd: Vec<f64>,
-    inv_d: Vec<f64>,
-    l1: Vec<f64>,
-    l2: Vec<f64>,
+    /// Scratch of [`Normal::solve`], reused from solve to solve: the factor's `1 / d_i` and
+    /// two subdiagonals per free point.
+    fac: Vec<[f64; 3]>,
 }
 
 impl<'a> Normal<'a> {
@@ -199,7 +196,7 @@ impl<'a> Normal<'a> {
             let virt: Point = std::array::from_fn(|c| 2.0 * y[m][c] - y[m - 1][c]);
             term(m, [d, -2.0 * d, d], h[m - 1], &[None, Some(y[m]), Some(virt)]);
         }
-        Normal { y, w, p0, p1, p2, pb, dd: vec![0.0; f], inv_d: vec![0.0; f], l1: vec![0.0; f], l2: vec![0.0; f] }
+        Normal { y, w, p0, p1, p2, pb, fac: vec![[0.0; 3]; f] }
     }
 
     /// The smoothed piece for the smoothing length `ell` (mm) and the data `weight`s (`Ω`, per
@@ -210,48 +207,52 @@ impl<'a> Normal<'a> {
         let lambda = ell.powi(4);
         // L D Lᵀ: d_i, and L's two subdiagonals l1_i = L[i+1][i], l2_i = L[i+2][i]; the
         // right-hand side solved forward in the same sweep, in place in `z` (free point i is
-        // z[i + 1]).
-        let (dd, inv_d, l1, l2) = (&mut self.dd, &mut self.inv_d, &mut self.l1, &mut self.l2);
+        // z[i + 1]). The two rows before row i are carried, `(d, l1, l2, b)`, so the sweeps
+        // index nothing.
         let mut z = vec![y[0]; f + 2];
         z[f + 1] = y[f + 1];
         let b = &mut z[1..=f];
-        for i in 0..f {
-            let wi = self.w[i] * weight[i + 1];
-            let mut di = wi + lambda * self.p0[i];
-            let mut u: Point = std::array::from_fn(|c| wi * y[i + 1][c] + lambda * self.pb[i][c]);
-            let mut a1 = lambda * self.p1[i];
-            if i >= 1 {
-                let j = i - 1;
-                di -= l1[j] * l1[j] * dd[j];
-                a1 -= l2[j] * l1[j] * dd[j];
-                (0..3).for_each(|c| u[c] -= l1[j] * b[j][c]);
+        let fac = &mut self.fac;
+        let rows = self.w.iter().zip(&weight[1..=f]).zip(&self.p0).zip(&self.p1).zip(&self.p2).zip(&self.pb).zip(&y[1..=f]);
+        let (mut prev, mut prev2): (Option<(f64, f64, f64, Point)>, Option<(f64, f64, f64, Point)>) = (None, None);
+        for (((((((&w, &wt), &p0), &p1), &p2), pb), yi), (bi, fi)) in rows.zip(b.iter_mut().zip(fac.iter_mut())) {
+            let wi = w * wt;
+            let mut di = wi + lambda * p0;
+            let mut u: Point = std::array::from_fn(|c| wi * yi[c] + lambda * pb[c]);
+            let mut a1 = lambda * p1;
+            if let Some((dj, l1j, l2j, bj)) = prev {
+                di -= l1j * l1j * dj;
+                a1 -= l2j * l1j * dj;
+                (0..3).for_each(|c| u[c] -= l1j * bj[c]);
             }
-            if i >= 2 {
-                let j = i - 2;
-                di -= l2[j] * l2[j] * dd[j];
-                (0..3).for_each(|c| u[c] -= l2[j] * b[j][c]);
+            if let Some((dj, _, l2j, bj)) = prev2 {
+                di -= l2j * l2j * dj;
+                (0..3).for_each(|c| u[c] -= l2j * bj[c]);
             }
             if !(di > 0.0 && di.is_finite()) {
                 return None; // rounding at a length far beyond the segments': too long
             }
             let inv = 1.0 / di;
-            dd[i] = di;
-            inv_d[i] = inv;
-            l1[i] = a1 * inv;
-            l2[i] = lambda * self.p2[i] * inv;
-            b[i] = u;
+            let (l1, l2) = (a1 * inv, lambda * p2 * inv);
+            *fi = [inv, l1, l2];
+            *bi = u;
+            prev2 = prev;
+            prev = Some((di, l1, l2, u));
         }
-        for i in (0..f).rev() {
+        let (mut next, mut next2): (Option<Point>, Option<Point>) = (None, None);
+        for (bi, &[inv, l1, l2]) in b.iter_mut().zip(fac.iter()).rev() {
             for c in 0..3 {
-                let mut x = b[i][c] * inv_d[i];
-                if i + 1 < f {
-                    x -= l1[i] * b[i + 1][c];
+                let mut x = bi[c] * inv;
+                if let Some(n1) = next {
+                    x -= l1 * n1[c];
                 }
-                if i + 2 < f {
-                    x -= l2[i] * b[i + 2][c];
+                if let Some(n2) = next2 {
+                    x -= l2 * n2[c];
                 }
-                b[i][c] = x;
+                bi[c] = x;
             }
+            next2 = next;
+            next = Some(*bi);
         }
         Some(z)
     }
