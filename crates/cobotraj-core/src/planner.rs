@@ -18,7 +18,7 @@
 //! [`crate::cartesian`]) is not on this route: the timing redoes its look-ahead with the caps
 //! the quintic fit needs, on the same passes and the same Tab. 2 durations.
 
-use crate::certify::{Certificate, LimitKind, Peak};
+use crate::certify::{Certificate, LimitKind, Peak, PARALLEL_MIN_SPANS};
 use crate::error::{PlanError, Result};
 use crate::kinematics::{JointLimits, Robot};
 use crate::orientation::{planned_orientations, Quat};
@@ -29,7 +29,7 @@ use crate::path::{Point, Polyline};
 use crate::repair::{fit_with_local_repair, global_time_scale, Check};
 use crate::smooth::smooth;
 use crate::subdivide::PlannedPath;
-use crate::timing::Geometry;
+use crate::timing::{Geometry, PathCurvature};
 use crate::tolerances::{MAX_TOLERANCE_ROUNDS, SMOOTH_PIN_K, SMOOTH_SHARE, TIGHTEN_NEIGHBOURS, TIGHTEN_SHARE};
 use crate::trajectory::{Trajectory, TrajectoryParts};
 use crate::validate::{check_orientations_taken, validate, validate_orientations};
@@ -77,11 +77,21 @@ fn plan_route(points: &[Point], rotations: Option<&[UnitQuaternion<f64>]>, robot
         // The IK's targets, once for both tries below.
         let aims = planned_rot.as_deref().map(matrices);
         let aims = aims.as_deref();
-        let (planned, q) = match smoothed.map(|sm| joint_path(points, rotations, &sm, aims, robot, opts).map(|q| (sm, q))) {
-            Some(Ok(both)) => both,
+        // The IK and the path spline's curvature (the timing's rule 1) need only the points:
+        // on a long path, side by side.
+        let solve = |pl: &PlannedPath| {
+            let ik = || joint_path(points, rotations, pl, aims, robot, opts);
+            let curvature = || PathCurvature::new(&pl.path);
+            match pl.path.n_segments() >= PARALLEL_MIN_SPANS {
+                true => rayon::join(ik, curvature),
+                false => (ik(), curvature()),
+            }
+        };
+        let (planned, q, curvature) = match smoothed.map(|sm| (solve(&sm), sm)) {
+            Some(((Ok(q), c), sm)) => (sm, q, c?),
             _ => {
-                let q = joint_path(points, rotations, &on_path, aims, robot, opts)?;
-                (on_path.clone(), q)
+                let (q, c) = solve(&on_path);
+                (on_path.clone(), q?, c?)
             }
         };
         // The orientations the tool keeps: the pose path's, or on a 6- or 7-joint arm the one
@@ -104,7 +114,7 @@ fn plan_route(points: &[Point], rotations: Option<&[UnitQuaternion<f64>]>, robot
         let limits = limits.with_corridor(corridor, opts.tolerance);
         let turning = with_turning(&q, robot, &limits.joint, opts)?;
         let (q_timed, joint_timed) = turning.as_ref().map_or((&q[..], &limits.joint), |(q, j)| (&q[..], j));
-        let geom = Geometry::new(&planned.path, q_timed, &cart, joint_timed, opts.profile, opts.j_max)?;
+        let geom = Geometry::with_curvature(&planned.path, curvature, q_timed, &cart, joint_timed, opts.profile, opts.j_max)?;
         drop(turning);
         // A fit outside the tolerance will be planned again with shorter pieces: no repair.
         let last = round == MAX_TOLERANCE_ROUNDS;

@@ -112,6 +112,29 @@ pub struct Timing {
     pub joint_bound_segments: usize,
 }
 
+/// Rule 1's input: per segment of a path, the largest curvature (1/mm) and `|S'''|` (1/mm²)
+/// of its quintic spline in arc length ([`spline_curvature`]). It depends on the points alone,
+/// so the planner computes it beside the IK ([`Geometry::with_curvature`]).
+#[derive(Debug, Clone)]
+pub struct PathCurvature(Vec<(f64, f64)>);
+
+impl PathCurvature {
+    /// The path spline's curvature of `path`, `CURVATURE_SAMPLES + 1` samples per segment.
+    pub fn new(path: &Polyline) -> Result<PathCurvature> {
+        spline_curvature(path, &arc_lengths(path), CURVATURE_SAMPLES).map(PathCurvature)
+    }
+}
+
+/// The arc length (mm) of every point of `path`, from 0.
+fn arc_lengths(path: &Polyline) -> Vec<f64> {
+    let mut s = Vec::with_capacity(path.n_points());
+    s.push(0.0);
+    for (i, l) in path.lengths.iter().enumerate() {
+        s.push(s[i] + l);
+    }
+    s
+}
+
 /// The largest curvature (1/mm) and the largest `|S'''|` (1/mm², the third derivative: the
 /// jerk per (mm/s)³ at constant speed) of the path's quintic spline `S` in arc length on every
 /// segment, sampled `samples + 1` times per segment. End conditions: the unit tangents of the first and
@@ -194,7 +217,23 @@ impl Geometry {
         profile: ProfileKind,
         j_max: Option<f64>,
     ) -> Result<Geometry> {
+        Geometry::with_curvature(path, PathCurvature::new(path)?, q, cart, joint, profile, j_max)
+    }
+
+    /// [`Geometry::new`] with the path spline's curvature of `path` computed already.
+    pub fn with_curvature(
+        path: &Polyline,
+        curvature: PathCurvature,
+        q: &[f64],
+        cart: &CartesianLimits,
+        joint: &JointLimits,
+        profile: ProfileKind,
+        j_max: Option<f64>,
+    ) -> Result<Geometry> {
         let n = path.n_points();
+        if curvature.0.len() + 1 != n {
+            return Err(PlanError::internal(format!("the curvature has {} segments, the path {}", curvature.0.len(), n - 1)));
+        }
         let p = joint.v_max.len();
         if q.len() != n * p {
             return Err(PlanError::internal(format!("q has {} values, expected {n} x {p}", q.len())));
@@ -209,11 +248,7 @@ impl Geometry {
                 return Err(PlanError::invalid("profile 'jerk_limited' needs the tool jerk limit j_max (mm/s³)"))
             }
         };
-        let mut s = Vec::with_capacity(n);
-        s.push(0.0);
-        for (i, l) in path.lengths.iter().enumerate() {
-            s.push(s[i] + l);
-        }
+        let s = arc_lengths(path);
         let l = &path.lengths;
         // K at every point (Eq. 6) and the sharp corners.
         let mut corner = vec![false; n];
@@ -238,7 +273,7 @@ impl Geometry {
             let d: [f64; 3] = std::array::from_fn(|a| path.points[i + 1][a] - path.points[i - 1][a]);
             2.0 * sin / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
         };
-        let mut curv = spline_curvature(path, &s, CURVATURE_SAMPLES)?;
+        let mut curv = curvature.0;
         for (i, c) in curv.iter_mut().enumerate() {
             if near(i) || near(i + 1) || ringing(i) {
                 *c = (circle(i).max(circle(i + 1)), 0.0); // corners get rule 3 instead
