@@ -165,69 +165,90 @@ fn pieces(l: f64, h0: f64, h1: f64, hmax: f64, out: &mut Vec<f64>) {
     out.extend(right[1..].iter().rev());
 }
 
-/// Split pieces (per segment, their lengths in order) so that no piece is more than
-/// [`GRADE_RATIO`] times either neighbour, across the input points too. [`pieces`] grades a
-/// segment towards the sizes its ends want, but shares its middle out at the smaller end's
-/// size, so a segment of short pieces can end next to a single long one. Only splits: every
-/// piece stays as short as the tolerance asked. A forward pass bounds the growth, a backward
-/// pass the shrinking; the backward pass's pieces are no longer than those they split, which
-/// keeps the forward pass's bound.
-fn grade(segs: &mut [Vec<f64>]) {
-    for backward in [false, true] {
-        let mut prev = f64::INFINITY;
-        let order: Vec<usize> = if backward { (0..segs.len()).rev().collect() } else { (0..segs.len()).collect() };
-        let fits = |l: f64, prev: f64| l <= GRADE_RATIO * prev * (1.0 + PIECE_COUNT_SLACK);
-        for i in order {
-            // Most segments need no split: they stay as they are, without a new vector.
-            let mut last = prev;
-            let mut fits_after = |l: &f64| fits(*l, std::mem::replace(&mut last, *l));
-            let unsplit = if backward { segs[i].iter().rev().all(&mut fits_after) } else { segs[i].iter().all(&mut fits_after) };
-            if unsplit {
-                prev = last;
+/// The pieces of every segment, flat: segment `i`'s lengths (mm), in order, are
+/// `lens[starts[i]..starts[i + 1]]` (one vector for the path, not one per segment).
+#[derive(Debug, Clone, PartialEq)]
+struct Pieces {
+    lens: Vec<f64>,
+    starts: Vec<usize>,
+}
+
+impl Pieces {
+    /// Segment `i`'s piece lengths.
+    fn segment(&self, i: usize) -> &[f64] {
+        &self.lens[self.starts[i]..self.starts[i + 1]]
+    }
+
+    /// Every piece in the opposite order, segments and pieces within them.
+    fn reverse(&mut self) {
+        self.lens.reverse();
+        let total = self.lens.len();
+        self.starts = self.starts.iter().rev().map(|&s| total - s).collect();
+    }
+}
+
+/// Split pieces so that no piece is more than [`GRADE_RATIO`] times either neighbour, across
+/// the input points too. [`pieces`] grades a segment towards the sizes its ends want, but
+/// shares its middle out at the smaller end's size, so a segment of short pieces can end next
+/// to a single long one. Only splits: every piece stays as short as the tolerance asked. A
+/// forward pass bounds the growth, a backward pass (the same on the pieces reversed) the
+/// shrinking; the backward pass's pieces are no longer than those they split, which keeps the
+/// forward pass's bound.
+fn grade(p: &mut Pieces) {
+    grade_forward(p);
+    p.reverse();
+    grade_forward(p);
+    p.reverse();
+}
+
+/// One pass of [`grade`]: every piece more than [`GRADE_RATIO`] times the one before it split
+/// into a geometric run from that one.
+fn grade_forward(p: &mut Pieces) {
+    let fits = |l: f64, prev: f64| l <= GRADE_RATIO * prev * (1.0 + PIECE_COUNT_SLACK);
+    let mut prev = f64::INFINITY;
+    // Most paths need no split: then the pieces stay as they are, without a new vector.
+    if p.lens.iter().all(|&l| fits(l, std::mem::replace(&mut prev, l))) {
+        return;
+    }
+    prev = f64::INFINITY;
+    let mut lens = Vec::with_capacity(p.lens.len() + p.lens.len() / 8);
+    let mut starts = Vec::with_capacity(p.starts.len());
+    for w in p.starts.windows(2) {
+        starts.push(lens.len());
+        for &l in &p.lens[w[0]..w[1]] {
+            if fits(l, prev) {
+                lens.push(l);
+                prev = l;
                 continue;
             }
-            let mut todo = std::mem::take(&mut segs[i]);
-            if backward {
-                todo.reverse();
+            // `prev r, prev r², ..., prev r^m`: m the fewest with r = GRADE_RATIO that reach
+            // l, then r in (1/GRADE_RATIO, GRADE_RATIO] so that they sum to l.
+            let x = l / prev;
+            let (mut m, mut reach, mut g) = (0i32, 0.0, 1.0);
+            while reach < x {
+                g *= GRADE_RATIO;
+                reach += g;
+                m += 1;
             }
-            let mut out = Vec::with_capacity(todo.len());
-            for l in todo {
-                if fits(l, prev) {
-                    out.push(l);
-                    prev = l;
-                    continue;
+            let total = |r: f64| (1..=m).map(|k| r.powi(k)).sum::<f64>();
+            let (mut lo, mut hi) = (1.0 / GRADE_RATIO, GRADE_RATIO);
+            for _ in 0..GRADE_BISECTIONS {
+                let mid = 0.5 * (lo + hi);
+                if total(mid) < x {
+                    lo = mid;
+                } else {
+                    hi = mid;
                 }
-                // `prev r, prev r², ..., prev r^m`: m the fewest with r = GRADE_RATIO that reach
-                // l, then r in (1/GRADE_RATIO, GRADE_RATIO] so that they sum to l.
-                let x = l / prev;
-                let (mut m, mut reach, mut g) = (0i32, 0.0, 1.0);
-                while reach < x {
-                    g *= GRADE_RATIO;
-                    reach += g;
-                    m += 1;
-                }
-                let total = |r: f64| (1..=m).map(|k| r.powi(k)).sum::<f64>();
-                let (mut lo, mut hi) = (1.0 / GRADE_RATIO, GRADE_RATIO);
-                for _ in 0..GRADE_BISECTIONS {
-                    let mid = 0.5 * (lo + hi);
-                    if total(mid) < x {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                let r = 0.5 * (lo + hi);
-                // The bisection's last bits: the pieces still sum to l.
-                let unit = l / total(r);
-                out.extend((1..=m).map(|k| unit * r.powi(k)));
-                prev = unit * r.powi(m);
             }
-            if backward {
-                out.reverse();
-            }
-            segs[i] = out;
+            let r = 0.5 * (lo + hi);
+            // The bisection's last bits: the pieces still sum to l.
+            let unit = l / total(r);
+            lens.extend((1..=m).map(|k| unit * r.powi(k)));
+            prev = unit * r.powi(m);
         }
     }
+    starts.push(lens.len());
+    *p = Pieces { lens, starts };
 }
 
 /// Pieces per speed-change distance `v_max² / a_max` next to a point where the speed changes
@@ -299,8 +320,9 @@ fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result
         }
         h_point[i] = h;
     }
-    let mut segs = Vec::with_capacity(m);
+    let mut segs = Pieces { lens: Vec::with_capacity(n), starts: Vec::with_capacity(m + 1) };
     let mut at = Vec::new();
+    let mut seg: Vec<f64> = Vec::new();
     for i in 0..m {
         let l = poly.lengths[i];
         at.clear();
@@ -311,7 +333,7 @@ fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result
         at.push(l);
         // A piece shorter than the merge distance (rounding at a segment's end) would be merged
         // away by the polyline anyway: it joins its neighbour here, before the grading sees it.
-        let mut seg: Vec<f64> = Vec::with_capacity(at.len());
+        seg.clear();
         for w in at.windows(2) {
             match seg.last_mut() {
                 Some(last) if w[1] - w[0] < DUPLICATE_MM => *last += w[1] - w[0],
@@ -322,12 +344,15 @@ fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result
             let first = seg.remove(0);
             seg[0] += first;
         }
-        segs.push(seg);
+        segs.starts.push(segs.lens.len());
+        segs.lens.extend_from_slice(&seg);
     }
+    segs.starts.push(segs.lens.len());
     grade(&mut segs);
-    let mut pts = Vec::with_capacity(n);
+    let mut pts = Vec::with_capacity(segs.lens.len() + 1);
     let mut merged_to_planned = Vec::with_capacity(n);
-    for (i, seg) in segs.iter().enumerate() {
+    for i in 0..m {
+        let seg = segs.segment(i);
         merged_to_planned.push(pts.len());
         let (p0, u) = (poly.points[i], poly.units[i]);
         let mut s = 0.0;
@@ -349,13 +374,23 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
+    /// [`grade`] of the pieces `segs` (per segment), per segment.
+    fn graded(segs: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let mut starts = vec![0];
+        for s in segs {
+            starts.push(starts[starts.len() - 1] + s.len());
+        }
+        let mut p = Pieces { lens: segs.concat(), starts };
+        grade(&mut p);
+        (0..segs.len()).map(|i| p.segment(i).to_vec()).collect()
+    }
+
     proptest! {
         #[test]
         fn grading_bounds_every_neighbour_ratio_and_only_splits(
             segs in prop::collection::vec(prop::collection::vec(1e-5f64..2.0, 1..6), 1..12)
         ) {
-            let mut graded = segs.clone();
-            grade(&mut graded);
+            let graded = graded(&segs);
             let flat: Vec<f64> = graded.iter().flatten().copied().collect();
             for w in flat.windows(2) {
                 let r = w[0].max(w[1]) / w[0].min(w[1]);
@@ -374,8 +409,7 @@ mod tests {
     fn short_pieces_next_to_a_long_segment_are_graded_regression() {
         // A hand sketch: four 0.24 mm pieces before a vertex, then one 1.32 mm segment (the fit
         // rang there to 1.16 a_m).
-        let mut segs = vec![vec![0.222, 0.333, 0.236, 0.236, 0.236], vec![1.323], vec![1.067]];
-        grade(&mut segs);
+        let segs = graded(&[vec![0.222, 0.333, 0.236, 0.236, 0.236], vec![1.323], vec![1.067]]);
         assert_eq!(segs[0], vec![0.222, 0.333, 0.236, 0.236, 0.236]);
         let s1 = &segs[1];
         assert!(s1.len() == 2 && s1[0] <= 2.0 * 0.236 + 1e-12 && (s1.iter().sum::<f64>() - 1.323).abs() < 1e-12, "{s1:?}");
