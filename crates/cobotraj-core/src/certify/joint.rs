@@ -2,7 +2,7 @@
 //! of every joint, span by span, from the extrema of each span's quintic (the roots of the next
 //! derivative, [`super::roots`]) and the span ends, the values taken by B-spline evaluation.
 
-use super::tool::{derivative_bound, ToolPass};
+use super::tool::{derivative_bounds, ToolPass};
 use super::{roots, LimitKind, Peak, Tally, INV_FACT};
 use crate::bspline::{QuinticSpline, DEGREE};
 use crate::error::{PlanError, Result};
@@ -123,7 +123,7 @@ pub(super) fn joint_pass(
             let h = b[span + 1] - b[span];
             for j in 0..p {
                 let c: [f64; 6] = std::array::from_fn(|r| ends[(r * nb + k) * p + j] * INV_FACT[r]);
-                bounds.push(std::array::from_fn(|r| if r == 0 { 0.0 } else { derivative_bound(&c, r, h) }));
+                bounds.push(derivative_bounds(&c, h));
             }
         }
         tool.spans(s0, s1, &ends, nb, &bounds, tally)?;

@@ -6,7 +6,7 @@
 //! `COBOTRAJ_CERTIFY_SWEEP` sets the number of random splines of the sweep (default 4).
 
 use super::roots::horner;
-use super::tool::{cubic_hermite, derivative_bound, derivative_polys, deviation_hull, norm_hull, quintic_hermite, Near, WB, WB5};
+use super::tool::{cubic_hermite, derivative_bounds, derivative_polys, deviation_hull, norm_hull, quintic_hermite, Near, WB, WB5};
 use super::*;
 use crate::bspline::{fit_quintic, fit_quintic_at_rest};
 use crate::cartesian::CartesianPlan;
@@ -579,7 +579,7 @@ fn derivative_bounds_enclose_the_span_polynomials() {
                     if r < 5 { horner(&polys[r], tau).abs() } else { (120.0 * c[5]).abs() }
                 })
                 .fold(0.0, f64::max);
-            let bound = derivative_bound(&c, r, h);
+            let bound = derivative_bounds(&c, h)[r];
             assert!(bound >= sampled * (1.0 - 1e-12), "r {r}: bound {bound} < sampled {sampled}, c {c:?} h {h}");
             assert!(bound <= 3.0 * sampled + 1e-300, "r {r}: bound {bound}, sampled {sampled}");
         }

@@ -801,16 +801,23 @@ const FALLING: [[f64; 6]; 6] = {
     t
 };
 
-/// An upper bound of `max |S^(r)|` on `[0, h]`, `1 <= r <= 5`, for the quintic with ascending
-/// coefficients `c` (local time): the largest Bernstein coefficient of `S^(r)` on the interval
-/// (its graph lies in the convex hull of its control points).
-pub(super) fn derivative_bound(c: &[f64; 6], r: usize, h: f64) -> f64 {
-    let m = 5 - r;
+/// Upper bounds of `max |S^(r)|` on `[0, h]`, entry `r` for `1 <= r <= 5` (entry 0 is 0), for
+/// the quintic with ascending coefficients `c` (local time): the largest Bernstein coefficient
+/// of `S^(r)` on the interval (its graph lies in the convex hull of its control points).
+#[inline]
+pub(super) fn derivative_bounds(c: &[f64; 6], h: f64) -> [f64; 6] {
+    [0.0, derivative_bound::<1>(c, h), derivative_bound::<2>(c, h), derivative_bound::<3>(c, h), derivative_bound::<4>(c, h), derivative_bound::<5>(c, h)]
+}
+
+/// Entry `R` of [`derivative_bounds`]; `R` a constant, so that every loop has a fixed length.
+#[inline(always)]
+fn derivative_bound<const R: usize>(c: &[f64; 6], h: f64) -> f64 {
+    let m = 5 - R;
     // S^(r)(h u) = sum_i e_i u^i
     let mut e = [0.0; 5];
     let mut hp = 1.0;
     for (i, ei) in e.iter_mut().enumerate().take(m + 1) {
-        *ei = c[i + r] * FALLING[i + r][r] * hp;
+        *ei = c[i + R] * FALLING[i + R][R] * hp;
         hp *= h;
     }
     let w = &TO_BERNSTEIN[m];
