@@ -303,11 +303,12 @@ fn basis_at_knot(knots: &[f64], recips: &KnotRecips, l: usize) -> [f64; K] {
 /// `[knots[l], knots[l+1]]` and so is positive: the 0/0 of Eq. 17 never arises on a real span.
 #[inline(always)]
 fn cox_de_boor(knots: &[f64], l: usize, x: f64, inv: &Table) -> Table {
+    let u = span_knots(knots, l);
     let mut right = [0.0; ORDER];
     let mut left = [0.0; ORDER];
     for m in 1..=K {
-        right[m] = knots[l + m] - x;
-        left[m] = x - knots[l + 1 - m];
+        right[m] = u[K - 1 + m] - x; // t_(l+m) - x
+        left[m] = x - u[K - m]; // x - t_(l+1-m)
     }
     // One running row updated in place with the `saved` term (Piegl and Tiller's A2.2), each
     // value also written to its table row. Why not `tri[j] = nb` after each degree: the wide
@@ -358,9 +359,10 @@ impl SpanConsts {
     fn load(&mut self, knots: &[f64], s: usize) {
         let l = s + K;
         self.l = l;
-        for (j, row) in self.tri_inv.iter_mut().enumerate().skip(1) {
-            for (m, v) in row.iter_mut().enumerate().take(j + 1).skip(1) {
-                *v = 1.0 / (knots[l + m] - knots[l + m - j]);
+        let u = span_knots(knots, l);
+        for j in 1..=K {
+            for m in 1..=j {
+                self.tri_inv[j][m] = 1.0 / (u[K - 1 + m] - u[K - 1 + m - j]); // t_(l+m) - t_(l+m-j)
             }
         }
         eq21_factors(knots, l, self.max_deriv, &mut self.dfac);
@@ -384,7 +386,11 @@ impl SpanConsts {
 #[inline]
 fn derivative_control_points(f: &Table, d: [f64; ORDER], max_deriv: usize, dcp: &mut Table) {
     dcp[0] = d;
-    for r in 1..=max_deriv {
+    // Loops of fixed length (the levels up to K, stopped at max_deriv): unrolled.
+    for r in 1..=K {
+        if r > max_deriv {
+            break;
+        }
         for i in 0..ORDER - r {
             dcp[r][i] = f[r][i] * (dcp[r - 1][i + 1] - dcp[r - 1][i]);
         }
@@ -396,12 +402,24 @@ fn derivative_control_points(f: &Table, d: [f64; ORDER], max_deriv: usize, dcp: 
 /// `1 <= r <= max_deriv`.
 #[inline]
 fn eq21_factors(knots: &[f64], l: usize, max_deriv: usize, f: &mut Table) {
-    for (r, row) in f.iter_mut().enumerate().take(max_deriv + 1).skip(1) {
-        for (i, v) in row.iter_mut().enumerate().take(ORDER - r) {
-            // d^(r)_j with j = l-k+r+i: denominator u_(j+k-r+1) - u_j (Eq. 21).
-            *v = (K - r + 1) as f64 / (knots[l + 1 + i] - knots[l - K + r + i]);
+    let u = span_knots(knots, l);
+    for r in 1..=K {
+        if r > max_deriv {
+            break;
+        }
+        for i in 0..ORDER - r {
+            // d^(r)_j with j = l-k+r+i: denominator u_(j+k-r+1) - u_j (Eq. 21), here
+            // t_(l+1+i) - t_(l-k+r+i).
+            f[r][i] = (K - r + 1) as f64 / (u[K + i] - u[r + i - 1]);
         }
     }
+}
+
+/// The knots `t_(l+1-k) ..= t_(l+k)` that the span with knot index `l` uses (the triangle's and
+/// Eq. 21's), as an array: fixed offsets into it need no bounds checks.
+#[inline(always)]
+fn span_knots(knots: &[f64], l: usize) -> &[f64; 2 * K] {
+    knots[l + 1 - K..=l + K].try_into().expect("a span has k knots on either side")
 }
 
 /// Unit roundoff of f64.
@@ -411,9 +429,22 @@ const U: f64 = f64::EPSILON / 2.0;
 /// `q^(r)(x) = sum_i d^(r)_(l-k+r+i) N_(l-k+r+i, k-r)(x)`.
 #[inline(always)]
 fn derivative(tri: &Table, dcp: &Table, r: usize) -> f64 {
+    match r {
+        0 => derivative_of::<0>(tri, dcp),
+        1 => derivative_of::<1>(tri, dcp),
+        2 => derivative_of::<2>(tri, dcp),
+        3 => derivative_of::<3>(tri, dcp),
+        4 => derivative_of::<4>(tri, dcp),
+        _ => derivative_of::<5>(tri, dcp),
+    }
+}
+
+/// [`derivative`] of the order `R`, a constant: a sum of fixed length.
+#[inline(always)]
+fn derivative_of<const R: usize>(tri: &Table, dcp: &Table) -> f64 {
     let mut v = 0.0;
-    for i in 0..ORDER - r {
-        v += dcp[r][i] * tri[K - r][i];
+    for i in 0..ORDER - R {
+        v += dcp[R][i] * tri[K - R][i];
     }
     v
 }
