@@ -21,6 +21,21 @@ def timeit(fn: Callable[[], object], repeat: int) -> list[float]:
     return out
 
 
+def timeit_interleaved(fns: list[Callable[[], object]], repeat: int) -> list[list[float]]:
+    """Wall times (s) of `repeat` calls of each of `fns`, the functions called in turn (one
+    call of each per round, after one untimed warm-up of each), so that all of them see the
+    same load of a shared machine: list `k` holds the times of `fns[k]`."""
+    for fn in fns:
+        fn()
+    out: list[list[float]] = [[] for _ in fns]
+    for _ in range(repeat):
+        for fn, ts in zip(fns, out):
+            t0 = time.perf_counter()
+            fn()
+            ts.append(time.perf_counter() - t0)
+    return out
+
+
 def describe(ts: list[float], per: int = 1, unit: str = "us") -> str:
     """'median … IQR … worst …' of `ts` divided by `per` (e.g. per point), in `unit`."""
     k = _UNITS[unit] / per
