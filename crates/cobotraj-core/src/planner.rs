@@ -18,7 +18,7 @@
 //! [`crate::cartesian`]) is not on this route: the timing redoes its look-ahead with the caps
 //! the quintic fit needs, on the same passes and the same Tab. 2 durations.
 
-use crate::certify::{Certificate, LimitKind, Peak, PARALLEL_MIN_SPANS};
+use crate::certify::{Certificate, LimitKind, Peak};
 use crate::error::{PlanError, Result};
 use crate::kinematics::{JointLimits, Robot};
 use crate::orientation::{planned_orientations, Quat};
@@ -30,7 +30,7 @@ use crate::repair::{fit_with_local_repair, global_time_scale, Check};
 use crate::smooth::smooth;
 use crate::subdivide::PlannedPath;
 use crate::timing::{Geometry, PathCurvature};
-use crate::tolerances::{MAX_TOLERANCE_ROUNDS, SMOOTH_PIN_K, SMOOTH_SHARE, TIGHTEN_NEIGHBOURS, TIGHTEN_SHARE};
+use crate::tolerances::{MAX_TOLERANCE_ROUNDS, PARALLEL_MIN_SPANS, SMOOTH_PIN_K, SMOOTH_SHARE, TIGHTEN_NEIGHBOURS, TIGHTEN_SHARE};
 use crate::trajectory::{Trajectory, TrajectoryParts};
 use crate::validate::{check_orientations_taken, validate, validate_orientations};
 

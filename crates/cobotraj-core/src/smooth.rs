@@ -23,8 +23,9 @@
 //! tool must crawl through, while the timing's corner rule passes it in a short dip.
 
 use crate::path::{distance, Point};
+use rayon::prelude::*;
 use crate::tolerances::{
-    SMOOTH_BISECTIONS, SMOOTH_LENGTH_RATIO, SMOOTH_LONGER_FACTOR, SMOOTH_LONGER_STEPS, SMOOTH_MAX_SEGMENTS, SMOOTH_REWEIGHTS,
+    PARALLEL_MIN_SPANS, SMOOTH_BISECTIONS, SMOOTH_LENGTH_RATIO, SMOOTH_LONGER_FACTOR, SMOOTH_LONGER_STEPS, SMOOTH_MAX_SEGMENTS, SMOOTH_REWEIGHTS,
 };
 
 /// The points `y` (mm) smoothed (module docs): `pinned[k]` keeps point `k` where it is (the
@@ -35,15 +36,25 @@ pub fn smooth(y: &[Point], pinned: &[bool], budget: f64) -> Vec<Point> {
     if n < 3 || budget <= 0.0 {
         return z;
     }
+    // The pieces between pinned points (three points and more), each smoothed on its own: on
+    // a long path, side by side.
+    let mut pieces = Vec::new();
     let mut start = 0;
     for k in 1..n {
         if k == n - 1 || pinned[k] {
             if k - start >= 2 {
-                let piece = smooth_piece(&y[start..=k], budget);
-                z[start..=k].copy_from_slice(&piece);
+                pieces.push(start..k + 1);
             }
             start = k;
         }
+    }
+    let one = |r: &std::ops::Range<usize>| smooth_piece(&y[r.clone()], budget);
+    let smoothed: Vec<Vec<Point>> = match n > PARALLEL_MIN_SPANS && pieces.len() > 1 {
+        true => pieces.par_iter().map(one).collect(),
+        false => pieces.iter().map(one).collect(),
+    };
+    for (r, piece) in pieces.into_iter().zip(smoothed) {
+        z[r].copy_from_slice(&piece);
     }
     z
 }

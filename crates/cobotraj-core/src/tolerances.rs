@@ -436,6 +436,13 @@ pub const MAX_PLANNED_POINTS: f64 = 1e7;
 /// Most points of a generated benchmark path (`path::spiral`): 2.4 GB of coordinates.
 pub const MAX_SPIRAL_POINTS: usize = 100_000_000;
 
+/// Paths of at least this many segments (spline spans) run their independent parts side by
+/// side on rayon: the IK beside the path spline's curvature, the smoothing's pieces, and the
+/// certificate in parts of at least this many spans. A part's work is then 0.2 ms and more
+/// (about 0.8 µs a span to certify), far above the few microseconds a rayon task costs, so that
+/// a path of the reference's size (685 spans) already takes both cores.
+pub const PARALLEL_MIN_SPANS: usize = 256;
+
 /// Most worker threads one `plan_batch` starts. Each costs a stack and a share of the cores,
 /// and planning is CPU-bound, so beyond the cores a thread only adds scheduling; a count past
 /// this one is a mistake (e.g. a path count passed as the thread count), not a request.

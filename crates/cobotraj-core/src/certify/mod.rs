@@ -55,6 +55,7 @@ use crate::bspline::QuinticSpline;
 use crate::error::{PlanError, Result};
 use crate::kinematics::{JointLimits, Robot};
 use crate::path::{deviation_near, Point};
+use crate::tolerances::PARALLEL_MIN_SPANS;
 use nalgebra::UnitQuaternion;
 use std::sync::Arc;
 use joint::joint_pass;
@@ -363,11 +364,6 @@ pub fn check_certifiable(spline: &QuinticSpline, time_scale: f64, robot: &Robot,
     }
     Ok(())
 }
-
-/// Splines of at least twice this many spans are certified in parallel parts: a part's work
-/// is then 0.2 ms and more (about 0.8 µs a span), far above the few microseconds a rayon task
-/// costs, so that a path of the reference's size (685 spans) already takes both cores.
-pub const PARALLEL_MIN_SPANS: usize = 256;
 
 /// The running result: the overall worst peak of each kind and the violations.
 pub(super) struct Tally {
