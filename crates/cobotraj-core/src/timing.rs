@@ -59,7 +59,7 @@ use crate::profile::{segment_time, ProfileKind};
 use crate::tolerances::{
     ACCEL_SHARE, ARC_SPEED_FLOOR, CORNER_ACCEL_SHARE, CORNER_FACTOR, CORNER_K, CORNER_LOW_SHARE, CURVATURE_SAMPLES,
     CURVATURE_SHARE,
-    DQ_DS_FLOOR_RAD_MM, JERK_ACCEL_SHARE, JERK_CORNER_SPANS, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, PAPER_CORNER_K,
+    DQ_DS_FLOOR_RAD_MM, JERK_ACCEL_SHARE, PARALLEL_MIN_SPANS, JERK_CORNER_SPANS, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, PAPER_CORNER_K,
     PAPER_CORNER_SHARE, PAPER_STOP_K, REVERSAL_K, RINGING_K,
     RINGING_SPANS, ROUNDING_REL,
     STRAIGHT_KAPPA_PER_MM,
@@ -147,11 +147,10 @@ fn spline_curvature(path: &Polyline, s: &[f64], samples: usize) -> Result<Vec<(f
     let spline = fit_quintic_unchecked(&s, &flat, &u0, &[0.0; 3], &u1, &[0.0; 3])?;
     // Per segment (= span) the polynomials of the first and second derivative in local arc
     // length, from the derivatives 1..5 at the span's start (Horner at the samples instead of
-    // de Boor's evaluation per sample; the same values to rounding). In chunks of segments, so
-    // that memory stays small for long paths; long paths in parallel, PARALLEL_CHUNKS chunks
-    // per task (one task below 65,536 segments).
-    const CHUNK: usize = 1024;
-    const PARALLEL_CHUNKS: usize = 64;
+    // de Boor's evaluation per sample; the same values to rounding). In chunks of
+    // PARALLEL_MIN_SPANS segments, so that memory stays small for long paths, and side by side
+    // on rayon (beside the IK, [`crate::planner`]) from two chunks on.
+    const CHUNK: usize = PARALLEL_MIN_SPANS;
     let per = samples + 1;
     // `ends`: the derivative buffer, one per task, reused from chunk to chunk.
     let chunk = |ends: &mut Vec<f64>, start: usize| -> Result<Vec<(f64, f64)>> {
@@ -202,7 +201,7 @@ fn spline_curvature(path: &Polyline, s: &[f64], samples: usize) -> Result<Vec<(f
         Ok(kappa)
     };
     let starts: Vec<usize> = (0..n - 1).step_by(CHUNK).collect();
-    let parts = starts.into_par_iter().with_min_len(PARALLEL_CHUNKS).map_init(Vec::new, chunk).collect::<Result<Vec<_>>>()?;
+    let parts = starts.into_par_iter().map_init(Vec::new, chunk).collect::<Result<Vec<_>>>()?;
     Ok(parts.concat())
 }
 
