@@ -438,10 +438,13 @@ pub const MAX_SPIRAL_POINTS: usize = 100_000_000;
 
 /// Paths of at least this many segments (spline spans) run their independent parts side by
 /// side on rayon: the IK beside the path spline's curvature, the smoothing's pieces, and the
-/// certificate in parts of at least this many spans. A part's work is then 0.2 ms and more
+/// certificate in parts of at least this many spans. A part's work is then 50 µs and more
 /// (about 0.8 µs a span to certify), far above the few microseconds a rayon task costs, so that
-/// a path of the reference's size (685 spans) already takes both cores.
-pub const PARALLEL_MIN_SPANS: usize = 256;
+/// a drawing's stroke of a hundred points takes both cores too. Measured on the corpus
+/// (interleaved with the reference path, 2 cores): from 256 to 64, the worst planning time per
+/// point against the reference's went from 7.7-9.0 to 6.8-6.9 (paper, 0.5 mm) and from
+/// 11.7-12.1 to 8.5 (jerk_limited, 0.1 mm).
+pub const PARALLEL_MIN_SPANS: usize = 64;
 
 /// Most worker threads one `plan_batch` starts. Each costs a stack and a share of the cores,
 /// and planning is CPU-bound, so beyond the cores a thread only adds scheduling; a count past
