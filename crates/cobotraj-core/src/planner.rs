@@ -105,8 +105,9 @@ fn plan_route(points: &[Point], rotations: Option<&[UnitQuaternion<f64>]>, robot
             None => None,
         };
         // The corridor is the planned path before smoothing, moved rather than copied (a
-        // 10⁶-point path's copy is 24 MB at the fit's peak).
-        let corridor = on_path.path.points;
+        // 10⁶-point path's copy is 24 MB at the fit's peak), and the rest of it dropped now
+        // (its lengths, directions and maps: 48 MB more there).
+        let corridor = on_path.into_points();
         let mut limits = opts.limits(robot);
         if let Some(r) = kept {
             limits = limits.with_orientation(corridor.clone(), r, opts.orientation_tolerance);

@@ -62,6 +62,11 @@ impl PlannedPath {
         Ok(PlannedPath { path, input_to_planned, planned_to_input })
     }
 
+    /// The planned points alone, the rest dropped.
+    pub fn into_points(self) -> Vec<Point> {
+        self.path.points
+    }
+
     /// The input point at or before planned point `k`.
     pub fn input_at(&self, k: usize) -> usize {
         self.planned_to_input[k.min(self.planned_to_input.len() - 1)]

@@ -142,9 +142,9 @@ fn arc_lengths(path: &Polyline) -> Vec<f64> {
 /// at the ends too.
 fn spline_curvature(path: &Polyline, s: &[f64], samples: usize) -> Result<Vec<(f64, f64)>> {
     let n = path.n_points();
-    let flat: Vec<f64> = path.points.iter().flatten().copied().collect();
+    let flat = path.points.as_flattened();
     let (u0, u1) = (path.units[0], path.units[n - 2]);
-    let spline = fit_quintic_unchecked(&s, &flat, &u0, &[0.0; 3], &u1, &[0.0; 3])?;
+    let spline = fit_quintic_unchecked(&s, flat, &u0, &[0.0; 3], &u1, &[0.0; 3])?;
     // Per segment (= span) the polynomials of the first and second derivative in local arc
     // length, from the derivatives 1..5 at the span's start (Horner at the samples instead of
     // de Boor's evaluation per sample; the same values to rounding). In chunks of
