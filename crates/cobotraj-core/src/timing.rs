@@ -257,9 +257,21 @@ impl Geometry {
             corner[i] = k[i] > CORNER_K;
         }
         let near = |i: usize| corner[i] || (i > 0 && corner[i - 1]) || (i + 1 < n && corner[i + 1]);
+        // Whether any point `a..=b` is a sharp corner, or turns by RINGING_K or more: from the
+        // counts of such points before each, in O(1) per window.
+        let counts = |f: &dyn Fn(usize) -> bool| {
+            let mut c = Vec::with_capacity(n + 1);
+            c.push(0usize);
+            for i in 0..n {
+                c.push(c[i] + usize::from(f(i)));
+            }
+            c
+        };
+        let (corners, sharp) = (counts(&|i| corner[i]), counts(&|i| k[i] >= RINGING_K));
+        let any_in = |c: &[usize], a: usize, b: usize| c[b + 1] > c[a];
         // The path spline rings for a few segments after a right angle or a sharper corner; the
         // fit in time, slowed down to the corner cap there, does not.
-        let ringing = |i: usize| (i.saturating_sub(RINGING_SPANS)..=(i + 1 + RINGING_SPANS).min(n - 1)).any(|m| k[m] >= RINGING_K);
+        let ringing = |i: usize| any_in(&sharp, i.saturating_sub(RINGING_SPANS), (i + 1 + RINGING_SPANS).min(n - 1));
         // Where the path spline's curvature is left out, the points' own turning stands in: the
         // curvature of the circle through a point and its neighbours (`2 sin(turn) / chord`),
         // at either end of the segment that is not a sharp corner.
@@ -281,7 +293,7 @@ impl Geometry {
         let kappa: Vec<f64> = curv.iter().map(|c| c.0).collect();
         // |S'''| away from sharp corners only: the path spline rings for several segments
         // after a corner, which the fit in time, slowed down there, does not.
-        let clear = |i: usize| !(i.saturating_sub(JERK_CORNER_SPANS)..=(i + 1 + JERK_CORNER_SPANS).min(n - 1)).any(|k| corner[k]);
+        let clear = |i: usize| !any_in(&corners, i.saturating_sub(JERK_CORNER_SPANS), (i + 1 + JERK_CORNER_SPANS).min(n - 1));
         let third: Vec<f64> = curv.iter().enumerate().map(|(i, c)| if clear(i) { c.1 } else { 0.0 }).collect();
         // Joint path derivatives: slopes Δq/l per segment; q' at a point is the mean of its two
         // slopes, q'' their difference over the mean length (0 at the ends and at corners).
