@@ -7,7 +7,7 @@
 //! result can be reported per input point.
 
 use crate::checks::{Found, ProblemKind};
-use crate::error::Result;
+use crate::error::{PlanError, Result};
 use crate::tolerances::{DUPLICATE_MM, MAX_COORD_MM, MAX_PLANNED_POINTS, MAX_SPIRAL_POINTS, MIN_L_STEP_MM};
 
 pub type Point = [f64; 3];
@@ -157,7 +157,16 @@ impl Polyline {
     /// Errors: a non-finite coordinate or one outside the envelope (names the point index and
     /// axis), fewer than two distinct points.
     pub fn new(points: &[Point]) -> Result<Self> {
-        check_path(points)?;
+        // One pass merges and checks every point; only a path that fails is scanned again, by
+        // `check_path`, for its error (the same checks, so it finds one).
+        let valid = |p: &Point| p.iter().all(|c| c.is_finite() && c.abs() <= MAX_COORD_MM);
+        let failed = || match check_path(points) {
+            Err(e) => e,
+            Ok(()) => PlanError::internal("a path that failed its point checks passed check_path"),
+        };
+        if points.first().is_none_or(|p| !valid(p)) {
+            return Err(failed());
+        }
         let mut merged: Vec<Point> = Vec::with_capacity(points.len());
         let mut lengths = Vec::with_capacity(points.len());
         let mut units = Vec::with_capacity(points.len());
@@ -165,6 +174,9 @@ impl Polyline {
         merged.push(points[0]);
         input_to_merged.push(0);
         for p in &points[1..] {
+            if !valid(p) {
+                return Err(failed());
+            }
             let last = merged[merged.len() - 1];
             let l = distance(&last, p);
             if l > DUPLICATE_MM {
@@ -173,6 +185,9 @@ impl Polyline {
                 merged.push(*p);
             }
             input_to_merged.push(merged.len() - 1);
+        }
+        if lengths.is_empty() {
+            return Err(failed());
         }
         Ok(Polyline { points: merged, lengths, units, input_to_merged })
     }
