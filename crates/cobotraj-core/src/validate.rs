@@ -35,10 +35,11 @@ use nalgebra::UnitQuaternion;
 use crate::kinematics::Robot;
 use crate::options::PlanOptions;
 use crate::path::{count_planned_points, distance, point_error, scan_points, Point};
+use rayon::prelude::*;
 use crate::profile::ProfileKind;
 use crate::subdivide::{end_piece, tolerance_piece};
 use crate::tolerances::{
-    DUPLICATE_MM, GRADE_RATIO, LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, ORIENTATION_TOLERANCE_RANGE, PAIR_PIECE_SHARE,
+    DUPLICATE_MM, GRADE_RATIO, LIMIT_RANGE, MAX_DURATION_S, MAX_PIECE_MM, MIN_L_STEP_MM, ORIENTATION_TOLERANCE_RANGE, PAIR_PIECE_SHARE, PARALLEL_MIN_SPANS,
     RANGE_SLACK_RAD, ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM, TOLERANCE_RANGE,
 };
 
@@ -174,15 +175,18 @@ fn scan_request(points: &[Point], robot: &Robot, opts: &PlanOptions, found: &mut
     if let (true, Some(q), Some(p0)) = (start_ok && limits_ok, &opts.q_start, points.first()) {
         scan_start_point(robot, q, p0, opts.tolerance, found);
     }
-    for (i, p) in points.iter().enumerate() {
-        if found.done() {
-            return;
-        }
-        if point_error(i, p).is_none() {
-            if let Some(e) = robot.reach_error(i, p, &opts.ik) {
-                found.add(ProblemKind::Unreachable, e);
-            }
-        }
+    // Every valid point's reach, in order; a long path's in chunks side by side.
+    let reach = |(c, chunk): (usize, &[Point])| -> Vec<PlanError> {
+        let at = c * PARALLEL_MIN_SPANS;
+        chunk.iter().enumerate().filter(|(k, p)| point_error(at + k, p).is_none()).filter_map(|(k, p)| robot.reach_error(at + k, p, &opts.ik)).collect()
+    };
+    let chunks = points.par_chunks(PARALLEL_MIN_SPANS).enumerate();
+    let errors: Vec<Vec<PlanError>> = match points.len() >= 2 * PARALLEL_MIN_SPANS {
+        true => chunks.map(reach).collect(),
+        false => points.chunks(PARALLEL_MIN_SPANS).enumerate().map(reach).collect(),
+    };
+    for e in errors.into_iter().flatten() {
+        found.add(ProblemKind::Unreachable, e);
     }
 }
 
