@@ -660,7 +660,8 @@ impl QuinticSpline {
         debug_assert!(negligible.len() == self.columns && out.len() == self.columns);
         let l = span + K;
         // The factors of levels 1..=k use the knots u_(l-k+1) ..= u_(l+k).
-        let g = self.knots[l - K + 1..=l + K].windows(2).fold(f64::INFINITY, |a, w| a.min(w[1] - w[0]));
+        let u = span_knots(&self.knots, l);
+        let g = (0..2 * K - 1).fold(f64::INFINITY, |a, i| a.min(u[i + 1] - u[i]));
         if g > 0.0 {
             let inv = 2.0 / g;
             let mut coarse_ok = true;
@@ -668,10 +669,14 @@ impl QuinticSpline {
                 let d = self.span_control_points(span, c);
                 let d0 = d.iter().fold(0.0f64, |a, x| a.max(x.abs()));
                 // |d^(1)| <= max |d_i - d_(i-1)| / g: the differences, not the values, grow.
-                let mut grow = d.windows(2).fold(0.0f64, |a, w| a.max((w[1] - w[0]).abs())) / g;
+                let mut grow = (0..K).fold(0.0f64, |a, i| a.max((d[i + 1] - d[i]).abs())) / g;
                 o[0] = 2.0 * (3 * K + 4) as f64 * U * d0;
                 coarse_ok &= o[0] <= neg[0];
-                for r in 1..=max_deriv {
+                // Fixed-length levels, stopped at max_deriv: unrolled.
+                for r in 1..=K {
+                    if r > max_deriv {
+                        break;
+                    }
                     if r > 1 {
                         grow *= inv;
                     }
