@@ -108,6 +108,11 @@ impl Found {
         self.add(kind, PlanError::InvalidInput { message, index });
     }
 
+    /// The scan stops at the first problem.
+    pub fn first_only(&self) -> bool {
+        self.first_only
+    }
+
     /// Nothing more is wanted.
     pub fn done(&self) -> bool {
         self.first_only && !self.problems.is_empty()

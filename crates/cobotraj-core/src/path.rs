@@ -67,8 +67,17 @@ pub fn check_path(points: &[Point]) -> Result<()> {
     found.into_result()
 }
 
+/// Every coordinate of `p` finite and inside [`MAX_COORD_MM`]: [`point_error`] finds nothing.
+#[inline]
+pub fn in_envelope(p: &Point) -> bool {
+    p.iter().all(|c| c.is_finite() && c.abs() <= MAX_COORD_MM)
+}
+
 /// Point `i` not finite or outside the envelope: its problem.
 pub fn point_error(i: usize, p: &Point) -> Option<(ProblemKind, String)> {
+    if in_envelope(p) {
+        return None;
+    }
     const AXES: [&str; 3] = ["x", "y", "z"];
     if let Some(k) = p.iter().position(|c| !c.is_finite()) {
         return Some((ProblemKind::NonFinite, format!("point {i} has a non-finite coordinate {} = {}", AXES[k], p[k])));
@@ -159,12 +168,11 @@ impl Polyline {
     pub fn new(points: &[Point]) -> Result<Self> {
         // One pass merges and checks every point; only a path that fails is scanned again, by
         // `check_path`, for its error (the same checks, so it finds one).
-        let valid = |p: &Point| p.iter().all(|c| c.is_finite() && c.abs() <= MAX_COORD_MM);
         let failed = || match check_path(points) {
             Err(e) => e,
             Ok(()) => PlanError::internal("a path that failed its point checks passed check_path"),
         };
-        if points.first().is_none_or(|p| !valid(p)) {
+        if points.first().is_none_or(|p| !in_envelope(p)) {
             return Err(failed());
         }
         let mut merged: Vec<Point> = Vec::with_capacity(points.len());
@@ -174,7 +182,7 @@ impl Polyline {
         merged.push(points[0]);
         input_to_merged.push(0);
         for p in &points[1..] {
-            if !valid(p) {
+            if !in_envelope(p) {
                 return Err(failed());
             }
             let last = merged[merged.len() - 1];

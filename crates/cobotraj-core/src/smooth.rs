@@ -23,10 +23,10 @@
 //! tool must crawl through, while the timing's corner rule passes it in a short dip.
 
 use crate::path::{distance, Point};
-use rayon::prelude::*;
 use crate::tolerances::{
     PARALLEL_MIN_SPANS, SMOOTH_BISECTIONS, SMOOTH_LENGTH_RATIO, SMOOTH_LONGER_FACTOR, SMOOTH_LONGER_STEPS, SMOOTH_MAX_SEGMENTS, SMOOTH_REWEIGHTS,
 };
+use rayon::prelude::*;
 
 /// The points `y` (mm) smoothed (module docs): `pinned[k]` keeps point `k` where it is (the
 /// first and last are always kept); every other point moves by at most `budget` mm.

@@ -29,13 +29,13 @@
 pub use crate::checks::{Problem, ProblemKind};
 
 use crate::checks::Found;
+use rayon::prelude::*;
 use crate::error::{PlanError, Result};
 use crate::orientation::{check_quaternions, Quat};
 use nalgebra::UnitQuaternion;
 use crate::kinematics::Robot;
 use crate::options::PlanOptions;
-use crate::path::{count_planned_points, distance, point_error, scan_points, Point};
-use rayon::prelude::*;
+use crate::path::{count_planned_points, distance, in_envelope, point_error, scan_points, Point};
 use crate::profile::ProfileKind;
 use crate::subdivide::{end_piece, tolerance_piece};
 use crate::tolerances::{
@@ -175,14 +175,19 @@ fn scan_request(points: &[Point], robot: &Robot, opts: &PlanOptions, found: &mut
     if let (true, Some(q), Some(p0)) = (start_ok && limits_ok, &opts.q_start, points.first()) {
         scan_start_point(robot, q, p0, opts.tolerance, found);
     }
-    // Every valid point's reach, in order; a long path's in chunks side by side.
+    if found.done() {
+        return;
+    }
+    // Every valid point's reach, in order (each chunk's first unreachable point alone when the
+    // scan stops at the first problem); a long path's chunks side by side.
+    let most = if found.first_only() { 1 } else { usize::MAX };
     let reach = |(c, chunk): (usize, &[Point])| -> Vec<PlanError> {
         let at = c * PARALLEL_MIN_SPANS;
-        chunk.iter().enumerate().filter(|(k, p)| point_error(at + k, p).is_none()).filter_map(|(k, p)| robot.reach_error(at + k, p, &opts.ik)).collect()
+        let valid = chunk.iter().enumerate().filter(|(_, p)| in_envelope(p));
+        valid.filter_map(|(k, p)| robot.reach_error(at + k, p, &opts.ik)).take(most).collect()
     };
-    let chunks = points.par_chunks(PARALLEL_MIN_SPANS).enumerate();
     let errors: Vec<Vec<PlanError>> = match points.len() >= 2 * PARALLEL_MIN_SPANS {
-        true => chunks.map(reach).collect(),
+        true => points.par_chunks(PARALLEL_MIN_SPANS).enumerate().map(reach).collect(),
         false => points.chunks(PARALLEL_MIN_SPANS).enumerate().map(reach).collect(),
     };
     for e in errors.into_iter().flatten() {
