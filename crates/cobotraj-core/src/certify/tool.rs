@@ -258,14 +258,13 @@ impl<'a> ToolPass<'a> {
     /// (`r = 1..=5`, span `s0 + k`).
     pub(super) fn spans(&mut self, s0: usize, s1: usize, ends: &[f64], nb: usize, bounds: &[[f64; 6]], tally: &mut Tally) -> Result<()> {
         let p = self.p;
-        // polys[j][r]: the ascending coefficients of S_j^(r) in local time, r = 0..=4.
-        let mut polys = [[[0.0; 6]; JET_LEN]; MAX_DOF];
+        // coeffs[j]: the ascending coefficients of S_j in local time.
+        let mut coeffs = [[0.0; 6]; MAX_DOF];
         for (k, span) in (s0..s1).enumerate() {
             let h = self.b[span + 1] - self.b[span];
             let mut sums = [0.0; BELL_LEN];
-            for (j, poly) in polys.iter_mut().enumerate().take(p) {
-                let c: [f64; 6] = std::array::from_fn(|r| ends[(r * nb + k) * p + j] * INV_FACT[r]);
-                *poly = derivative_polys(&c);
+            for (j, c) in coeffs.iter_mut().enumerate().take(p) {
+                *c = std::array::from_fn(|r| ends[(r * nb + k) * p + j] * INV_FACT[r]);
                 for (r, sum) in sums.iter_mut().enumerate().take(6).skip(1) {
                     *sum += bounds[k * p + j][r];
                 }
@@ -288,7 +287,7 @@ impl<'a> ToolPass<'a> {
                 _ => self.node_at(near, &at(k), 0.0),
             };
             let end = self.node_at(near, &at(k + 1), h);
-            self.span(span, &polys[..p], &bell, near, start, end, tally)?;
+            self.span(span, &coeffs[..p], &bell, near, start, end, tally)?;
             self.carry = Some((span + 1, end));
         }
         Ok(())
@@ -305,12 +304,13 @@ impl<'a> ToolPass<'a> {
         })
     }
 
-    /// One span with its joint polynomials, Bell bounds, piece of the corridor and end nodes.
+    /// One span with its joint polynomials' coefficients, Bell bounds, piece of the corridor and
+    /// end nodes.
     #[allow(clippy::too_many_arguments)]
     fn span(
         &mut self,
         span: usize,
-        polys: &[[[f64; 6]; JET_LEN]],
+        coeffs: &[[f64; 6]],
         bell: &[f64; BELL_LEN],
         near: Option<&Near>,
         start: Node,
@@ -332,6 +332,9 @@ impl<'a> ToolPass<'a> {
         let rem_quintic = [self.reach * bell[6], self.reach * bell[8]];
         let mut best = [Best { ratio: f64::NEG_INFINITY, tau: 0.0 }; NQ];
         let mut jets = 2;
+        // polys[j][r]: the ascending coefficients of S_j^(r), r = 0..=4, for the jets inside
+        // the span; most spans need none.
+        let mut polys: Option<[[[f64; 6]; JET_LEN]; MAX_DOF]> = None;
         self.nodes.clear();
         self.nodes.extend([start, end]);
         self.stack.push((0, 1, 0));
@@ -340,7 +343,9 @@ impl<'a> ToolPass<'a> {
             let bounds = self.bounds(a, b, &rem, rem_quintic, near);
             let loose = bounds.iter().enumerate().any(|(q, e)| e.bound - e.ends > allowed_gap(q, e.bound, e.ends));
             if loose && depth < MAX_BISECTIONS && jets < MAX_SPAN_JETS {
-                let mid = self.node(near, polys, 0.5 * (a.tau + b.tau));
+                let tau = 0.5 * (a.tau + b.tau);
+                let polys = polys.get_or_insert_with(|| std::array::from_fn(|j| coeffs.get(j).map_or([[0.0; 6]; JET_LEN], derivative_polys)));
+                let mid = self.node(near, &polys[..coeffs.len()], tau);
                 jets += 1;
                 let im = self.nodes.len();
                 self.nodes.push(mid);
