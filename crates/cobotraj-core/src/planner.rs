@@ -99,7 +99,7 @@ fn plan_route(points: &[Point], rotations: Option<&[UnitQuaternion<f64>]>, robot
         let kept = match planned_rot {
             Some(r) => Some(r),
             None if robot.holds_orientation(&opts.ik) => {
-                let r0 = UnitQuaternion::from_matrix(&robot.fk_rotation(&q[..robot.dof()])?);
+                let r0 = robot.fk_orientation(&q[..robot.dof()])?;
                 Some(vec![r0; on_path.path.n_points()])
             }
             None => None,
@@ -260,7 +260,7 @@ fn with_turning(q: &[f64], robot: &Robot, joint: &JointLimits, opts: &PlanOption
     let mut theta = 0.0;
     let mut prev: Option<UnitQuaternion<f64>> = None;
     for qk in q.chunks_exact(p) {
-        let r = UnitQuaternion::from_matrix(&robot.fk_rotation(qk)?);
+        let r = robot.fk_orientation(qk)?;
         if let Some(pr) = prev {
             theta += pr.angle_to(&r);
         }

@@ -99,7 +99,7 @@ pub fn validate_orientations(points: &[Point], quats: &[Quat], robot: &Robot, op
         }
     }
     if let Some(q) = &opts.q_start {
-        let at = UnitQuaternion::from_matrix(&robot.fk_rotation(q)?);
+        let at = robot.fk_orientation(q)?;
         let off = at.angle_to(&rot[0]);
         if off > tol {
             return Err(PlanError::invalid_at(
@@ -143,7 +143,7 @@ pub fn orientation_problems(points: &[Point], quats: &[Quat], robot: &Robot, opt
 pub fn check_orientations_taken(points: &[Point], aims: &[UnitQuaternion<f64>], robot: &Robot, opts: &PlanOptions) -> Result<()> {
     let q = robot.ik_path(points, opts.q_start.as_deref(), &opts.ik)?;
     for (i, (qi, aim)) in q.chunks_exact(robot.dof()).zip(aims).enumerate() {
-        let off = UnitQuaternion::from_matrix(&robot.fk_rotation(qi)?).angle_to(aim);
+        let off = robot.fk_orientation(qi)?.angle_to(aim);
         if off > opts.orientation_tolerance {
             return Err(PlanError::invalid_at(
                 i,

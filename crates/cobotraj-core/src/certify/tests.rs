@@ -74,7 +74,7 @@ fn with_corridor(limits: Limits, spline: &QuinticSpline) -> Limits {
     let pts: Vec<Point> = arm().fk_positions(&q).unwrap().into_iter().map(|x| [x[0] + 0.2, x[1], x[2]]).collect();
     // The orientations at the breakpoints, turned by 0.01 rad about x.
     let tilt = nalgebra::UnitQuaternion::from_euler_angles(0.01, 0.0, 0.0);
-    let rots = q.chunks_exact(spline.columns()).map(|qk| tilt * nalgebra::UnitQuaternion::from_matrix(&arm().fk_rotation(qk).unwrap())).collect();
+    let rots = q.chunks_exact(spline.columns()).map(|qk| tilt * arm().fk_orientation(qk).unwrap()).collect();
     limits.with_corridor(pts.clone(), 1.0).with_orientation(pts, rots, 0.1)
 }
 
@@ -716,7 +716,7 @@ fn angular_enclosures_are_never_below_a_dense_sampling() {
             .chunks_exact(6)
             .map(|qk| {
                 let tilt = UnitQuaternion::from_euler_angles(0.02 * rng.signed(), 0.02 * rng.signed(), 0.02 * rng.signed());
-                tilt * UnitQuaternion::from_matrix(&robot.fk_rotation(qk).unwrap())
+                tilt * robot.fk_orientation(qk).unwrap()
             })
             .collect();
         let limits = Limits::new(&robot, None, 1e4, 1e5, None)
@@ -743,7 +743,7 @@ fn angular_enclosures_are_never_below_a_dense_sampling() {
             let mut qt = vec![0.0; 6];
             spline.eval_many_derivs(&[t], 0, &mut qt).unwrap();
             let x = robot.fk_position(&qt).unwrap();
-            let r = UnitQuaternion::from_matrix(&robot.fk_rotation(&qt).unwrap());
+            let r = robot.fk_orientation(&qt).unwrap();
             let k = b.partition_point(|&bt| bt <= t).saturating_sub(1).min(spline.n_spans() - 1);
             let d = [pts[k + 1][0] - pts[k][0], pts[k + 1][1] - pts[k][1], pts[k + 1][2] - pts[k][2]];
             let u = ((x[0] - pts[k][0]) * d[0] + (x[1] - pts[k][1]) * d[1] + (x[2] - pts[k][2]) * d[2]) / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);

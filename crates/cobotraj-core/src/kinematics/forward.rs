@@ -3,7 +3,7 @@
 //! loop), and joint velocities from tool velocities (`J^+ v`). Batched joint data are flat
 //! row-major slices of `N * p` values.
 
-use nalgebra::{Matrix3, Matrix4, Matrix6xX, SMatrix, SVector, Vector3};
+use nalgebra::{Matrix3, Matrix4, Matrix6xX, Rotation3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use super::chain::ChainState;
 use super::{Robot, MAX_DOF};
@@ -28,6 +28,14 @@ impl Robot {
     pub fn fk_rotation(&self, q: &[f64]) -> Result<Matrix3<f64>> {
         self.check_config("q", q)?;
         Ok(self.chain.forward(q).tool.r)
+    }
+
+    /// Tool orientation (unit quaternion, base frame) at `q` (rad), read from the rotation
+    /// matrix in closed form (Shepperd's method). Not `UnitQuaternion::from_matrix`: its
+    /// iteration starts from the identity and stops there for a half turn (a symmetric
+    /// matrix, such as a tool pointing straight down), one rad or more off.
+    pub fn fk_orientation(&self, q: &[f64]) -> Result<UnitQuaternion<f64>> {
+        Ok(UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.fk_rotation(q)?)))
     }
 
     /// Tool positions of `N` configurations, `q` flat row-major `N × p`.

@@ -1263,3 +1263,36 @@ fn a_seven_joint_arm_takes_the_pose_nearest_the_previous_joints() {
     }
     assert!(worst < 1e-6, "a step's null-space share is {worst}");
 }
+
+#[test]
+fn fk_orientation_holds_at_half_turns() {
+    // A tool pointing straight down is a half turn of the base frame: its rotation matrix is
+    // symmetric, where nalgebra's iterative `from_matrix` stops at the identity (found on a
+    // Panda pose path, whose turning then read a jump of pi between two equal orientations).
+    let xml = dh_as_urdf(&ur5e_dh());
+    let bare = urdf_robot(&xml, Isometry3::identity());
+    let mut rng = 0x5EEDu64;
+    let mut uniform = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for case in 0..200 {
+        let q: Vec<f64> = (0..6).map(|_| 2.0 * PI * uniform() - PI).collect();
+        let r0 = nalgebra::Rotation3::from_matrix_unchecked(bare.fk_rotation(&q).unwrap());
+        // The half turn about a random axis (horizontal in every other case: pointing down).
+        let z = if case % 2 == 0 { 0.0 } else { uniform() - 0.5 };
+        let axis = nalgebra::Unit::new_normalize(Vector3::new(uniform() - 0.5, uniform() - 0.5, z));
+        let half = nalgebra::UnitQuaternion::from_axis_angle(&axis, PI);
+        let tool = Isometry3::from_parts(nalgebra::Translation3::identity(), nalgebra::UnitQuaternion::from_rotation_matrix(&r0).inverse() * half);
+        let robot = urdf_robot(&xml, tool);
+        let got = robot.fk_orientation(&q).unwrap();
+        assert!(got.angle_to(&half) < 1e-12, "case {case}: {:.3e} rad off the half turn", got.angle_to(&half));
+        // Elsewhere too: the quaternion is the matrix's.
+        let q2: Vec<f64> = (0..6).map(|_| 2.0 * PI * uniform() - PI).collect();
+        let m = robot.fk_rotation(&q2).unwrap();
+        let err = (robot.fk_orientation(&q2).unwrap().to_rotation_matrix().into_inner() - m).abs().max();
+        assert!(err < 1e-12, "case {case}: the quaternion's matrix is {err:.3e} off");
+    }
+}
