@@ -60,7 +60,7 @@ use nalgebra::UnitQuaternion;
 use std::sync::Arc;
 use joint::joint_pass;
 use rayon::prelude::*;
-use tool::ToolPass;
+use tool::{ToolPass, FLOOR_BLOCK_SPANS};
 
 /// `1 / r!`, `r = 0..5`: Taylor and monomial coefficients from derivatives.
 const INV_FACT: [f64; 6] = [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0];
@@ -292,10 +292,12 @@ impl Certificate {
 pub fn certify(spline: &QuinticSpline, time_scale: f64, robot: &Robot, limits: &Limits) -> Result<Certificate> {
     check_certifiable(spline, time_scale, robot, limits)?;
     let n = spline.n_spans();
-    // Long splines in contiguous parts, one per thread of the current rayon pool (one thread:
-    // one part, as inside a serial batch); every span is certified on its own.
+    // Long splines in contiguous parts of whole floor blocks, one per thread of the current
+    // rayon pool (one thread: one part, as inside a serial batch); every block is certified on
+    // its own, so that the certificate is the same however many parts there are.
     let parts = rayon::current_num_threads().min(n / PARALLEL_MIN_SPANS).max(1);
-    let cut: Vec<usize> = (0..=parts).map(|k| k * n / parts).collect();
+    let block = FLOOR_BLOCK_SPANS;
+    let cut: Vec<usize> = (0..=parts).map(|k| if k == parts { n } else { (k * n / parts + block / 2) / block * block }).collect();
     let tallies = (0..parts)
         .into_par_iter()
         .map(|k| {

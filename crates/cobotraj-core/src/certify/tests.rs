@@ -554,8 +554,9 @@ fn certify_in_parts_matches_serial() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| certify(&spline, 1.0, &arm(), &limits).unwrap())
     };
-    // Every span is certified on its own, from the same evaluations: the same certificate to
-    // the bit, whatever the number of parts (a plan must not depend on the machine's cores).
+    // Every block of FLOOR_BLOCK_SPANS spans is certified on its own, from the same
+    // evaluations: the same certificate to the bit, whatever the number of parts (a plan must
+    // not depend on the machine's cores).
     let serial = run(1);
     for threads in [2, 3] {
         assert_eq!(serial, run(threads), "{threads} threads");
@@ -629,7 +630,7 @@ fn corridor_bounds_enclose<const N: usize>(seed: u64) {
             pts.windows(2).map(|s| crate::path::distance_to_segment(x, &s[0], &s[1])).fold(f64::INFINITY, f64::min)
         };
         let sampled = (0..=10_000).map(|i| dist(&at(i as f64 / 1e4))).fold(0.0, f64::max);
-        let (bound, seen) = deviation_hull(&c, [dist(&c[0]), dist(&c[N - 1])], &Near::new(&pts, case % (m - 1)), 1.0 / tol);
+        let (bound, seen) = deviation_hull(&c, [dist(&c[0]), dist(&c[N - 1])], &Near::new(&pts, case % (m - 1)), 1.0 / tol, f64::NEG_INFINITY);
         assert!(bound >= sampled * (1.0 - 1e-12), "N {N} case {case}: bound {bound} < sampled {sampled}");
         // `seen` is the curve's distance at points of its own: at most the sampled maximum plus
         // what the distance can change between two samples (|B'| <= (N - 1) max |c_(i+1) - c_i|).
@@ -804,8 +805,8 @@ fn norm_hulls_with_their_remainders_enclose_the_quantity() {
         let quintic = quintic_hermite(&g(0, 0.0), &g(1, 0.0), &g(2, 0.0), &g(0, h), &g(1, h), &g(2, h), h);
         let (rem3, rem5) = (h.powi(4) / 384.0 * bound(&a, 4), h.powi(6) / 46080.0 * bound(&a, 6));
         for (name, (hull, seen), rem) in [
-            ("cubic", norm_hull(&cubic, &WB, ends, 1, 1.0, 4), rem3),
-            ("quintic", norm_hull(&quintic, &WB5, ends, 1, 1.0, 4), rem5),
+            ("cubic", norm_hull(&cubic, &WB, ends, 1, 1.0, f64::NEG_INFINITY, 4), rem3),
+            ("quintic", norm_hull(&quintic, &WB5, ends, 1, 1.0, f64::NEG_INFINITY, 4), rem5),
         ] {
             assert!(hull + rem >= sampled * (1.0 - 1e-12), "case {case} {name}: {hull} + {rem} < {sampled}");
             assert!(seen - rem <= sampled + slack + 1e-12, "case {case} {name}: seen {seen} - {rem} > {sampled}");

@@ -211,6 +211,9 @@ pub(super) struct ToolPass<'a> {
     /// (its interior knots are simple), so the jet there is that span's start jet too, and each
     /// breakpoint's jet is computed once.
     carry: Option<(usize, Node)>,
+    /// The largest ratio of each quantity offered so far in the current block of
+    /// [`FLOOR_BLOCK_SPANS`] spans (the floor of [`ToolPass::span`]).
+    block_worst: [f64; NQ],
 }
 
 impl<'a> ToolPass<'a> {
@@ -250,6 +253,7 @@ impl<'a> ToolPass<'a> {
             nodes: Vec::new(),
             stack: Vec::new(),
             carry: None,
+            block_worst: [f64::NEG_INFINITY; NQ],
         }
     }
 
@@ -330,6 +334,14 @@ impl<'a> ToolPass<'a> {
         // The quintic Hermite curves' remainder constants: R B_6 (of p^(6)) for the deviation,
         // R B_8 (of p^(8)) for the acceleration.
         let rem_quintic = [self.reach * bell[6], self.reach * bell[8]];
+        // A bound at or below a ratio already certified on an earlier span of the same block
+        // of FLOOR_BLOCK_SPANS (and below the limit) changes neither the worst nor the
+        // violations: such an interval needs no tighter bound, by halving or by bisection. In
+        // blocks, so that the bounds do not depend on how the spans are split among threads.
+        if span % FLOOR_BLOCK_SPANS == 0 {
+            self.block_worst = [f64::NEG_INFINITY; NQ];
+        }
+        let floor: [f64; NQ] = std::array::from_fn(|q| self.block_worst[q].min(1.0) - ENCLOSURE_ROUNDING);
         let mut best = [Best { ratio: f64::NEG_INFINITY, tau: 0.0 }; NQ];
         let mut jets = 2;
         // polys[j][r]: the ascending coefficients of S_j^(r), r = 0..=4, for the jets inside
@@ -340,8 +352,8 @@ impl<'a> ToolPass<'a> {
         self.stack.push((0, 1, 0));
         while let Some((ia, ib, depth)) = self.stack.pop() {
             let (a, b) = (&self.nodes[ia], &self.nodes[ib]);
-            let bounds = self.bounds(a, b, &rem, rem_quintic, near);
-            let loose = bounds.iter().enumerate().any(|(q, e)| e.bound - e.ends > allowed_gap(q, e.bound, e.ends));
+            let bounds = self.bounds(a, b, &rem, rem_quintic, near, &floor);
+            let loose = bounds.iter().enumerate().any(|(q, e)| e.bound > floor[q] && e.bound - e.ends > allowed_gap(q, e.bound, e.ends));
             if loose && depth < MAX_BISECTIONS && jets < MAX_SPAN_JETS {
                 let tau = 0.5 * (a.tau + b.tau);
                 let polys = polys.get_or_insert_with(|| std::array::from_fn(|j| coeffs.get(j).map_or([[0.0; 6]; JET_LEN], derivative_polys)));
@@ -369,13 +381,15 @@ impl<'a> ToolPass<'a> {
                     KINDS[q].0.name()
                 )));
             }
+            // An infinite limit (none) has ratio 0.
+            let ratio = if self.inv[q] > 0.0 { bq.ratio + ENCLOSURE_ROUNDING } else { 0.0 };
+            self.block_worst[q] = self.block_worst[q].max(ratio);
             tally.offer(Peak {
                 kind: KINDS[q].0,
                 joint: None,
                 span,
                 time: self.s * (t0 + bq.tau),
-                // An infinite limit (none) has ratio 0.
-                ratio: if self.inv[q] > 0.0 { bq.ratio + ENCLOSURE_ROUNDING } else { 0.0 },
+                ratio,
             });
         }
         Ok(())
@@ -431,9 +445,10 @@ impl<'a> ToolPass<'a> {
 
     /// The enclosure of every active quantity on `[a, b]` (inactive ones: `-inf`), the
     /// deviation's from the segments `near` (`rem_quintic`: the remainder constants of the
-    /// deviation's and the acceleration's quintic curves).
+    /// deviation's and the acceleration's quintic curves); a hull whose ratio is at most
+    /// `floor` is not halved.
     #[inline]
-    fn bounds(&self, a: &Node, b: &Node, rem: &[f64; NQ], rem_quintic: [f64; 2], near: Option<&Near>) -> [Enclosure; NQ] {
+    fn bounds(&self, a: &Node, b: &Node, rem: &[f64; NQ], rem_quintic: [f64; 2], near: Option<&Near>, floor: &[f64; NQ]) -> [Enclosure; NQ] {
         let h = b.tau - a.tau;
         let h4 = h * h * h * h / 384.0;
         let none = Enclosure { bound: f64::NEG_INFINITY, ends: f64::NEG_INFINITY, later: false };
@@ -450,9 +465,10 @@ impl<'a> ToolPass<'a> {
             let inv = self.inv[q];
             let ((hull, seen), rem_q) = if q == 1 && cubic * inv > QUINTIC_FROM * ENCLOSURE_GAP {
                 let c = quintic_hermite(g0, d0, &a.jet[k + 2], g1, d1, &b.jet[k + 2], h);
-                (norm_hull(&c, &WB5, [e0, e1], q, inv, NORM_SPLITS), quintic_remainder(h) * rem_quintic[1])
+                let rem_q = quintic_remainder(h) * rem_quintic[1];
+                (norm_hull(&c, &WB5, [e0, e1], q, inv, floor[q] / inv - rem_q, NORM_SPLITS), rem_q)
             } else {
-                (norm_hull(&cubic_hermite(g0, d0, g1, d1, h), &WB, [e0, e1], q, inv, NORM_SPLITS), cubic)
+                (norm_hull(&cubic_hermite(g0, d0, g1, d1, h), &WB, [e0, e1], q, inv, floor[q] / inv - cubic, NORM_SPLITS), cubic)
             };
             // As for the deviation: the curve's norm where its hull was halved, less the
             // remainder, is below the true maximum too.
@@ -469,10 +485,11 @@ impl<'a> ToolPass<'a> {
             // by new jets, the quintic's hull needs only halvings.
             let cubic = h4 * rem[DEV];
             let ((hull, seen), rem) = if cubic * inv <= QUINTIC_FROM * ENCLOSURE_ABS_GAP {
-                (deviation_hull(&cubic_hermite(x0, &a.jet[1], x1, &b.jet[1], h), [e0, e1], near, inv), cubic)
+                (deviation_hull(&cubic_hermite(x0, &a.jet[1], x1, &b.jet[1], h), [e0, e1], near, inv, floor[DEV] / inv - cubic), cubic)
             } else {
                 let c = quintic_hermite(x0, &a.jet[1], &a.jet[2], x1, &b.jet[1], &b.jet[2], h);
-                (deviation_hull(&c, [e0, e1], near, inv), quintic_remainder(h) * rem_quintic[0])
+                let rem = quintic_remainder(h) * rem_quintic[0];
+                (deviation_hull(&c, [e0, e1], near, inv, floor[DEV] / inv - rem), rem)
             };
             // The curve's distance where the hull was cut, less the remainder, is below the
             // true maximum too: an interior maximum needs no new jet to be recognised.
@@ -550,6 +567,10 @@ const QUINTIC_FROM: f64 = 0.5;
 /// distance from the corridor is still loose after the split at the vertices (below).
 const CORRIDOR_SPLITS: usize = 6;
 
+/// Spans per block of the floor of [`ToolPass::span`] (a count); the certificate's parallel
+/// parts are whole blocks.
+pub(super) const FLOOR_BLOCK_SPANS: usize = 64;
+
 /// Bisection steps, then Newton steps kept inside the bracket, for the parameter at which a
 /// curve crosses a vertex's bisector plane. The cut needs no precision for the bound to hold
 /// (any piece's control points bound it, [`hull_distance`]), only for it to be tight: after
@@ -617,8 +638,13 @@ impl<'a> Near<'a> {
 /// piece lies by one segment; each piece is then bounded by the
 /// least, over the segments, largest distance of its control points (the piece lies in their
 /// hull, and the distance from a segment is convex), halved further ([`hull_distance`]) where
-/// that is still loose.
-pub(super) fn deviation_hull<const N: usize>(c: &[[f64; 3]; N], ends: [f64; 2], near: &Near, inv: f64) -> (f64, f64) {
+/// that is still loose. A curve whose uncut hull is at most `floor` (mm) from one segment is
+/// neither cut nor halved, and nor is a piece whose bound is at most `floor`.
+pub(super) fn deviation_hull<const N: usize>(c: &[[f64; 3]; N], ends: [f64; 2], near: &Near, inv: f64, floor: f64) -> (f64, f64) {
+    let whole = hull_distance(c, ends, near, near.own, inv, floor, 0);
+    if whole.0 <= floor {
+        return whole;
+    }
     let pts = near.pts;
     let mut cuts = [0.0; 4];
     let mut n = 0;
@@ -643,10 +669,10 @@ pub(super) fn deviation_hull<const N: usize>(c: &[[f64; 3]; N], ends: [f64; 2], 
         }
         let (piece, right) = split(&rest, local);
         let end1 = near.nearest(&piece[N - 1]);
-        out = max2(out, hull_distance(&piece, [end0, end1], near, near.own, inv, CORRIDOR_SPLITS));
+        out = max2(out, hull_distance(&piece, [end0, end1], near, near.own, inv, floor, CORRIDOR_SPLITS));
         (t0, end0, rest) = (t, end1, right);
     }
-    max2(out, hull_distance(&rest, [end0, ends[1]], near, near.own, inv, CORRIDOR_SPLITS))
+    max2(out, hull_distance(&rest, [end0, ends[1]], near, near.own, inv, floor, CORRIDOR_SPLITS))
 }
 
 /// The larger of each of two (bound, seen) pairs.
@@ -698,11 +724,12 @@ fn de_casteljau<const N: usize>(b: &[f64; N], t: f64) -> (f64, f64) {
 
 /// The bound of [`deviation_hull`] on one piece: the least largest control-point distance, and
 /// where that is further above the piece's end values than [`allowed_gap`] lets it be (`inv`:
-/// mm to ratio), the halves (de Casteljau), `splits` deep; with the largest end value seen.
+/// mm to ratio) and above `floor` (mm), the halves (de Casteljau), `splits` deep; with the
+/// largest end value seen.
 /// Segment `first` is tried first (the best one of the parent piece): a segment's control points
 /// are left as soon as one of them is further than the best segment's furthest, which leaves
 /// the same least largest distance.
-fn hull_distance<const N: usize>(c: &[[f64; 3]; N], ends: [f64; 2], near: &Near, first: usize, inv: f64, splits: usize) -> (f64, f64) {
+fn hull_distance<const N: usize>(c: &[[f64; 3]; N], ends: [f64; 2], near: &Near, first: usize, inv: f64, floor: f64, splits: usize) -> (f64, f64) {
     let (mut best, mut best_k) = (f64::INFINITY, first);
     let segments = near.pts.len() - 1;
     for k in (first..segments).chain(0..first) {
@@ -719,13 +746,13 @@ fn hull_distance<const N: usize>(c: &[[f64; 3]; N], ends: [f64; 2], near: &Near,
     }
     let bound = best.sqrt();
     let end = ends[0].max(ends[1]);
-    if splits == 0 || (bound - end) * inv <= allowed_gap(3, bound * inv, end * inv) {
+    if splits == 0 || bound <= floor || (bound - end) * inv <= allowed_gap(3, bound * inv, end * inv) {
         return (bound, end);
     }
     let (left, right) = split(c, 0.5);
     let at_m = near.nearest(&left[N - 1]);
-    let l = hull_distance(&left, [ends[0], at_m], near, best_k, inv, splits - 1);
-    let r = hull_distance(&right, [at_m, ends[1]], near, best_k, inv, splits - 1);
+    let l = hull_distance(&left, [ends[0], at_m], near, best_k, inv, floor, splits - 1);
+    let r = hull_distance(&right, [at_m, ends[1]], near, best_k, inv, floor, splits - 1);
     max2(l, r)
 }
 
@@ -836,16 +863,18 @@ const NORM_SPLITS: usize = 4;
 /// An upper bound of `max |B|` for the Bézier curve `c` (the square root of its norm's largest
 /// Bernstein coefficient, [`bernstein_norm_sq_max`]), halved while that is further above the
 /// larger of the norms at the piece's ends (`ends` at the curve's own) than half the allowed gap
-/// of quantity `q` (`inv`: to a ratio), `splits` deep; with the largest norm seen at the ends.
-pub(super) fn norm_hull<const N: usize>(c: &[[f64; 3]; N], wb: &[[f64; N]; N], ends: [f64; 2], q: usize, inv: f64, splits: usize) -> (f64, f64) {
+/// of quantity `q` (`inv`: to a ratio) and above `floor`, `splits` deep; with the largest norm
+/// seen at the ends.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn norm_hull<const N: usize>(c: &[[f64; 3]; N], wb: &[[f64; N]; N], ends: [f64; 2], q: usize, inv: f64, floor: f64, splits: usize) -> (f64, f64) {
     let bound = bernstein_norm_sq_max(c, wb).sqrt();
     let end = ends[0].max(ends[1]);
-    if splits == 0 || (bound - end) * inv <= 0.5 * allowed_gap(q, bound * inv, end * inv) {
+    if splits == 0 || bound <= floor || (bound - end) * inv <= 0.5 * allowed_gap(q, bound * inv, end * inv) {
         return (bound, end);
     }
     let (left, right) = split(c, 0.5);
     let at_m = norm(&left[N - 1]);
-    max2(norm_hull(&left, wb, [ends[0], at_m], q, inv, splits - 1), norm_hull(&right, wb, [at_m, ends[1]], q, inv, splits - 1))
+    max2(norm_hull(&left, wb, [ends[0], at_m], q, inv, floor, splits - 1), norm_hull(&right, wb, [at_m, ends[1]], q, inv, floor, splits - 1))
 }
 
 /// The largest Bernstein coefficient (degree `2n`) of `|B(t)|²` for the Bézier curve of degree
