@@ -251,8 +251,11 @@ def pose_paths(draw):
 def test_random_pose_paths_hold_every_limit_at_10_khz(poses):
     try:
         traj = ct.plan(poses, ROBOT, 200.0, 100.0, q_start=UR5E_START, w_max=1.5, alpha_max=4.0)
-    except (ct.UnreachablePoint, ct.JointRangeError, ct.SingularityError):
-        return  # a random leg may leave the workspace: refused, with its index, is correct
+    except (ct.UnreachablePoint, ct.JointRangeError, ct.SingularityError, ct.BranchJumpError):
+        # A random leg may leave the workspace, or pass a wrist singularity where the IK
+        # branch ends (found by a long run: joint 4 flipping by 3.02 rad at a condition number
+        # of 1.9e3): refused, with its index, is correct.
+        return
     rep = traj.report()["limit_ratios"]
     assert max(rep.values()) <= 1.0, rep
     checked = independent_check(traj, poses, w_max=1.5, alpha_max=4.0)
@@ -343,7 +346,7 @@ def test_random_pose_paths_on_the_panda_hold_every_limit(poses):
     local = np.column_stack([t0[:3, 3] + 0.5 * (poses[:, :3] - p0), (rel * Rotation.from_quat(poses[:, 3:])).as_quat()])
     try:
         traj = ct.plan(local, panda, 200.0, 100.0, q_start=ready, w_max=1.5, alpha_max=4.0)
-    except (ct.UnreachablePoint, ct.JointRangeError, ct.SingularityError):
+    except (ct.UnreachablePoint, ct.JointRangeError, ct.SingularityError, ct.BranchJumpError):
         return
     assert max(traj.report()["limit_ratios"].values()) <= 1.0
     s = traj.sample(RATE_HZ)
