@@ -12,9 +12,10 @@
 //! before, so that the slerp takes the short way and never flips the wrist. The certificate
 //! holds the tool to these orientations ([`crate::certify::OrientationCorridor`]).
 
-use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion};
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion};
 
 use crate::error::{PlanError, Result};
+use crate::kinematics::quaternion_of;
 use crate::tolerances::QUAT_NORM_TOL;
 
 /// A unit quaternion as the caller gives it: `[x, y, z, w]` (scalar last, as in ROS
@@ -67,7 +68,7 @@ pub fn quaternions_from_matrices(rotations: &[[f64; 9]]) -> Result<Vec<Quat>> {
                     format!("point {i}'s matrix is not a rotation: |R^T R - I| = {off:.3e}, det R = {det:.9} (within {QUAT_NORM_TOL:e} of I and 1)"),
                 ));
             }
-            let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+            let q = quaternion_of(r);
             Ok([q.i, q.j, q.k, q.w])
         })
         .collect()

@@ -28,13 +28,14 @@
 
 pub use crate::checks::{Problem, ProblemKind};
 
-use crate::checks::Found;
-use rayon::prelude::*;
-use crate::error::{PlanError, Result};
-use crate::orientation::{check_quaternions, Quat};
 use nalgebra::UnitQuaternion;
+use rayon::prelude::*;
+
+use crate::checks::Found;
+use crate::error::{PlanError, Result};
 use crate::kinematics::Robot;
 use crate::options::PlanOptions;
+use crate::orientation::{check_quaternions, Quat};
 use crate::path::{count_planned_points, distance, in_envelope, point_error, scan_points, Point};
 use crate::profile::ProfileKind;
 use crate::subdivide::{end_piece, tolerance_piece};

@@ -641,9 +641,12 @@ impl<'a> Near<'a> {
 /// that is still loose. A curve whose uncut hull is at most `floor` (mm) from one segment is
 /// neither cut nor halved, and nor is a piece whose bound is at most `floor`.
 pub(super) fn deviation_hull<const N: usize>(c: &[[f64; 3]; N], ends: [f64; 2], near: &Near, inv: f64, floor: f64) -> (f64, f64) {
-    let whole = hull_distance(c, ends, near, near.own, inv, floor, 0);
-    if whole.0 <= floor {
-        return whole;
+    // (A distance is never negative: with no floor yet, the uncut hull would be thrown away.)
+    if floor >= 0.0 {
+        let whole = hull_distance(c, ends, near, near.own, inv, floor, 0);
+        if whole.0 <= floor {
+            return whole;
+        }
     }
     let pts = near.pts;
     let mut cuts = [0.0; 4];

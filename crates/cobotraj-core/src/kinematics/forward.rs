@@ -3,10 +3,10 @@
 //! loop), and joint velocities from tool velocities (`J^+ v`). Batched joint data are flat
 //! row-major slices of `N * p` values.
 
-use nalgebra::{Matrix3, Matrix4, Matrix6xX, Rotation3, SMatrix, SVector, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Matrix4, Matrix6xX, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use super::chain::ChainState;
-use super::{Robot, MAX_DOF};
+use super::{quaternion_of, Robot, MAX_DOF};
 use crate::error::{PlanError, Result};
 use crate::path::Point;
 use crate::tolerances::{PINV_RCOND, SINGULAR_COND};
@@ -30,12 +30,9 @@ impl Robot {
         Ok(self.chain.forward(q).tool.r)
     }
 
-    /// Tool orientation (unit quaternion, base frame) at `q` (rad), read from the rotation
-    /// matrix in closed form (Shepperd's method). Not `UnitQuaternion::from_matrix`: its
-    /// iteration starts from the identity and stops there for a half turn (a symmetric
-    /// matrix, such as a tool pointing straight down), one rad or more off.
+    /// Tool orientation (unit quaternion, base frame) at `q` (rad), by [`quaternion_of`].
     pub fn fk_orientation(&self, q: &[f64]) -> Result<UnitQuaternion<f64>> {
-        Ok(UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.fk_rotation(q)?)))
+        Ok(quaternion_of(self.fk_rotation(q)?))
     }
 
     /// Tool positions of `N` configurations, `q` flat row-major `N × p`.

@@ -53,4 +53,4 @@ pub use inverse::{IkMethod, IkOptions, IkSolution, IK_MAX_ITERATIONS};
 pub use paper_arm::{PaperArm, PAPER_A2_MM, PAPER_A3_MM, PAPER_A4_MM, PAPER_D1_MM, PAPER_PEN_MM};
 pub use ur::UrArm;
 pub use urdf::UrdfChain;
-pub use robot::{check_dh_table, check_transform, isometry_from_matrix, Convention, DhLink, JointLimits, Robot, MAX_DOF};
+pub use robot::{check_dh_table, check_transform, isometry_from_matrix, quaternion_of, Convention, DhLink, JointLimits, Robot, MAX_DOF};

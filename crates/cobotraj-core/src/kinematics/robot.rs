@@ -5,7 +5,7 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use nalgebra::{Isometry3, Matrix4, Rotation3, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion};
 
 use super::chain::{Chain, Frame, LinkConst, Links};
 use super::ur::UrArm;
@@ -409,6 +409,13 @@ pub fn check_transform(name: &str, iso: &Isometry3<f64>) -> Result<()> {
     Ok(())
 }
 
+/// The unit quaternion of a rotation matrix, in closed form (Shepperd's method). Not
+/// `UnitQuaternion::from_matrix`: its iteration starts from the identity and can stop there for
+/// a half turn (a symmetric matrix, such as a tool pointing straight down), up to π off.
+pub fn quaternion_of(r: Matrix3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r))
+}
+
 /// Read a homogeneous 4×4 matrix as a rigid transform (for the binding's `tool=` / `base=`):
 /// finite, last row `[0, 0, 0, 1]`, rotation orthonormal with determinant +1 within
 /// [`ROTATION_TOL`].
@@ -432,7 +439,7 @@ pub fn isometry_from_matrix(m: &Matrix4<f64>) -> Result<Isometry3<f64>> {
             "the transform's rotation is not a rotation: |R^T R - I| = {ortho:.3e}, det R = {det}"
         )));
     }
-    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    let rot = quaternion_of(r);
     Ok(Isometry3::from_parts(
         Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]),
         rot,
