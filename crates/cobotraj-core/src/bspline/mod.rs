@@ -368,6 +368,33 @@ impl SpanConsts {
         eq21_factors(knots, l, self.max_deriv, &mut self.dfac);
     }
 
+    /// [`Self::load`] of the next span: its knot window is this one's moved on by one knot, so
+    /// every entry but the last of each row is the next entry of the row now, and only those of
+    /// the new knot are divided out (10 divisions instead of 30; the same operands, so the same
+    /// values to the bit). Sorted times (the breakpoints above all) step span by span.
+    #[inline]
+    fn advance(&mut self, knots: &[f64]) {
+        let l = self.l + 1;
+        self.l = l;
+        let u = span_knots(knots, l);
+        for j in 1..=K {
+            for m in 1..j {
+                self.tri_inv[j][m] = self.tri_inv[j][m + 1];
+            }
+            self.tri_inv[j][j] = 1.0 / (u[K - 1 + j] - u[K - 1]); // t_(l+j) - t_l
+        }
+        for r in 1..=K {
+            if r > self.max_deriv {
+                break;
+            }
+            for i in 0..K - r {
+                self.dfac[r][i] = self.dfac[r][i + 1];
+            }
+            let i = K - r;
+            self.dfac[r][i] = (K - r + 1) as f64 / (u[K + i] - u[r + i - 1]); // as eq21_factors
+        }
+    }
+
     /// The triangle at `x` (clamped into the span by the caller).
     fn triangle(&self, knots: &[f64], x: f64) -> Table {
         cox_de_boor(knots, self.l, x, &self.tri_inv)
@@ -614,7 +641,10 @@ impl QuinticSpline {
             }
             let (s, x) = self.locate(t, loaded);
             if loaded != Some(s) {
-                consts.load(&self.knots, s);
+                match loaded {
+                    Some(prev) if prev + 1 == s => consts.advance(&self.knots),
+                    _ => consts.load(&self.knots, s),
+                }
                 for (col, d) in dcp.iter_mut().enumerate() {
                     consts.derivative_control_points(self.span_control_points(s, col), d);
                 }

@@ -127,6 +127,25 @@ fn matches_dense_lu_oracle() {
 }
 
 #[test]
+fn span_constants_advanced_to_the_next_span_equal_those_loaded_there() {
+    // Uneven steps (up to 100x between neighbours) and the six-fold end knots, every order.
+    let pb = problem(12, 1, 9);
+    let knots = knot_vector(&pb.t);
+    let spans = pb.t.len() - 1;
+    for max_deriv in 0..=K {
+        let mut walked = SpanConsts::new(&knots, 0, max_deriv);
+        for s in 1..spans {
+            walked.advance(&knots);
+            let loaded = SpanConsts::new(&knots, s, max_deriv);
+            assert_eq!(walked.l, loaded.l);
+            let bits = |t: &Table| t.map(|row| row.map(f64::to_bits));
+            assert_eq!(bits(&walked.tri_inv), bits(&loaded.tri_inv), "span {s}, max_deriv {max_deriv}");
+            assert_eq!(bits(&walked.dfac), bits(&loaded.dfac), "span {s}, max_deriv {max_deriv}");
+        }
+    }
+}
+
+#[test]
 fn basis_and_end_rows_match_textbook_recursions() {
     let pb = problem(9, 1, 5);
     let t = &pb.t;
