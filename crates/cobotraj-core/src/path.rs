@@ -8,7 +8,8 @@
 
 use crate::checks::{Found, ProblemKind};
 use crate::error::{PlanError, Result};
-use crate::tolerances::{DUPLICATE_MM, MAX_COORD_MM, MAX_PLANNED_POINTS, MAX_SPIRAL_POINTS, MIN_L_STEP_MM};
+use crate::tolerances::{DUPLICATE_MM, MAX_COORD_MM, MAX_PLANNED_POINTS, MAX_SPIRAL_POINTS, MIN_L_STEP_MM, PARALLEL_MIN_POINTS};
+use rayon::prelude::*;
 
 pub type Point = [f64; 3];
 
@@ -175,6 +176,11 @@ impl Polyline {
         if points.first().is_none_or(|p| !in_envelope(p)) {
             return Err(failed());
         }
+        if points.len() >= PARALLEL_MIN_POINTS {
+            if let Some(poly) = Self::distinct(points) {
+                return Ok(poly);
+            }
+        }
         let mut merged: Vec<Point> = Vec::with_capacity(points.len());
         let mut lengths = Vec::with_capacity(points.len());
         let mut units = Vec::with_capacity(points.len());
@@ -198,6 +204,28 @@ impl Polyline {
             return Err(failed());
         }
         Ok(Polyline { points: merged, lengths, units, input_to_merged })
+    }
+
+    /// [`Polyline::new`] of a long path whose every point is in the envelope and apart from the
+    /// one before it (the usual case): nothing merges, so every segment is measured on its own,
+    /// side by side on rayon, with the serial pass's arithmetic (the same values). `None`
+    /// otherwise: the serial pass then finds the merges or the error.
+    fn distinct(points: &[Point]) -> Option<Self> {
+        if !points.par_iter().all(in_envelope) {
+            return None;
+        }
+        let (lengths, units): (Vec<f64>, Vec<Point>) = points
+            .par_windows(2)
+            .map(|w| {
+                let (last, p) = (&w[0], &w[1]);
+                let l = distance(last, p);
+                (l, [(p[0] - last[0]) / l, (p[1] - last[1]) / l, (p[2] - last[2]) / l])
+            })
+            .unzip();
+        if !lengths.par_iter().all(|&l| l > DUPLICATE_MM) {
+            return None;
+        }
+        Some(Polyline { points: points.to_vec(), lengths, units, input_to_merged: (0..points.len()).into_par_iter().collect() })
     }
 
     pub fn n_points(&self) -> usize {
@@ -305,6 +333,27 @@ mod tests {
         let poly = Polyline::new(&pts).unwrap();
         assert_eq!(poly.n_points(), 3);
         assert_eq!(poly.input_to_merged, vec![0, 0, 1, 1, 2]);
+    }
+
+    #[test]
+    fn long_paths_are_measured_as_one_at_a_time() {
+        // The side-by-side pass of a long path against the one-at-a-time pass over the same
+        // points with one more at the end, which the fast pass leaves to it: a duplicate of
+        // the last point (merged).
+        let pts = spiral(3 * PARALLEL_MIN_POINTS).unwrap();
+        let fast = Polyline::new(&pts).unwrap();
+        let mut dup = pts.clone();
+        dup.push(pts[pts.len() - 1]);
+        let serial = Polyline::new(&dup).unwrap();
+        assert_eq!(fast.points, serial.points);
+        assert_eq!(fast.lengths.iter().map(|l| l.to_bits()).collect::<Vec<_>>(), serial.lengths.iter().map(|l| l.to_bits()).collect::<Vec<_>>());
+        assert_eq!(fast.units, serial.units);
+        assert_eq!(fast.input_to_merged[..], serial.input_to_merged[..pts.len()]);
+        assert_eq!(serial.input_to_merged[pts.len()], pts.len() - 1);
+        // A point outside the envelope is found and named by the serial pass.
+        let mut bad = pts.clone();
+        bad[PARALLEL_MIN_POINTS + 7][1] = f64::NAN;
+        assert_eq!(Polyline::new(&bad).unwrap_err().index(), Some(PARALLEL_MIN_POINTS + 7));
     }
 
     #[test]

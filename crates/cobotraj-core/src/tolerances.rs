@@ -446,6 +446,11 @@ pub const MAX_SPIRAL_POINTS: usize = 100_000_000;
 /// 11.7-12.1 to 8.5 (jerk_limited, 0.1 mm).
 pub const PARALLEL_MIN_SPANS: usize = 64;
 
+/// Paths of at least this many points run their per-point passes side by side on rayon (the
+/// polyline's segments, the timing's caps). Each point costs a few tens of nanoseconds there,
+/// so below this a rayon task's few microseconds would be a share of the work.
+pub const PARALLEL_MIN_POINTS: usize = 4096;
+
 /// Most worker threads one `plan_batch` starts. Each costs a stack and a share of the cores,
 /// and planning is CPU-bound, so beyond the cores a thread only adds scheduling; a count past
 /// this one is a mistake (e.g. a path count passed as the thread count), not a request.
