@@ -211,7 +211,7 @@ impl Polyline {
     /// side by side on rayon, with the serial pass's arithmetic (the same values). `None`
     /// otherwise: the serial pass then finds the merges or the error.
     fn distinct(points: &[Point]) -> Option<Self> {
-        if !points.par_iter().all(in_envelope) {
+        if !points.iter().all(in_envelope) {
             return None;
         }
         let (lengths, units): (Vec<f64>, Vec<Point>) = points
@@ -222,7 +222,7 @@ impl Polyline {
                 (l, [(p[0] - last[0]) / l, (p[1] - last[1]) / l, (p[2] - last[2]) / l])
             })
             .unzip();
-        if !lengths.par_iter().all(|&l| l > DUPLICATE_MM) {
+        if !lengths.iter().all(|&l| l > DUPLICATE_MM) {
             return None;
         }
         Some(Polyline { points: points.to_vec(), lengths, units, input_to_merged: (0..points.len()).into_par_iter().collect() })
