@@ -201,15 +201,23 @@ impl Pieces {
 /// forward pass's bound.
 fn grade(p: &mut Pieces) {
     grade_forward(p);
-    p.reverse();
-    grade_forward(p);
-    p.reverse();
+    // The backward pass splits a piece only where it is too long for the one after it; most
+    // paths have none, and then need no reversal (two copies of the pieces).
+    if p.lens.windows(2).any(|w| !fits(w[0], w[1])) {
+        p.reverse();
+        grade_forward(p);
+        p.reverse();
+    }
+}
+
+/// A piece of length `l` may follow one of length `prev` without a split.
+fn fits(l: f64, prev: f64) -> bool {
+    l <= GRADE_RATIO * prev * (1.0 + PIECE_COUNT_SLACK)
 }
 
 /// One pass of [`grade`]: every piece more than [`GRADE_RATIO`] times the one before it split
 /// into a geometric run from that one.
 fn grade_forward(p: &mut Pieces) {
-    let fits = |l: f64, prev: f64| l <= GRADE_RATIO * prev * (1.0 + PIECE_COUNT_SLACK);
     let mut prev = f64::INFINITY;
     // Most paths need no split: then the pieces stay as they are, without a new vector.
     if p.lens.iter().all(|&l| fits(l, std::mem::replace(&mut prev, l))) {
