@@ -72,7 +72,9 @@ fn smooth_piece(y: &[Point], budget: f64) -> Vec<Point> {
     let mut best: Option<Vec<Point>> = None;
     let even = vec![1.0; y.len()];
     let mut normal = Normal::new(y, &h);
-    if let Some(z) = normal.solve(hi, &even).filter(|z| moved(z) <= budget) {
+    // `z`: each solve's result, in one buffer that trades places with `best`'s.
+    let mut z = Vec::with_capacity(y.len());
+    if normal.solve(hi, &even, &mut z) && moved(&z) <= budget {
         return z;
     }
     for _ in 0..SMOOTH_BISECTIONS {
@@ -80,12 +82,11 @@ fn smooth_piece(y: &[Point], budget: f64) -> Vec<Point> {
             break;
         }
         let mid = (lo * hi).sqrt();
-        match normal.solve(mid, &even).filter(|z| moved(z) <= budget) {
-            Some(z) => {
-                lo = mid;
-                best = Some(z);
-            }
-            None => hi = mid,
+        if normal.solve(mid, &even, &mut z) && moved(&z) <= budget {
+            lo = mid;
+            z = best.replace(z).unwrap_or_default();
+        } else {
+            hi = mid;
         }
     }
     let Some(mut best) = best else { return y.to_vec() };
@@ -100,7 +101,9 @@ fn smooth_piece(y: &[Point], budget: f64) -> Vec<Point> {
             break;
         }
         for _ in 0..SMOOTH_REWEIGHTS {
-            let Some(z) = normal.solve(ell, &weight) else { break 'longer };
+            if !normal.solve(ell, &weight, &mut z) {
+                break 'longer;
+            }
             let mut over = false;
             for (k, (a, b)) in y.iter().zip(&z).enumerate() {
                 let d = distance(a, b);
@@ -113,7 +116,7 @@ fn smooth_piece(y: &[Point], budget: f64) -> Vec<Point> {
                 // Kept only if its sharpest bend is gentler: holding points harder can bend
                 // the curve more next to them.
                 if roughness(&z, &h) < roughness(&best, &h) {
-                    best = z;
+                    std::mem::swap(&mut best, &mut z);
                 }
                 continue 'longer;
             }
@@ -211,16 +214,17 @@ impl<'a> Normal<'a> {
     }
 
     /// The smoothed piece for the smoothing length `ell` (mm) and the data `weight`s (`Ω`, per
-    /// point of the piece). `None` if a pivot is not positive (rounding, at smoothing lengths
-    /// many orders of magnitude above the segments' lengths).
-    fn solve(&mut self, ell: f64, weight: &[f64]) -> Option<Vec<Point>> {
+    /// point of the piece), into `z`. `false` if a pivot is not positive (rounding, at smoothing
+    /// lengths many orders of magnitude above the segments' lengths); `z` is then unusable.
+    fn solve(&mut self, ell: f64, weight: &[f64], z: &mut Vec<Point>) -> bool {
         let (y, f) = (self.y, self.w.len());
         let lambda = ell.powi(4);
         // L D Lᵀ: d_i, and L's two subdiagonals l1_i = L[i+1][i], l2_i = L[i+2][i]; the
         // right-hand side solved forward in the same sweep, in place in `z` (free point i is
         // z[i + 1]). The two rows before row i are carried, `(d, l1, l2, b)`, so the sweeps
         // index nothing.
-        let mut z = vec![y[0]; f + 2];
+        z.clear();
+        z.resize(f + 2, y[0]);
         z[f + 1] = y[f + 1];
         let b = &mut z[1..=f];
         let fac = &mut self.fac;
@@ -241,7 +245,7 @@ impl<'a> Normal<'a> {
                 (0..3).for_each(|c| u[c] -= l2j * bj[c]);
             }
             if !(di > 0.0 && di.is_finite()) {
-                return None; // rounding at a length far beyond the segments': too long
+                return false; // rounding at a length far beyond the segments': too long
             }
             let inv = 1.0 / di;
             let (l1, l2) = (a1 * inv, lambda * p2 * inv);
@@ -265,7 +269,7 @@ impl<'a> Normal<'a> {
             next2 = next;
             next = Some(*bi);
         }
-        Some(z)
+        true
     }
 }
 
