@@ -60,7 +60,7 @@ use crate::tolerances::{
     ACCEL_SHARE, ARC_SPEED_FLOOR, CORNER_ACCEL_SHARE, CORNER_FACTOR, CORNER_K, CORNER_LOW_SHARE, CURVATURE_SAMPLES,
     CURVATURE_SHARE,
     DQ_DS_FLOOR_RAD_MM, JERK_ACCEL_SHARE, JERK_CORNER_SPANS, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, PAPER_CORNER_K,
-    PAPER_CORNER_SHARE, PAPER_STOP_K, PARALLEL_MIN_POINTS, PARALLEL_MIN_SPANS, REVERSAL_K, RINGING_K,
+    PAPER_CORNER_SHARE, PAPER_STOP_K, PARALLEL_MIN_SPANS, REVERSAL_K, RINGING_K,
     RINGING_SPANS, ROUNDING_REL,
     STRAIGHT_KAPPA_PER_MM,
 };
@@ -133,15 +133,6 @@ fn arc_lengths(path: &Polyline) -> Vec<f64> {
         s.push(s[i] + l);
     }
     s
-}
-
-/// `f(i)` for every `i` in `0..n`, in order: side by side on rayon from
-/// [`PARALLEL_MIN_POINTS`] on (the per-point passes are independent; the values are the same).
-fn per_index<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
-    match n >= PARALLEL_MIN_POINTS {
-        true => (0..n).into_par_iter().map(&f).collect(),
-        false => (0..n).map(f).collect(),
-    }
 }
 
 /// The largest curvature (1/mm) and the largest `|S'''|` (1/mm², the third derivative: the
@@ -259,8 +250,12 @@ impl Geometry {
         let s = arc_lengths(path);
         let l = &path.lengths;
         // K at every point (Eq. 6) and the sharp corners.
-        let k = per_index(n, |i| if i > 0 && i < n - 1 { path.turn_at(i) } else { 0.0 });
-        let corner: Vec<bool> = k.iter().map(|&ki| ki > CORNER_K).collect();
+        let mut corner = vec![false; n];
+        let mut k = vec![0.0; n];
+        for i in 1..n - 1 {
+            k[i] = path.turn_at(i);
+            corner[i] = k[i] > CORNER_K;
+        }
         let near = |i: usize| corner[i] || (i > 0 && corner[i - 1]) || (i + 1 < n && corner[i + 1]);
         // Whether any point `a..=b` is a sharp corner, or turns by RINGING_K or more: from the
         // counts of such points before each, in O(1) per window.
@@ -289,49 +284,55 @@ impl Geometry {
             let d: [f64; 3] = std::array::from_fn(|a| path.points[i + 1][a] - path.points[i - 1][a]);
             2.0 * sin / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
         };
-        let curv = curvature.0;
-        let left_out = |i: usize| near(i) || near(i + 1) || ringing(i);
-        let kappa = per_index(n - 1, |i| match left_out(i) {
-            true => circle(i).max(circle(i + 1)), // corners get rule 3 instead
-            false => curv[i].0,
-        });
+        let mut curv = curvature.0;
+        for (i, c) in curv.iter_mut().enumerate() {
+            if near(i) || near(i + 1) || ringing(i) {
+                *c = (circle(i).max(circle(i + 1)), 0.0); // corners get rule 3 instead
+            }
+        }
+        let kappa: Vec<f64> = curv.iter().map(|c| c.0).collect();
         // |S'''| away from sharp corners only: the path spline rings for several segments
         // after a corner, which the fit in time, slowed down there, does not.
         let clear = |i: usize| !any_in(&corners, i.saturating_sub(JERK_CORNER_SPANS), (i + 1 + JERK_CORNER_SPANS).min(n - 1));
-        let third = per_index(n - 1, |i| if clear(i) && !left_out(i) { curv[i].1 } else { 0.0 });
+        let third: Vec<f64> = curv.iter().enumerate().map(|(i, c)| if clear(i) { c.1 } else { 0.0 }).collect();
         // Joint path derivatives: slopes Δq/l per segment; q' at a point is the mean of its two
         // slopes, q'' their difference over the mean length (0 at the ends and at corners).
-        let dq = per_index((n - 1) * p, |ij| q[ij + p] - q[ij]);
+        let mut dq = vec![0.0; (n - 1) * p];
+        for i in 0..n - 1 {
+            for j in 0..p {
+                dq[i * p + j] = q[(i + 1) * p + j] - q[i * p + j];
+            }
+        }
         let slope = |i: usize, j: usize| dq[i * p + j] / l[i];
-        let d1 = per_index(n * p, |ij| {
-            let (i, j) = (ij / p, ij % p);
-            match i {
-                0 => slope(0, j).abs(),
-                _ if i == n - 1 => slope(n - 2, j).abs(),
-                _ => (0.5 * (slope(i - 1, j) + slope(i, j))).abs(),
+        let mut d1 = vec![0.0; n * p];
+        let mut d2 = vec![0.0; n * p];
+        for j in 0..p {
+            d1[j] = slope(0, j).abs();
+            d1[(n - 1) * p + j] = slope(n - 2, j).abs();
+        }
+        for i in 1..n - 1 {
+            for j in 0..p {
+                let (a, b) = (slope(i - 1, j), slope(i, j));
+                d1[i * p + j] = (0.5 * (a + b)).abs();
+                if !corner[i] {
+                    d2[i * p + j] = ((b - a) / (0.5 * (l[i - 1] + l[i]))).abs();
+                }
             }
-        });
-        let d2 = per_index(n * p, |ij| {
-            let (i, j) = (ij / p, ij % p);
-            match i > 0 && i < n - 1 && !corner[i] {
-                true => ((slope(i, j) - slope(i - 1, j)) / (0.5 * (l[i - 1] + l[i]))).abs(),
-                false => 0.0,
-            }
-        });
+        }
         // Caps on v² (rules 2 and 3).
         let vm2 = cart.v_max * cart.v_max;
         let stop_k = match profile {
             ProfileKind::Paper => PAPER_STOP_K,
             ProfileKind::JerkLimited => REVERSAL_K,
         };
-        let cap2 = per_index(n, |i| {
+        let mut cap2 = vec![vm2; n];
+        for i in 0..n {
             let kp = match i {
                 0 => kappa[0],
                 _ if i == n - 1 => kappa[n - 2],
                 _ => kappa[i - 1].max(kappa[i]),
             };
-            let mut cap = vm2;
-            let c = &mut cap;
+            let c = &mut cap2[i];
             // jerk_limited: the normal jerk v³ dκ/ds within the jerk limit, with dκ/ds the
             // change of the segments' curvature across the point, and the path's own
             // `v³ |S'''|` (S in arc length: the jerk at constant speed) on both segments.
@@ -365,12 +366,18 @@ impl Geometry {
                     *c = c.min(a_j / s2);
                 }
             }
-            cap
-        });
+        }
         // Joint coupling per segment (rules 4 and 5).
-        let a1 = |ij: usize| d1[ij].max(d1[ij + p]).max(DQ_DS_FLOOR_RAD_MM);
-        let joint_b = per_index((n - 1) * p, |ij| joint_share * joint.a_max[ij % p] / a1(ij));
-        let joint_m = per_index((n - 1) * p, |ij| d2[ij].max(d2[ij + p]) / a1(ij));
+        let mut joint_b = vec![0.0; (n - 1) * p];
+        let mut joint_m = vec![0.0; (n - 1) * p];
+        for i in 0..n - 1 {
+            for j in 0..p {
+                let a1 = d1[i * p + j].max(d1[(i + 1) * p + j]).max(DQ_DS_FLOOR_RAD_MM);
+                let a2 = d2[i * p + j].max(d2[(i + 1) * p + j]);
+                joint_b[i * p + j] = joint_share * joint.a_max[j] / a1;
+                joint_m[i * p + j] = a2 / a1;
+            }
+        }
         Ok(Geometry {
             n,
             p,
