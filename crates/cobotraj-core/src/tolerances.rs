@@ -446,9 +446,9 @@ pub const MAX_SPIRAL_POINTS: usize = 100_000_000;
 /// 11.7-12.1 to 8.5 (jerk_limited, 0.1 mm).
 pub const PARALLEL_MIN_SPANS: usize = 64;
 
-/// Paths of at least this many points run their per-point passes side by side on rayon (the
-/// polyline's segments, the timing's caps). Each point costs a few tens of nanoseconds there,
-/// so below this a rayon task's few microseconds would be a share of the work.
+/// Polylines of at least this many points have their segments measured side by side on rayon
+/// (`path::Polyline::new`, when no point merges). Each point costs a few tens of nanoseconds
+/// there, so below this a rayon task's few microseconds would be a share of the work.
 pub const PARALLEL_MIN_POINTS: usize = 4096;
 
 /// Most worker threads one `plan_batch` starts. Each costs a stack and a share of the cores,
