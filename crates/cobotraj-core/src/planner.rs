@@ -40,8 +40,19 @@ use crate::validate::{check_orientations_taken, validate, validate_orientations}
 /// out of the joint ranges — also when the fitted spline leaves a range between two points —
 /// (`JointRange`), near a singularity (`Singularity`); every index is an input point's.
 pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Trajectory> {
-    validate(points, robot, opts)?;
-    plan_route(points, None, robot, opts)
+    on_pool(|| {
+        validate(points, robot, opts)?;
+        plan_route(points, None, robot, opts)
+    })
+}
+
+/// `f` on a thread of the current rayon pool (in place on one already, as in `plan_batch`).
+/// The plan's parallel steps then fork from a worker, whose partner is still awake between
+/// them; forked from another thread, each step was handed to the pool and waited for, and one
+/// reference plan in four took the one-thread time (1.36 → 1.28 ms median, 2.1 → 1.33 ms at the
+/// 90th percentile, two cores).
+fn on_pool<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    rayon::scope(|_| f())
 }
 
 /// [`plan`] of a pose path: the tool at `points[i]` (mm) with the orientation `quaternions[i]`
@@ -53,6 +64,10 @@ pub fn plan(points: &[Point], robot: &Robot, opts: &PlanOptions) -> Result<Traje
 /// orientation away from `q_start`'s, and on the paper's arm any orientation other than the
 /// one it takes there (its pitch held).
 pub fn plan_poses(points: &[Point], quaternions: &[Quat], robot: &Robot, opts: &PlanOptions) -> Result<Trajectory> {
+    on_pool(|| plan_poses_here(points, quaternions, robot, opts))
+}
+
+fn plan_poses_here(points: &[Point], quaternions: &[Quat], robot: &Robot, opts: &PlanOptions) -> Result<Trajectory> {
     validate(points, robot, opts)?;
     let rotations = validate_orientations(points, quaternions, robot, opts)?;
     if !robot.holds_orientation(&opts.ik) {
