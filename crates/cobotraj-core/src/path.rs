@@ -26,6 +26,13 @@ pub struct Polyline {
     pub input_to_merged: Vec<usize>,
 }
 
+/// The segment from `a` to `b`: its length (mm) and unit direction (NaN if they coincide).
+#[inline]
+fn segment(a: &Point, b: &Point) -> (f64, Point) {
+    let l = distance(a, b);
+    (l, [(b[0] - a[0]) / l, (b[1] - a[1]) / l, (b[2] - a[2]) / l])
+}
+
 pub fn distance(a: &Point, b: &Point) -> f64 {
     ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
 }
@@ -192,9 +199,9 @@ impl Polyline {
                 return Err(failed());
             }
             let last = merged[merged.len() - 1];
-            let l = distance(&last, p);
+            let (l, unit) = segment(&last, p);
             if l > DUPLICATE_MM {
-                units.push([(p[0] - last[0]) / l, (p[1] - last[1]) / l, (p[2] - last[2]) / l]);
+                units.push(unit);
                 lengths.push(l);
                 merged.push(*p);
             }
@@ -216,16 +223,12 @@ impl Polyline {
         }
         let (lengths, units): (Vec<f64>, Vec<Point>) = points
             .par_windows(2)
-            .map(|w| {
-                let (last, p) = (&w[0], &w[1]);
-                let l = distance(last, p);
-                (l, [(p[0] - last[0]) / l, (p[1] - last[1]) / l, (p[2] - last[2]) / l])
-            })
+            .map(|w| segment(&w[0], &w[1]))
             .unzip();
         if !lengths.iter().all(|&l| l > DUPLICATE_MM) {
             return None;
         }
-        Some(Polyline { points: points.to_vec(), lengths, units, input_to_merged: (0..points.len()).into_par_iter().collect() })
+        Some(Polyline { points: points.to_vec(), lengths, units, input_to_merged: (0..points.len()).collect() })
     }
 
     pub fn n_points(&self) -> usize {
