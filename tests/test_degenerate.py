@@ -248,3 +248,29 @@ def test_very_long_path(n):
     assert np.isfinite(traj.control_points).all()
     r = independent_check(traj, ARM, 200.0, 100.0)
     assert r["qd"] <= 1 + 1e-9 and r["qdd"] <= 1 + 1e-9 and r["a"] <= 1 + 1e-3, r
+
+
+def _anon_huge_kb() -> int | None:
+    """The process's anonymous memory on transparent huge pages (kB), or None where the
+    kernel backs them only on advice is not this system (the test below then proves nothing)."""
+    try:
+        mode = open("/sys/kernel/mm/transparent_hugepage/enabled").read()
+        rollup = open("/proc/self/smaps_rollup").read()
+    except OSError:
+        return None
+    if "[madvise]" not in mode:
+        return None
+    return next(int(line.split()[1]) for line in rollup.splitlines() if line.startswith("AnonHugePages:"))
+
+
+def test_long_plans_large_blocks_are_on_huge_pages():
+    """The extension's allocator advises its blocks of 8 MB and more as huge pages (a 10⁶-point
+    plan faults a quarter as often): the trajectory of a 3·10⁵-point path keeps blocks that
+    large (its control points alone are 9.6 MB), on huge pages while it lives; and the plan is
+    as sound as any."""
+    before = _anon_huge_kb()
+    if before is None:
+        pytest.skip("transparent huge pages are not in madvise mode here")
+    traj = ct.plan(ct.spiral_path(300_000), ARM, v_max=200.0, a_max=100.0)
+    assert _anon_huge_kb() >= before + 2048
+    assert traj.verify()["ok"] and np.isfinite(traj.control_points).all()

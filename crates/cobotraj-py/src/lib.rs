@@ -2,6 +2,8 @@
 //! arguments (one conversion per kind, `convert`), releases the GIL around all work, and maps
 //! core errors to the Python exception classes (one conversion, `errors`); no maths here.
 
+#[cfg(target_os = "linux")]
+mod alloc;
 mod batch;
 mod cartesian;
 mod convert;
@@ -14,6 +16,10 @@ mod validate;
 
 use cobotraj_core::tolerances::{DEFAULT_ORIENTATION_TOLERANCE_RAD, DEFAULT_TOLERANCE_MM, MAX_REPAIR_ROUNDS, MAX_REPORT_SAMPLES, SMOOTH_SHARE};
 use pyo3::prelude::*;
+
+#[cfg(target_os = "linux")]
+#[global_allocator]
+static ALLOCATOR: alloc::Allocator = alloc::Allocator;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
