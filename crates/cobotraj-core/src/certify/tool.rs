@@ -203,14 +203,16 @@ pub(super) struct ToolPass<'a> {
     orient: Option<OrientNear>,
     /// [`Robot::reach_bound`] (mm).
     reach: f64,
-    /// The current span's nodes, and its intervals awaiting their bounds (their ends' indices
-    /// into `nodes` and their bisection depth); both reused across spans.
+    /// The current span's nodes (its start, its end, then the bisections'), and its intervals
+    /// awaiting their bounds (their ends' indices into `nodes` and their bisection depth); both
+    /// reused across spans.
     nodes: Vec<Node>,
     stack: Vec<(usize, usize, usize)>,
-    /// The last span's end node and the span it starts: the spline is C⁴ at every breakpoint
-    /// (its interior knots are simple), so the jet there is that span's start jet too, and each
-    /// breakpoint's jet is computed once.
-    carry: Option<(usize, Node)>,
+    /// The span whose start is the last span's end, `nodes[1]`: the spline is C⁴ at every
+    /// breakpoint (its interior knots are simple), so the jet there is that span's start jet
+    /// too, and each breakpoint's jet is computed once (and kept in place: a node is about
+    /// 330 bytes).
+    carry: Option<usize>,
     /// The largest ratio of each quantity offered so far in the current block of
     /// [`FLOOR_BLOCK_SPANS`] spans (the floor of [`ToolPass::span`]).
     block_worst: [f64; NQ],
@@ -282,17 +284,22 @@ impl<'a> ToolPass<'a> {
             self.orient = self.limits.orientation.as_ref().filter(|_| self.active[ORIENT]).map(|o| OrientNear::new(&o.points, &o.rotations, span));
             let near = self.near(span);
             let near = near.as_ref();
-            let start = match self.carry.take() {
-                Some((next, mut node)) if next == span => {
-                    node.tau = 0.0;
-                    self.place(&mut node, near);
-                    node
-                }
-                _ => self.node_at(near, &at(k), 0.0),
-            };
+            if self.carry == Some(span) {
+                self.nodes.truncate(2);
+                self.nodes.copy_within(1..2, 0);
+                self.nodes.truncate(1);
+                let start = &mut self.nodes[0];
+                start.tau = 0.0;
+                place(start, near, self.orient.as_ref());
+            } else {
+                let start = self.node_at(near, &at(k), 0.0);
+                self.nodes.clear();
+                self.nodes.push(start);
+            }
             let end = self.node_at(near, &at(k + 1), h);
-            self.span(span, &coeffs[..p], &bell, near, start, end, tally)?;
-            self.carry = Some((span + 1, end));
+            self.nodes.push(end);
+            self.span(span, &coeffs[..p], &bell, near, tally)?;
+            self.carry = Some(span + 1);
         }
         Ok(())
     }
@@ -308,19 +315,9 @@ impl<'a> ToolPass<'a> {
         })
     }
 
-    /// One span with its joint polynomials' coefficients, Bell bounds, piece of the corridor and
-    /// end nodes.
-    #[allow(clippy::too_many_arguments)]
-    fn span(
-        &mut self,
-        span: usize,
-        coeffs: &[[f64; 6]],
-        bell: &[f64; BELL_LEN],
-        near: Option<&Near>,
-        start: Node,
-        end: Node,
-        tally: &mut Tally,
-    ) -> Result<()> {
+    /// One span with its joint polynomials' coefficients, Bell bounds and piece of the corridor;
+    /// its end nodes are `nodes[0]` and `nodes[1]`.
+    fn span(&mut self, span: usize, coeffs: &[[f64; 6]], bell: &[f64; BELL_LEN], near: Option<&Near>, tally: &mut Tally) -> Result<()> {
         // The remainder constant of each quantity, R B_(k+4) for the tool point's (the
         // deviation's R B_4: of p itself), the bound of |w^(k+3)| for the angular ones (spline
         // time); the orientation's is made of these and R B_5. The span starts as one
@@ -347,8 +344,6 @@ impl<'a> ToolPass<'a> {
         // polys[j][r]: the ascending coefficients of S_j^(r), r = 0..=4, for the jets inside
         // the span; most spans need none.
         let mut polys: Option<[[[f64; 6]; JET_LEN]; MAX_DOF]> = None;
-        self.nodes.clear();
-        self.nodes.extend([start, end]);
         self.stack.push((0, 1, 0));
         while let Some((ia, ib, depth)) = self.stack.pop() {
             let (a, b) = (&self.nodes[ia], &self.nodes[ib]);
@@ -426,21 +421,8 @@ impl<'a> ToolPass<'a> {
             rot = Matrix3::from_fn(|i, a| axes[a][0][i]);
         }
         let mut node = Node { tau, jet, omega, rot, value };
-        self.place(&mut node, near);
+        place(&mut node, near, self.orient.as_ref());
         node
-    }
-
-    /// The node's values that depend on the span's piece of the path: its distance from the
-    /// corridor (from the segments `near`, as [`Corridor::deviation`](super::Corridor::deviation))
-    /// and its angle from the path's orientation.
-    #[inline]
-    fn place(&self, node: &mut Node, near: Option<&Near>) {
-        if let Some(near) = near {
-            node.value[DEV] = near.nearest(&node.jet[0]);
-        }
-        if let Some(o) = &self.orient {
-            node.value[ORIENT] = o.angle(&node.jet[0], &node.rot);
-        }
     }
 
     /// The enclosure of every active quantity on `[a, b]` (inactive ones: `-inf`), the
@@ -540,6 +522,19 @@ impl<'a> ToolPass<'a> {
         let (e0, e1) = (a.value[ORIENT], b.value[ORIENT]);
         let bound = 0.5 * (e0 + e1 + h * rate);
         out[ORIENT] = Enclosure { bound: bound * self.inv[ORIENT], ends: e0.max(e1) * self.inv[ORIENT], later: e1 > e0 };
+    }
+}
+
+/// The node's values that depend on the span's piece of the path: its distance from the
+/// corridor (from the segments `near`, as [`Corridor::deviation`](super::Corridor::deviation))
+/// and its angle from the path's orientation (from `orient`).
+#[inline]
+fn place(node: &mut Node, near: Option<&Near>, orient: Option<&OrientNear>) {
+    if let Some(near) = near {
+        node.value[DEV] = near.nearest(&node.jet[0]);
+    }
+    if let Some(o) = orient {
+        node.value[ORIENT] = o.angle(&node.jet[0], &node.rot);
     }
 }
 
