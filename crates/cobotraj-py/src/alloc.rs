@@ -9,7 +9,9 @@
 //! which the kernel follows where transparent huge pages are `madvise` or `always`, the
 //! same plan faults 54,000 times. jemalloc measured slower, mimalloc as fast with a higher peak
 //! (`benches/results/certify.md`, "Large blocks on huge pages"). Small blocks, all of a short
-//! path's, are the system's as they were.
+//! path's, are the system's as they were. The price, where memory is fragmented: with the
+//! kernel's `defrag` at `madvise` (the usual default) a fault in an advised block may wait for
+//! the kernel to compact a huge page, so a long plan's time can vary more there.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 
