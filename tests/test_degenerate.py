@@ -8,6 +8,7 @@ case calls for, naming the point. Units: mm, rad, s.
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -254,8 +255,8 @@ def _anon_huge_kb() -> int | None:
     """The process's anonymous memory on transparent huge pages (kB), or None where the
     kernel backs them only on advice is not this system (the test below then proves nothing)."""
     try:
-        mode = open("/sys/kernel/mm/transparent_hugepage/enabled").read()
-        rollup = open("/proc/self/smaps_rollup").read()
+        mode = Path("/sys/kernel/mm/transparent_hugepage/enabled").read_text()
+        rollup = Path("/proc/self/smaps_rollup").read_text()
     except OSError:
         return None
     if "[madvise]" not in mode:

@@ -285,8 +285,7 @@ impl<'a> ToolPass<'a> {
             let near = self.near(span);
             let near = near.as_ref();
             if self.carry == Some(span) {
-                self.nodes.truncate(2);
-                self.nodes.copy_within(1..2, 0);
+                self.nodes[0] = self.nodes[1];
                 self.nodes.truncate(1);
                 let start = &mut self.nodes[0];
                 start.tau = 0.0;
