@@ -31,6 +31,28 @@ fn check_finite(what: &str, values: &[f64]) -> Result<()> {
 /// Per joint, the rounding bound of each derivative order's evaluation on a span.
 type Rounding = [[f64; DEGREE + 1]; MAX_DOF];
 
+/// The unit roundoff.
+const U: f64 = f64::EPSILON / 2.0;
+
+/// How far the span's float Taylor polynomial of `S^(r)`, whose critical points are the
+/// candidates, may be from the true one anywhere on a span of length `h`, per order `r` up to
+/// `max_r`:
+/// `E_r = sum_(i >= r) e_i h^(i-r) / (i-r)!`, with `e_i` the rounding bound `err[i]` of the
+/// derivative `d_i` at the span's start plus `4u |d_i|` for the coefficient's own products.
+fn taylor_rounding(err: &[f64; DEGREE + 1], d: &[f64; DEGREE + 1], h: f64, max_r: usize) -> [f64; DEGREE + 1] {
+    let e: [f64; DEGREE + 1] = std::array::from_fn(|i| err[i] + 4.0 * U * d[i].abs());
+    let mut out = [0.0; DEGREE + 1];
+    for (r, o) in out.iter_mut().enumerate().take(max_r + 1) {
+        let (mut sum, mut w) = (0.0, 1.0);
+        for (k, ei) in e[r..].iter().enumerate() {
+            sum += ei * w;
+            w *= h / (k + 1) as f64;
+        }
+        *o = sum;
+    }
+    out
+}
+
 /// The largest ratio and where, of one (kind, joint) on the current span.
 #[derive(Debug, Clone, Copy)]
 struct Best {
@@ -79,7 +101,8 @@ pub(super) fn joint_pass(
         scaled[3][j] = lim.j_max.as_ref().map_or(f64::INFINITY, |jm| jm[j] * s * s * s);
     }
     // Fold row `i` (time `t`) of `vals` (blocks of `m x p` per derivative) into `best`, each
-    // value widened by the bound `err[j][r]` of its rounding.
+    // value widened by `err[j][r]`: its rounding bound, and for the span's candidates also what
+    // the rounding of the polynomial they are the critical points of can hide (below).
     let scan = |best: &mut [[Best; MAX_DOF]; 4], err: &Rounding, vals: &[f64], m: usize, i: usize, t: f64| {
         for (r, best_r) in best.iter_mut().enumerate().take(max_d + 1) {
             let row = &vals[(r * m + i) * p..(r * m + i + 1) * p];
@@ -89,15 +112,16 @@ pub(super) fn joint_pass(
             }
         }
     };
-    // The rounding bounds of each span's evaluation, joint by joint
+    // The rounding bounds of each span's evaluation, joint by joint, of every derivative
     // (`QuinticSpline::evaluation_rounding`); a span's end values come from the evaluation of
     // the next span (right-hand derivatives), so a span takes the larger of its own and its
     // successor's. A coarse bound below 1e-9 of a limit (spline time), the tool enclosures' own
-    // rounding allowance, is kept as it is.
-    let negligible: Rounding = std::array::from_fn(|j| std::array::from_fn(|r| if r <= 3 { 1e-9 * scaled[r][j] } else { 0.0 }));
+    // rounding allowance, is kept as it is; so is any coarse bound of the orders above the
+    // limited ones, which reach a ratio only through `taylor_rounding`, times h^(i - r).
+    let negligible: Rounding = std::array::from_fn(|j| std::array::from_fn(|r| if r <= max_d { 1e-9 * scaled[r][j] } else { f64::INFINITY }));
     let rounding = |span: usize| {
         let mut out = [[0.0; DEGREE + 1]; MAX_DOF];
-        spline.evaluation_rounding(span.min(spline.n_spans() - 1), max_d, &negligible[..p], &mut out[..p]);
+        spline.evaluation_rounding(span.min(spline.n_spans() - 1), DEGREE, &negligible[..p], &mut out[..p]);
         out
     };
     let mut ends = Vec::new();
@@ -154,6 +178,21 @@ pub(super) fn joint_pass(
             for (row, next) in errs[k].iter_mut().zip(next).take(p) {
                 for (e, n) in row.iter_mut().zip(next) {
                     *e = e.max(n);
+                }
+            }
+        }
+        // The candidates are the critical points of the span's float Taylor polynomial of each
+        // level: its maximum there is the true maximum within `E_r` (`taylor_rounding`), and
+        // its value there the true value within `E_r` again, which the evaluation reads within
+        // its rounding. So every value of the span is widened by `err_r + 2 E_r`, and so is a
+        // level's Bernstein bound (of the float polynomial, so within `E_r` of the true one).
+        for (k, span) in (s0..s1).enumerate() {
+            let h = b[span + 1] - b[span];
+            for (j, e) in errs[k].iter_mut().enumerate().take(p) {
+                let d: [f64; DEGREE + 1] = std::array::from_fn(|r| ends[(r * nb + k) * p + j]);
+                let taylor = taylor_rounding(e, &d, h, max_d);
+                for r in 0..=max_d {
+                    e[r] += 2.0 * taylor[r];
                 }
             }
         }
