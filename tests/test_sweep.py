@@ -216,10 +216,14 @@ def test_microsecond_spans_checked_and_certified_exactly_regression():
     scipy's read 1.0121 where exact rational arithmetic on the same knots and control points
     gives 0.99859, and the certificate's own float evaluation gave 0.9985015, below that. The
     checker now evaluates such spans again exactly, and the certificate adds the evaluation's
-    rounding bound to every joint value, so its ratio is at least the exact maximum."""
+    rounding bound to every joint value, so its ratio is at least the exact maximum. Its
+    microsecond spans come from a 1e-4 mm segment, which the default tolerance now absorbs
+    (then the spans last 0.23 s): at 0.0049 mm the segment is above ABSORB_SHARE of it and
+    stays (spans of 28.6 µs, scipy 1.0080 against 0.99860 exactly)."""
     kw = sweep_limits(7, 64212 // BATCH)
     pts = sweep_case(7, 64212)
-    traj = ct.plan_batch([pts], ARM, threads=1, errors="return", **kw)[0]
+    assert 0.0049 * ct.ABSORB_SHARE < 1e-4 == np.sort(np.linalg.norm(np.diff(pts, axis=0), axis=1))[0].round(12)
+    traj = ct.plan_batch([pts], ARM, threads=1, errors="return", tolerance=0.0049, **kw)[0]
     assert isinstance(traj, ct.Trajectory)
     worst = traj.report()["binding"]["joint_jerk"]
     bs = traj.to_scipy()

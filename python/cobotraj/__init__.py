@@ -30,7 +30,7 @@ from .errors import (
     UnreachablePoint,
 )
 
-from ._core import DEFAULT_ORIENTATION_TOLERANCE_RAD, DEFAULT_TOLERANCE_MM, SMOOTH_SHARE
+from ._core import ABSORB_SHARE, DEFAULT_ORIENTATION_TOLERANCE_RAD, DEFAULT_TOLERANCE_MM, SMOOTH_SHARE
 
 __version__ = "0.1.0"
 
@@ -38,6 +38,7 @@ __all__ = [
     "DEFAULT_TOLERANCE_MM",
     "DEFAULT_ORIENTATION_TOLERANCE_RAD",
     "SMOOTH_SHARE",
+    "ABSORB_SHARE",
     "CartesianPlan",
     "Robot",
     "Trajectory",

@@ -18,6 +18,7 @@ MAX_REPAIR_ROUNDS: int
 DEFAULT_TOLERANCE_MM: float
 DEFAULT_ORIENTATION_TOLERANCE_RAD: float
 SMOOTH_SHARE: float
+ABSORB_SHARE: float
 
 def real_array(x: object, name: str) -> npt.NDArray[np.float64]: ...
 
@@ -255,6 +256,8 @@ class TrajectoryCore:
     @property
     def corridor_points(self) -> npt.NDArray[np.float64]: ...
     @property
+    def corridor_slack(self) -> float: ...
+    @property
     def lookahead_speeds(self) -> npt.NDArray[np.float64]: ...
     @property
     def input_to_planned(self) -> list[int]: ...
@@ -324,6 +327,7 @@ def trajectory_from_parts(
     corridor_points: npt.NDArray[np.float64],
     orientation_limits: tuple[float | None, float | None, float | None] | None = None,
     corridor_orientations: npt.NDArray[np.float64] | None = None,
+    corridor_slack: float = 0.0,
 ) -> TrajectoryCore: ...
 def plan_batch(
     paths: list[npt.NDArray[np.float64]],

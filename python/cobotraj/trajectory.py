@@ -88,8 +88,17 @@ class Trajectory:
     @property
     def corridor_points(self) -> np.ndarray:
         """The planned polyline before smoothing, on the input path, (n, 3) mm: what the path
-        tolerance is certified against."""
+        tolerance is certified against. Points of the input closer than ``ABSORB_SHARE`` of the
+        tolerance to the one kept before them are not on it (see ``corridor_slack``)."""
         return self._core.corridor_points
+
+    @property
+    def corridor_slack(self) -> float:
+        """How far (mm) ``corridor_points``' polyline may be from the input polyline, where
+        input points were absorbed into a neighbour (at most ``ABSORB_SHARE`` of the tolerance;
+        0 if none was). The certified deviation and ``report()["max_deviation_mm"]`` include
+        it, so they bound the distance from the input polyline."""
+        return float(self._core.corridor_slack)
 
     @property
     def lookahead_speeds(self) -> np.ndarray:
@@ -258,6 +267,7 @@ class Trajectory:
             c.corridor_points,
             c.orientation_limits,
             c.corridor_orientations,
+            c.corridor_slack,
         )
         return (_restore, parts)
 
@@ -265,8 +275,8 @@ class Trajectory:
         return f"<cobotraj.Trajectory: {self.dof} joints, {len(self.planned_times)} points, {self.duration:.4f} s>"
 
 
-def _restore(robot: Robot, knots, cps, tool_limits, jj, pts, i2p, speeds, scale, rounds, jb, corridor, orientation_limits=(None, None, None), orientations=None) -> Trajectory:
-    core = _core.trajectory_from_parts(robot._core, list(knots), cps, tool_limits, jj, pts, list(i2p), speeds, scale, rounds, jb, corridor, tuple(orientation_limits), orientations)
+def _restore(robot: Robot, knots, cps, tool_limits, jj, pts, i2p, speeds, scale, rounds, jb, corridor, orientation_limits=(None, None, None), orientations=None, corridor_slack=0.0) -> Trajectory:
+    core = _core.trajectory_from_parts(robot._core, list(knots), cps, tool_limits, jj, pts, list(i2p), speeds, scale, rounds, jb, corridor, tuple(orientation_limits), orientations, corridor_slack)
     return Trajectory._wrap(core, robot)
 
 

@@ -231,6 +231,51 @@ impl Polyline {
         Some(Polyline { points: points.to_vec(), lengths, units, input_to_merged: (0..points.len()).collect() })
     }
 
+    /// This polyline with its short segments absorbed: every point closer than `within` (mm)
+    /// to the last point kept is dropped and mapped to it, except the last point, which takes
+    /// the place of a kept point closer than `within` before it (the first point always stays).
+    /// Also returns the slack (mm, below `within`): no point of the new polyline is farther
+    /// than that from this one. Where `U B_1 .. B_m V` became `U V` with every `B` within
+    /// `within` of `U`, a point `U + t (V - U)` is `(1 - t) |U - B_m|` from `B_m + t (V - B_m)`
+    /// on segment `B_m V`; where the last point `E` took the place of `K`, `K_0 + t (E - K_0)`
+    /// is `t |E - K|` from `K_0 + t (K - K_0)` on segment `K_0 K`.
+    pub fn absorbing(self, within: f64) -> (Polyline, f64) {
+        let n = self.n_points();
+        if !self.lengths.iter().any(|&l| l < within) {
+            return (self, 0.0);
+        }
+        let mut kept: Vec<usize> = vec![0];
+        // For every point, the index (into `kept`) of the point it became.
+        let mut to_kept = Vec::with_capacity(n);
+        to_kept.push(0usize);
+        let mut slack = 0.0f64;
+        for (i, p) in self.points.iter().enumerate().skip(1) {
+            let d = distance(p, &self.points[kept[kept.len() - 1]]);
+            if d >= within {
+                kept.push(i);
+            } else if i == n - 1 && kept.len() > 1 {
+                // The path ends where the caller said: the last point replaces the kept one.
+                let k = kept.len() - 1;
+                kept[k] = i;
+                slack = slack.max(d);
+            } else if i < n - 1 {
+                slack = slack.max(d);
+            } else {
+                kept.push(i); // two points only, closer than `within`: nothing to absorb into
+            }
+            to_kept.push(kept.len() - 1);
+        }
+        let points: Vec<Point> = kept.iter().map(|&i| self.points[i]).collect();
+        let (lengths, units): (Vec<f64>, Vec<Point>) = points.windows(2).map(|w| segment(&w[0], &w[1])).unzip();
+        // The last point may have come back to within a merge distance of the kept one before
+        // the one it replaced: then nothing is absorbed.
+        if !lengths.iter().all(|&l| l > DUPLICATE_MM) {
+            return (self, 0.0);
+        }
+        let input_to_merged = self.input_to_merged.iter().map(|&m| to_kept[m]).collect();
+        (Polyline { points, lengths, units, input_to_merged }, slack)
+    }
+
     pub fn n_points(&self) -> usize {
         self.points.len()
     }
@@ -318,6 +363,52 @@ pub fn spiral(n: usize) -> Result<Vec<Point>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The largest distance of the points of `from` (sampled along its segments) from the
+    /// polyline `to`.
+    fn farthest(from: &[Point], to: &[Point]) -> f64 {
+        let mut worst = 0.0f64;
+        for w in from.windows(2) {
+            for k in 0..=100 {
+                let t = k as f64 / 100.0;
+                let x = std::array::from_fn(|a| w[0][a] + t * (w[1][a] - w[0][a]));
+                let d = to.windows(2).map(|s| distance_to_segment(&x, &s[0], &s[1])).fold(f64::INFINITY, f64::min);
+                worst = worst.max(d);
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn short_segments_are_absorbed_within_the_slack() {
+        // 1e-4 mm steps: inside, after a turn, as the last segment, and two in a row.
+        let pts = [
+            [0.0, 0.0, 0.0],
+            [10.0, 0.0, 0.0],
+            [10.0, 1e-4, 0.0],
+            [10.0, 5.0, 0.0],
+            [10.00007, 5.00007, 0.0],
+            [10.00014, 5.0, 0.0],
+            [15.0, 5.0, 0.0],
+            [15.0, 5.0, 1e-4],
+        ];
+        let poly = Polyline::new(&pts).unwrap();
+        let (abs, slack) = poly.clone().absorbing(1e-3);
+        assert_eq!(abs.points, vec![pts[0], pts[1], pts[3], pts[5 + 2]]);
+        assert_eq!(abs.input_to_merged, vec![0, 1, 1, 2, 2, 2, 3, 3]);
+        assert!(slack > 0.0 && slack < 1e-3);
+        // Every point of the absorbed polyline is within the slack of the input's.
+        assert!(farthest(&abs.points, &poly.points) <= slack * (1.0 + 1e-9), "{} > {slack}", farthest(&abs.points, &poly.points));
+        for (k, w) in abs.points.windows(2).enumerate() {
+            assert!((abs.lengths[k] - distance(&w[0], &w[1])).abs() < 1e-12);
+        }
+        // Nothing shorter: the polyline as it was, bit for bit.
+        let (same, none) = poly.clone().absorbing(1e-5);
+        assert_eq!((same.points, same.input_to_merged, none), (poly.points.clone(), poly.input_to_merged.clone(), 0.0));
+        // Two points closer than `within`: both stay.
+        let (two, s2) = Polyline::new(&[pts[0], [1e-4, 0.0, 0.0]]).unwrap().absorbing(1e-3);
+        assert_eq!((two.n_points(), s2), (2, 0.0));
+    }
 
     #[test]
     fn reference_path_has_686_points_and_closes() {

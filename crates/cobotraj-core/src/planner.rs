@@ -85,7 +85,7 @@ fn plan_route(points: &[Point], rotations: Option<&[UnitQuaternion<f64>]>, robot
     // the certificate finds the tool outside it, plan again with shorter pieces there.
     let mut tighten = vec![1.0f64; points.len()];
     for round in 0..=MAX_TOLERANCE_ROUNDS {
-        let on_path = PlannedPath::new(points, opts, &tighten)?;
+        let on_path = PlannedPath::new(points, opts, &tighten, rotations.is_none())?;
         let planned_rot = rotations.map(|r| planned_orientations(r, &on_path.input_to_planned, &on_path.path.lengths));
         // The fit follows the smoothed points if their IK succeeds; the corridor is the path.
         let smoothed = smoothed(&on_path, points, &tighten, opts)?;
@@ -122,12 +122,13 @@ fn plan_route(points: &[Point], rotations: Option<&[UnitQuaternion<f64>]>, robot
         // The corridor is the planned path before smoothing, moved rather than copied (a
         // 10⁶-point path's copy is 24 MB at the fit's peak), and the rest of it dropped now
         // (its lengths, directions and maps: 48 MB more there).
+        let slack = on_path.slack;
         let corridor = on_path.into_points();
         let mut limits = opts.limits(robot);
         if let Some(r) = kept {
             limits = limits.with_orientation(corridor.clone(), r, opts.orientation_tolerance);
         }
-        let limits = limits.with_corridor(corridor, opts.tolerance);
+        let limits = limits.with_corridor(corridor, opts.tolerance, slack);
         let turning = with_turning(&q, robot, &limits.joint, opts)?;
         let (q_timed, joint_timed) = turning.as_ref().map_or((&q[..], &limits.joint), |(q, j)| (&q[..], j));
         let geom = Geometry::with_curvature(&planned.path, curvature, q_timed, &cart, joint_timed, opts.profile, opts.j_max)?;
@@ -200,7 +201,9 @@ fn smoothed(on_path: &PlannedPath, points: &[Point], tighten: &[f64], opts: &Pla
             pinned[on_path.input_to_planned[i]] = true;
         }
     }
-    let z = smooth(&path.points, &pinned, SMOOTH_SHARE * opts.tolerance);
+    // Less the slack, so that an absorbed point too is passed within SMOOTH_SHARE of the
+    // tolerance (it is within the slack of the point it became).
+    let z = smooth(&path.points, &pinned, SMOOTH_SHARE * opts.tolerance - on_path.slack);
     if z == path.points {
         return Ok(None);
     }
@@ -208,7 +211,7 @@ fn smoothed(on_path: &PlannedPath, points: &[Point], tighten: &[f64], opts: &Pla
     if moved.n_points() != n {
         return Ok(None);
     }
-    Ok(Some(PlannedPath { path: moved, input_to_planned: on_path.input_to_planned.clone(), planned_to_input: on_path.planned_to_input.clone() }))
+    Ok(Some(PlannedPath { path: moved, ..on_path.clone() }))
 }
 
 /// Stage 3 on the planned points (row-major `n × p`), with the tool's orientation `aims[k]` at

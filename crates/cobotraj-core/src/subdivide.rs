@@ -12,6 +12,11 @@
 //!                                 tolerance allows
 //!  ──► graded across the input points (neighbouring pieces within 2x)
 //! ```
+//! On a position path, a point closer than `ABSORB_SHARE · tolerance` to the last point kept
+//! is absorbed into it before the pieces are sized ([`Polyline::absorbing`]): a segment that
+//! short would grade its neighbours' pieces down to its own length. The slack this leaves
+//! between the polyline and the input's is taken off the tolerance here and by the smoothing,
+//! and added to the certificate's deviations.
 //! **The path tolerance.** The fit rounds a vertex by about `ROUNDING_PER_MM_RAD · min(turn,
 //! ROUNDING_TURN_CAP_RAD) · h` for pieces of `h` mm next to it (turn in rad), whatever the
 //! speed: slowing down hardly changes where an interpolating spline goes, shorter pieces do.
@@ -28,7 +33,7 @@ use crate::options::PlanOptions;
 use crate::path::{Point, Polyline};
 use crate::profile::ProfileKind;
 use crate::tolerances::{
-    CORNER_K, DUPLICATE_MM, END_PIECE_TURN_K, GRADE_BISECTIONS, GRADE_RATIO, MAX_PIECE_MM, PAIR_PIECES,
+    ABSORB_SHARE, CORNER_K, DUPLICATE_MM, END_PIECE_TURN_K, GRADE_BISECTIONS, GRADE_RATIO, MAX_PIECE_MM, PAIR_PIECES,
     PAIR_PIECE_SHARE, PAPER_STOP_K, PIECE_COUNT_SLACK, REVERSAL_K, REVERSAL_PIECE_MM, ROUNDING_PER_MM_RAD,
     ROUNDING_TURN_CAP_RAD, SLOW_CORNER_PIECE_MM,
 };
@@ -43,13 +48,19 @@ pub struct PlannedPath {
     /// For every planned point, the first input point mapped to it, or for a linear point the
     /// input point before it.
     pub planned_to_input: Vec<usize>,
+    /// How far (mm) the polyline of the input points kept may be from the input polyline: the
+    /// points absorbed into a neighbour ([`ABSORB_SHARE`]); 0 if none was.
+    pub slack: f64,
 }
 
 impl PlannedPath {
     /// Subdivide `points` (see the module docs) for the limits, `l_step` and `tolerance` of
-    /// `opts`, with the tolerance's piece size times `tighten[i]` (≤ 1) next to input point `i`.
-    pub fn new(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result<PlannedPath> {
-        let (path, input_to_planned) = planned_path(points, opts, tighten)?;
+    /// `opts`, with the tolerance's piece size times `tighten[i]` (≤ 1) next to input point `i`;
+    /// with `absorb`, the points within [`ABSORB_SHARE`] of the tolerance of the last point
+    /// kept absorbed into it first ([`Polyline::absorbing`]; not for a pose path, whose points
+    /// each carry an orientation).
+    pub fn new(points: &[Point], opts: &PlanOptions, tighten: &[f64], absorb: bool) -> Result<PlannedPath> {
+        let (path, input_to_planned, slack) = planned_path(points, opts, tighten, absorb)?;
         let mut planned_to_input = vec![0usize; path.n_points()];
         for (inp, &pl) in input_to_planned.iter().enumerate().rev() {
             planned_to_input[pl] = inp;
@@ -59,7 +70,7 @@ impl PlannedPath {
                 planned_to_input[i] = planned_to_input[i - 1];
             }
         }
-        Ok(PlannedPath { path, input_to_planned, planned_to_input })
+        Ok(PlannedPath { path, input_to_planned, planned_to_input, slack })
     }
 
     /// The planned points alone, the rest dropped.
@@ -276,8 +287,14 @@ pub const PIECES_PER_SPEED_CHANGE: f64 = 8.0;
 /// neighbours, shrink to [`REVERSAL_PIECE_MM`] where the path turns back on itself and to
 /// `v_max² / (PIECES_PER_SPEED_CHANGE a_max)` where the speed changes hard; and for every input
 /// point the index of its planned point.
-fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result<(Polyline, Vec<usize>)> {
+fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64], absorb: bool) -> Result<(Polyline, Vec<usize>, f64)> {
     let poly = Polyline::new(points)?;
+    let (poly, slack) = match absorb {
+        true => poly.absorbing(ABSORB_SHARE * opts.tolerance),
+        false => (poly, 0.0),
+    };
+    // The fit's rounding gets what the absorbed points leave of the tolerance.
+    let tolerance = opts.tolerance - slack;
     let (n, m) = (poly.n_points(), poly.n_segments());
     // Per merged point the smallest factor of the input points merged into it.
     let mut factor = vec![1.0f64; n];
@@ -315,7 +332,7 @@ fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result
         let turn = if k.is_finite() { vertex_turn(&poly, i) } else { 0.0 };
         let turn = if factor[i] < 1.0 { turn.max(ROUNDING_TURN_CAP_RAD) } else { turn };
         if turn > 0.0 {
-            h_tol[i] = tolerance_piece(factor[i] * opts.tolerance, turn).max(floor);
+            h_tol[i] = tolerance_piece(factor[i] * tolerance, turn).max(floor);
             // Two turns within two pieces of each other: their roundings add up.
             let pair = |j: usize, l: f64| vertex_turn(&poly, j) >= ROUNDING_TURN_CAP_RAD && l <= PAIR_PIECES * h_tol[i];
             if turn >= ROUNDING_TURN_CAP_RAD && ((i > 0 && pair(i - 1, l_in)) || (i < m && pair(i + 1, l_out))) {
@@ -379,7 +396,7 @@ fn planned_path(points: &[Point], opts: &PlanOptions, tighten: &[f64]) -> Result
     let planned = Polyline::new(&pts)?;
     // Through the planned polyline's own merge map, in case rounding merged a piece.
     let map = poly.input_to_merged.iter().map(|&m| planned.input_to_merged[merged_to_planned[m]]).collect();
-    Ok((planned, map))
+    Ok((planned, map, slack))
 }
 
 #[cfg(test)]

@@ -82,6 +82,15 @@ pub const MIN_SEGMENT_ACCEL_MM_S2: f64 = 1e-9;
 
 // ── Smoothing within the tolerance ──────────────────────────────────────────────────────────
 
+/// Share of the path tolerance within which a point of a position path is absorbed into the
+/// last point kept before it (dimensionless; `subdivide`, `Polyline::absorbing`). A segment of
+/// 1e-4 mm (a closed contour's rounding, a CAD export's repeated point) otherwise grades the
+/// pieces on both sides down to its length over some 40 pieces, and the fit through them took
+/// 3 such steps on a corpus path from no refit to a global time scale of up to 10. The
+/// absorbed polyline is within this share of the input, which the certificate adds to every
+/// deviation it bounds, so that the tolerance still holds from the input polyline.
+pub const ABSORB_SHARE: f64 = 0.02;
+
 /// Share of the path tolerance the smoothing of the planned points may use (dimensionless): a
 /// point moves by at most this times `tolerance`; the rest is the fit's, between the points.
 pub const SMOOTH_SHARE: f64 = 0.5;

@@ -41,7 +41,9 @@ pub struct Report {
     /// Largest ratio of every limit (index = `LimitKind as usize`) and where it is.
     pub max_ratio: [f64; N_LIMIT_KINDS],
     pub worst: [Option<Peak>; N_LIMIT_KINDS],
-    /// Largest distance of the tool from the input polyline, mm.
+    /// Largest distance of the tool from the input polyline, mm: sampled from the corridor's
+    /// polyline, plus its slack where points were absorbed (then a bound, at most the slack
+    /// above the sampled distance from the input's).
     pub max_deviation_mm: f64,
     /// Refits after the first fit, and the global time scale (1 = none).
     pub repair_rounds: usize,
@@ -204,6 +206,7 @@ impl Trajectory {
         let bp = self.parts.spline.breakpoints();
         // The deviation from the path: the corridor's polyline (the planned points before smoothing).
         let pts = self.parts.limits.corridor.as_ref().map_or(&self.parts.path.points, |c| &c.points);
+        let slack = self.parts.limits.corridor.as_ref().map_or(0.0, |c| c.slack);
         // In chunks, so that memory stays small at any rate.
         for chunk in times.chunks(8192) {
             let (pos, vel, acc) = self.tool_states(chunk)?;
@@ -233,7 +236,7 @@ impl Trajectory {
             peak_tool_acceleration: peak_a,
             max_ratio: cert.max_ratio,
             worst: cert.worst,
-            max_deviation_mm: dev,
+            max_deviation_mm: dev + slack,
             repair_rounds: self.parts.rounds.len().saturating_sub(1),
             time_scale: self.parts.time_scale,
             joint_bound_segments: self.parts.joint_bound_segments,

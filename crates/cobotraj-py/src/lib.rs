@@ -14,7 +14,7 @@ mod robot;
 mod spline;
 mod validate;
 
-use cobotraj_core::tolerances::{DEFAULT_ORIENTATION_TOLERANCE_RAD, DEFAULT_TOLERANCE_MM, MAX_REPAIR_ROUNDS, MAX_REPORT_SAMPLES, SMOOTH_SHARE};
+use cobotraj_core::tolerances::{ABSORB_SHARE, DEFAULT_ORIENTATION_TOLERANCE_RAD, DEFAULT_TOLERANCE_MM, MAX_REPAIR_ROUNDS, MAX_REPORT_SAMPLES, SMOOTH_SHARE};
 use pyo3::prelude::*;
 
 #[cfg(target_os = "linux")]
@@ -30,6 +30,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DEFAULT_TOLERANCE_MM", DEFAULT_TOLERANCE_MM)?;
     m.add("DEFAULT_ORIENTATION_TOLERANCE_RAD", DEFAULT_ORIENTATION_TOLERANCE_RAD)?;
     m.add("SMOOTH_SHARE", SMOOTH_SHARE)?;
+    m.add("ABSORB_SHARE", ABSORB_SHARE)?;
     m.add_function(wrap_pyfunction!(convert::real_array, m)?)?;
     m.add_function(wrap_pyfunction!(cartesian::lookahead, m)?)?;
     m.add_function(wrap_pyfunction!(cartesian::cartesian_plan, m)?)?;

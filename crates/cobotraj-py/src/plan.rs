@@ -134,6 +134,12 @@ impl TrajectoryCore {
         let l = self.inner.limits();
         (l.tool_v_max, l.tool_a_max, l.tool_j_max, l.corridor.as_ref().map(|c| c.tolerance))
     }
+    /// How far (mm) the corridor's polyline may be from the input polyline (points absorbed
+    /// into a neighbour); the certificate adds it to every deviation. 0 if none was.
+    #[getter]
+    fn corridor_slack(&self) -> f64 {
+        self.inner.limits().corridor.as_ref().map_or(0.0, |c| c.slack)
+    }
     /// Tool angular speed and acceleration limits and the orientation tolerance it was
     /// certified against (rad/s, rad/s², rad).
     #[getter]
@@ -246,7 +252,7 @@ pub fn quaternions_from_matrices_py<'py>(py: Python<'py>, rotations: PyReadonlyA
 /// Rebuild a trajectory from its pickled parts. The parts are checked now; the certificate is
 /// not in the pickle (a tampered one cannot carry a false one) but computed again on first use.
 #[pyfunction]
-#[pyo3(signature = (robot, knots, control_points, tool_limits, joint_j_max, planned_points, input_to_planned, lookahead_speeds, time_scale, rounds, joint_bound_segments, corridor_points, orientation_limits = None, corridor_orientations = None))]
+#[pyo3(signature = (robot, knots, control_points, tool_limits, joint_j_max, planned_points, input_to_planned, lookahead_speeds, time_scale, rounds, joint_bound_segments, corridor_points, orientation_limits = None, corridor_orientations = None, corridor_slack = 0.0))]
 #[allow(clippy::too_many_arguments)]
 pub fn trajectory_from_parts(
     py: Python<'_>,
@@ -264,6 +270,7 @@ pub fn trajectory_from_parts(
     corridor_points: PyReadonlyArray2<'_, f64>,
     orientation_limits: Option<(Option<f64>, Option<f64>, Option<f64>)>,
     corridor_orientations: Option<PyReadonlyArray2<'_, f64>>,
+    corridor_slack: f64,
 ) -> Result<TrajectoryCore> {
     let (cps, cols) = convert::flat(&control_points);
     let pts = convert::points(&planned_points)?;
@@ -281,7 +288,7 @@ pub fn trajectory_from_parts(
             if corridor.len() != path.n_points() {
                 return Err(PlanError::invalid("inconsistent trajectory parts: corridor and planned points differ in count"));
             }
-            limits = limits.with_corridor(corridor.clone(), tol);
+            limits = limits.with_corridor(corridor.clone(), tol, corridor_slack);
         }
         let orientation_limits = orientation_limits.unwrap_or((None, None, None));
         limits = limits.with_angular(orientation_limits.0, orientation_limits.1);

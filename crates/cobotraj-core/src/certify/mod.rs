@@ -182,11 +182,14 @@ pub struct OrientationCorridor {
 /// (mm), whose segment `k` is followed by the spline's span `k`. A sample of span `k` is
 /// measured against segments `k - 1 ..= k + 1` only: the distance to a subset of the segments
 /// is never below the distance to the whole polyline, so the certified deviation bounds the
-/// true one from above.
+/// true one from above. `slack` (mm) is added to every distance: the input polyline may be
+/// that far from this one (its absorbed points, `Polyline::absorbing`), so the sum bounds the
+/// distance from the input's.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Corridor {
     pub points: Vec<Point>,
     pub tolerance: f64,
+    pub slack: f64,
 }
 
 impl Corridor {
@@ -194,7 +197,7 @@ impl Corridor {
     /// span `span`.
     #[inline]
     pub fn deviation(&self, span: usize, x: &Point) -> f64 {
-        deviation_near(&self.points, span, x)
+        deviation_near(&self.points, span, x) + self.slack
     }
 }
 
@@ -226,9 +229,10 @@ impl Limits {
         Limits { orientation: Some(Arc::new(OrientationCorridor { points, rotations, tolerance })), ..self }
     }
 
-    /// These limits with the tool held within `tolerance` (mm) of the polyline `points`.
-    pub fn with_corridor(self, points: Vec<Point>, tolerance: f64) -> Limits {
-        Limits { corridor: Some(Arc::new(Corridor { points, tolerance })), ..self }
+    /// These limits with the tool held within `tolerance` (mm) of a polyline at most `slack`
+    /// (mm) from the polyline `points`.
+    pub fn with_corridor(self, points: Vec<Point>, tolerance: f64, slack: f64) -> Limits {
+        Limits { corridor: Some(Arc::new(Corridor { points, tolerance, slack })), ..self }
     }
 }
 
@@ -348,6 +352,9 @@ pub fn check_certifiable(spline: &QuinticSpline, time_scale: f64, robot: &Robot,
     if let Some(c) = &limits.corridor {
         if !(c.tolerance.is_finite() && c.tolerance > 0.0) {
             return Err(PlanError::invalid(format!("the path tolerance must be a finite number > 0 (mm), got {}", c.tolerance)));
+        }
+        if !(c.slack >= 0.0 && c.slack < c.tolerance) {
+            return Err(PlanError::invalid(format!("the corridor's slack must be >= 0 and below the tolerance {} mm, got {}", c.tolerance, c.slack)));
         }
         if c.points.len() != spline.n_spans() + 1 {
             return Err(PlanError::invalid(format!(

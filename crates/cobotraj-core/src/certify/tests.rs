@@ -75,7 +75,7 @@ fn with_corridor(limits: Limits, spline: &QuinticSpline) -> Limits {
     // The orientations at the breakpoints, turned by 0.01 rad about x.
     let tilt = nalgebra::UnitQuaternion::from_euler_angles(0.01, 0.0, 0.0);
     let rots = q.chunks_exact(spline.columns()).map(|qk| tilt * arm().fk_orientation(qk).unwrap()).collect();
-    limits.with_corridor(pts.clone(), 1.0).with_orientation(pts, rots, 0.1)
+    limits.with_corridor(pts.clone(), 1.0, 0.0).with_orientation(pts, rots, 0.1)
 }
 
 fn random_spline(rng: &mut Rng, n: usize) -> QuinticSpline {
@@ -549,7 +549,7 @@ fn certify_in_parts_matches_serial() {
     let far = Limits { tool_v_max: 1e6, tool_a_max: 1e6, tool_j_max: Some(1e6), tool_w_max: Some(1e6), tool_alpha_max: Some(1e6), ..unit_limits(4) };
     let near = with_corridor(far.clone(), &spline);
     let (corridor, orient) = (near.corridor.unwrap(), near.orientation.unwrap());
-    let limits = far.with_corridor(corridor.points.clone(), 1e6).with_orientation(orient.points.clone(), orient.rotations.clone(), 1e6);
+    let limits = far.with_corridor(corridor.points.clone(), 1e6, 0.0).with_orientation(orient.points.clone(), orient.rotations.clone(), 1e6);
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| certify(&spline, 1.0, &arm(), &limits).unwrap())
@@ -722,7 +722,7 @@ fn angular_enclosures_are_never_below_a_dense_sampling() {
             .collect();
         let limits = Limits::new(&robot, None, 1e4, 1e5, None)
             .with_angular(Some(1.0), Some(1.0))
-            .with_corridor(pts.clone(), 1.0)
+            .with_corridor(pts.clone(), 1.0, 0.0)
             .with_orientation(pts.clone(), rots.clone(), 0.05);
         let c = certify(&spline, s, &robot, &limits).unwrap();
         let (t0, t1) = (spline.t_start(), spline.t_end());

@@ -214,8 +214,11 @@ pub(super) struct ToolPass<'a> {
     /// 330 bytes).
     carry: Option<usize>,
     /// The largest ratio of each quantity offered so far in the current block of
-    /// [`FLOOR_BLOCK_SPANS`] spans (the floor of [`ToolPass::span`]).
+    /// [`FLOOR_BLOCK_SPANS`] spans (the floor of [`ToolPass::span`]), the deviation's without
+    /// `dev_slack`.
     block_worst: [f64; NQ],
+    /// The corridor's slack as a ratio: added to every deviation bound as it is offered.
+    dev_slack: f64,
 }
 
 impl<'a> ToolPass<'a> {
@@ -249,6 +252,7 @@ impl<'a> ToolPass<'a> {
             active,
             angular: active[W] || active[ALPHA] || active[ORIENT],
             inv: std::array::from_fn(|q| 1.0 / (s.powi(KINDS[q].1 as i32) * limit[q])),
+            dev_slack: limits.corridor.as_ref().map_or(0.0, |c| c.slack / c.tolerance),
             order: 4,
             orient: None,
             reach: robot.reach_bound(),
@@ -337,7 +341,8 @@ impl<'a> ToolPass<'a> {
         if span % FLOOR_BLOCK_SPANS == 0 {
             self.block_worst = [f64::NEG_INFINITY; NQ];
         }
-        let floor: [f64; NQ] = std::array::from_fn(|q| self.block_worst[q].min(1.0) - ENCLOSURE_ROUNDING);
+        let over = |q: usize| if q == DEV { 1.0 - self.dev_slack } else { 1.0 };
+        let floor: [f64; NQ] = std::array::from_fn(|q| self.block_worst[q].min(over(q)) - ENCLOSURE_ROUNDING);
         let mut best = [Best { ratio: f64::NEG_INFINITY, tau: 0.0 }; NQ];
         let mut jets = 2;
         // polys[j][r]: the ascending coefficients of S_j^(r), r = 0..=4, for the jets inside
@@ -383,7 +388,7 @@ impl<'a> ToolPass<'a> {
                 joint: None,
                 span,
                 time: self.s * (t0 + bq.tau),
-                ratio,
+                ratio: if q == DEV { ratio + self.dev_slack } else { ratio },
             });
         }
         Ok(())
