@@ -57,6 +57,23 @@ def test_a_line_reaches_the_acceleration_limit_and_beats_the_paper_profile():
     assert 3.05 < jl.duration < 3.05 * 1.06 < paper.duration, (jl.duration, paper.duration)
 
 
+def test_a_low_jerk_limit_takes_gentler_ramps():
+    """j_max 500 mm/s³ against a_max 1000 mm/s² on a 60 mm line: the jerk alone limits it
+    (rest to rest in 4 (L / 2 j)^(1/3) = 1.566 s, peak acceleration 196 mm/s²). With ramps at
+    0.97 a_max the filter was 4.6 s wide and the plan took 3.02 s; the timing now halves the
+    ramps while that is faster (1.90 s). The paper's profile needs a global stretch of 3.2
+    (3.48 s)."""
+    line = np.array([[300.0, -30.0, 0.0], [300.0, 30.0, 0.0]])
+    jl = ct.plan(line, ARM, 200.0, 1000.0, j_max=500.0, profile="jerk_limited")
+    paper = ct.plan(line, ARM, 200.0, 1000.0, j_max=500.0)
+    optimum = 4.0 * (60.0 / (2 * 500.0)) ** (1 / 3)
+    assert jl.duration <= 1.25 * optimum and jl.duration < 0.6 * paper.duration, (jl.duration, paper.duration)
+    assert len(jl.repair_rounds) == 1 and jl.time_scale <= 1.0
+    assert 0.99 <= jl.report()["limit_ratios"]["tool_jerk"] <= 1.0
+    r = independent_check(jl, ARM, 200.0, 1000.0)
+    assert r["qd"] <= 1 + 1e-9 and r["qdd"] <= 1 + 1e-9 and r["v"] <= 1 + 1e-3 and r["a"] <= 1 + 1e-3, r
+
+
 def test_jerk_limited_needs_j_max_and_a_known_profile():
     with pytest.raises(ct.InvalidInput, match="j_max"):
         ct.plan(LINE, ARM, 200.0, 100.0, profile="jerk_limited")

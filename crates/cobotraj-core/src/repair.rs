@@ -91,7 +91,7 @@ pub fn fit_with_local_repair(
         let improved = best.as_ref().is_none_or(|b| finally < b.0);
         let again = improved && verdict == Check::Repair && !to_repair.is_empty() && rounds.len() <= max_rounds;
         if again {
-            stretch_around(&mut stretch, &timing.times, geom.tau.unwrap_or(0.0), &to_repair);
+            stretch_around(&mut stretch, &timing.times, timing.tau, &to_repair);
         }
         if improved {
             best = Some((finally, spline, cert, timing));
@@ -177,7 +177,7 @@ fn stretched(timing: &Timing, stretch: &[f64]) -> Timing {
     for (k, w) in timing.times.windows(2).enumerate() {
         times.push(times[k] + (w[1] - w[0]) * stretch[k]);
     }
-    Timing { times, speeds: timing.speeds.clone(), joint_bound_segments: timing.joint_bound_segments }
+    Timing { times, speeds: timing.speeds.clone(), joint_bound_segments: timing.joint_bound_segments, tau: timing.tau }
 }
 
 /// One round of the local repair (module docs): the stretch factors times this round's, each
@@ -250,7 +250,7 @@ mod tests {
 
     #[test]
     fn the_stretch_changes_only_durations() {
-        let t = Timing { times: vec![0.0, 1.0, 3.0, 6.0], speeds: vec![0.0, 2.0, 1.0, 0.0], joint_bound_segments: 1 };
+        let t = Timing { times: vec![0.0, 1.0, 3.0, 6.0], speeds: vec![0.0, 2.0, 1.0, 0.0], joint_bound_segments: 1, tau: 0.0 };
         let s = stretched(&t, &[1.0, 1.5, 2.0]);
         assert_eq!(s.times, vec![0.0, 1.0, 4.0, 10.0]);
         assert_eq!((s.speeds, s.joint_bound_segments), (t.speeds, 1));

@@ -61,7 +61,7 @@ use crate::tolerances::{
     CURVATURE_SHARE,
     DQ_DS_FLOOR_RAD_MM, JERK_ACCEL_SHARE, JERK_CORNER_SPANS, JERK_SHARE, MIN_SEGMENT_ACCEL_MM_S2, PAPER_CORNER_K,
     PAPER_CORNER_SHARE, PAPER_STOP_K, PARALLEL_MIN_SPANS, REVERSAL_K, RINGING_K,
-    RINGING_SPANS, ROUNDING_REL,
+    RAMP_HALVINGS, RINGING_SPANS, ROUNDING_REL,
     STRAIGHT_KAPPA_PER_MM,
 };
 use rayon::prelude::*;
@@ -110,6 +110,9 @@ pub struct Timing {
     pub speeds: Vec<f64>,
     /// Segments where a joint's time beat the Cartesian time in Eq. 15.
     pub joint_bound_segments: usize,
+    /// `jerk_limited`: the width (s) of the moving-average filter the times were made with
+    /// (0 for the paper's profile).
+    pub tau: f64,
 }
 
 /// Rule 1's input: per segment of a path, the largest curvature (1/mm) and `|S'''|` (1/mm²)
@@ -398,20 +401,20 @@ impl Geometry {
         })
     }
 
-    /// The ramp acceleration on segment `i` (mm/s²): `tool_accel`, with `jerk_limited`
+    /// The ramp acceleration on segment `i` (mm/s²): `accel`, with `jerk_limited`
     /// [`CORNER_ACCEL_SHARE`] of it next to a sharp corner.
-    fn ramp_accel(&self, i: usize) -> f64 {
+    fn ramp_accel(&self, i: usize, accel: f64) -> f64 {
         match self.tau.is_some() && (self.corner[i] || self.corner[i + 1]) {
-            true => CORNER_ACCEL_SHARE * self.tool_accel,
-            false => self.tool_accel,
+            true => CORNER_ACCEL_SHARE * accel,
+            false => accel,
         }
     }
 
     /// Rule 5: the largest `x` (v² at the larger end of segment i) with `x - y <= 2 l A_i(x)`,
     /// given `y` (v² at the other end) and the length `l` (mm) the ramp has (the segment's,
     /// less any holds).
-    fn step(&self, cart: &CartesianLimits, mu: f64, y: f64, i: usize, l: f64) -> f64 {
-        let mut x = y + 2.0 * l * self.ramp_accel(i);
+    fn step(&self, cart: &CartesianLimits, mu: f64, y: f64, i: usize, l: f64, accel: f64) -> f64 {
+        let mut x = y + 2.0 * l * self.ramp_accel(i, accel);
         let kap = self.kappa[i];
         if kap > 0.0 {
             // (x - y)² <= 4 l² (a² - kappa² x²), the root of the quadratic in x.
@@ -432,14 +435,34 @@ impl Geometry {
     /// filter's window, segments a joint slowed down (Eq. 15) lower the caps at their ends to
     /// their mean speed (twice at most: the filter needs a speed profile that agrees with the
     /// times), and the times are the filtered law's.
+    ///
+    /// `jerk_limited` also chooses its ramp acceleration `A`: the filter adds its width
+    /// `tau = 2 A / (JERK_SHARE j_max)` to every stop, so where the jerk limit is low against
+    /// the acceleration limit (a `tau` of seconds) gentler ramps with a narrower filter are
+    /// faster. `A` is halved while the filtered law's duration falls, at most
+    /// [`RAMP_HALVINGS`] times.
     pub fn timing(&self, cart: &CartesianLimits) -> Result<Timing> {
-        let joint = &self.joint;
         let Some(tau) = self.tau else {
-            let law = self.segments(cart, joint, &self.cap2);
-            return Ok(Timing { times: cumulative(&law.dt)?, speeds: law.v, joint_bound_segments: law.joint_bound });
+            let law = self.segments(cart, &self.joint, &self.cap2, self.tool_accel, None);
+            return Ok(Timing { times: cumulative(&law.dt)?, speeds: law.v, joint_bound_segments: law.joint_bound, tau: 0.0 });
         };
+        let mut best = self.filtered(cart, self.tool_accel, tau)?;
+        for k in 1..=RAMP_HALVINGS {
+            let f = 0.5f64.powi(k as i32);
+            let next = self.filtered(cart, f * self.tool_accel, f * tau)?;
+            if next.times[self.n - 1] >= best.times[self.n - 1] {
+                break;
+            }
+            best = next;
+        }
+        Ok(best)
+    }
+
+    /// `jerk_limited`'s times with ramps of `accel` (mm/s²) and the filter's width `tau` (s).
+    fn filtered(&self, cart: &CartesianLimits, accel: f64, tau: f64) -> Result<Timing> {
+        let joint = &self.joint;
         let mut cap2 = crate::jerk_filter::dilate_caps(&self.cap2, &self.s, tau);
-        let mut law = self.segments(cart, joint, &cap2);
+        let mut law = self.segments(cart, joint, &cap2, accel, Some(tau));
         for _ in 0..2 {
             let mut lowered = false;
             for i in 0..self.n - 1 {
@@ -456,19 +479,20 @@ impl Geometry {
             if !lowered {
                 break;
             }
-            law = self.segments(cart, joint, &cap2);
+            law = self.segments(cart, joint, &cap2, accel, Some(tau));
         }
         let hold = &law.hold;
         let segments: Vec<Segment> = (0..self.n - 1)
             .map(|i| Segment { length: self.lengths[i], dt: law.dt[i], accel: law.accel[i], v_cap: law.v_cap[i], hold: [hold[i], hold[i + 1]] })
             .collect();
         let times = crate::jerk_filter::filtered_times(&segments, &law.v, tau)?;
-        Ok(Timing { times, speeds: law.v, joint_bound_segments: law.joint_bound })
+        Ok(Timing { times, speeds: law.v, joint_bound_segments: law.joint_bound, tau })
     }
 
-    /// Rules 4-7 for the caps `cap2`: the passes' speeds and every segment's duration and ramp
+    /// Rules 4-7 for the caps `cap2`, ramps of `ramp` (mm/s²) and with `jerk_limited` the
+    /// filter's width `tau` (s): the passes' speeds and every segment's duration and ramp
     /// acceleration.
-    fn segments(&self, cart: &CartesianLimits, joint: &JointLimits, cap2: &[f64]) -> SegmentLaw {
+    fn segments(&self, cart: &CartesianLimits, joint: &JointLimits, cap2: &[f64], ramp: f64, tau: Option<f64>) -> SegmentLaw {
         let (n, p) = (self.n, self.p);
         let mu = self.mu;
         // jerk_limited: a sharp corner's speed is a minimum the filter's average would exceed
@@ -479,10 +503,10 @@ impl Geometry {
         // average then exceeding it by `A (tau/2 - h)² / tau` (`hold`, in mm; the ramps next
         // to it have that much less room).
         let mut corner_cap2 = Vec::new();
-        let hold: Vec<f64> = match self.tau {
+        let hold: Vec<f64> = match tau {
             Some(tau) => {
                 corner_cap2 = cap2.to_vec();
-                let a = self.tool_accel;
+                let a = ramp;
                 (0..n)
                     .map(|i| {
                         if !self.corner[i] {
@@ -506,7 +530,7 @@ impl Geometry {
         let mut v2 = cap2.to_vec();
         v2[0] = 0.0;
         v2[n - 1] = 0.0;
-        passes_v2(&mut v2, |y, i| self.step(cart, mu, y, i, room(i)));
+        passes_v2(&mut v2, |y, i| self.step(cart, mu, y, i, room(i), ramp));
         let v: Vec<f64> = v2.iter().map(|x| x.max(0.0).sqrt()).collect();
         // Cartesian segment times (rules 4 and 6).
         let mut dt = Vec::with_capacity(n - 1);
@@ -515,7 +539,7 @@ impl Geometry {
         for i in 0..n - 1 {
             let l = self.lengths[i];
             let hi = v2[i].max(v2[i + 1]);
-            let mut a = self.ramp_accel(i);
+            let mut a = self.ramp_accel(i, ramp);
             let budget = (cart.a_max * mu).powi(2) - (self.kappa[i] * hi).powi(2);
             a = a.min(budget.max(0.0).sqrt());
             for j in 0..p {
@@ -616,6 +640,26 @@ mod tests {
         assert!(t.speeds.iter().all(|&v| v <= 200.0 + 1e-9));
         assert_eq!(t.speeds[0], 0.0);
         assert_eq!(*t.speeds.last().unwrap(), 0.0);
+    }
+
+    /// `jerk_limited` with a jerk limit low against the acceleration's (`j_max = a_max` per
+    /// second: a filter 2.3 s wide at `A = 0.97 a_max`): the timing halves `A` while the
+    /// duration falls, and comes out faster than with the full `A`; at `j_max = 20 a_max` it
+    /// keeps the full `A`.
+    #[test]
+    fn jerk_limited_chooses_gentler_ramps_under_a_low_jerk_limit() {
+        let (poly, q, robot, cart) = reference();
+        for (j, halved) in [(100.0, true), (2000.0, false)] {
+            let g = Geometry::new(&poly, &q, &cart, robot.limits(), ProfileKind::JerkLimited, Some(j)).unwrap();
+            let chosen = g.timing(&cart).unwrap();
+            let full = g.filtered(&cart, g.tool_accel, g.tau.unwrap()).unwrap();
+            let (t_chosen, t_full) = (chosen.times[g.n - 1], full.times[g.n - 1]);
+            if halved {
+                assert!(chosen.tau < g.tau.unwrap() && t_chosen < t_full, "j_max {j}: {t_chosen} s against {t_full} s");
+            } else {
+                assert!(chosen.tau == g.tau.unwrap() && t_chosen == t_full, "j_max {j}: tau {}", chosen.tau);
+            }
+        }
     }
 
     #[test]

@@ -183,6 +183,11 @@ pub const CURVATURE_SHARE: f64 = 0.999;
 /// Share of `a_m` the tangential + normal budget of the timing's rule 4 allows (dimensionless).
 pub const ACCEL_SHARE: f64 = 0.995;
 
+/// `jerk_limited`: how many times the timing may halve its ramp acceleration (a count; 1/16 of
+/// `JERK_ACCEL_SHARE a_max` at most) while the filtered law's duration falls
+/// (`Geometry::timing`).
+pub const RAMP_HALVINGS: usize = 4;
+
 /// `jerk_limited`: the share of the tool's and the joints' acceleration limits the
 /// trapezoidal ramps run at (their peak, which is also their average), and that tangential and
 /// normal parts split. The quintic through the filtered law overshoots it by up to ~2 % where
