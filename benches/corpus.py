@@ -18,10 +18,12 @@ Categories (all deterministic; z = 0, pen down, like the reference path):
   an arc at 97 %, a radial line to 98 %, corners near the inner (joint-range) boundary.
 - short: strokes of 2-5 points.
 - line: a 233 mm straight line (two points, and sampled every 1.6 mm).
+- rounding: a star, a rounded rectangle and a slot with the short steps exports leave
+  (1e-4 and 3e-3 mm), which the planner absorbs within the tolerance.
 
 Each path is checked with ``robot.ik``; one that fails is shrunk about the workspace centre
 (x, y) = (330, 0) mm, or dropped, with a note on stderr. Consecutive points closer than
-``MIN_STEP_MM`` are merged. Optional packages and cobotraj are imported inside the functions,
+``MIN_STEP_MM`` are merged, except in "rounding". Optional packages and cobotraj are imported inside the functions,
 so importing this module costs numpy only.
 """
 
@@ -364,6 +366,29 @@ def _line():
     return [("233mm_2pt", _lift([a, b])), ("233mm_sampled", _lift(sampled([a, b])))]
 
 
+def _steps(p: np.ndarray, every: int, length: float) -> np.ndarray:
+    """`p` with a point `length` mm along the next segment inserted after every `every`-th
+    interior point."""
+    out = [p[0]]
+    for i in range(1, len(p)):
+        out.append(p[i])
+        if i % every == 0 and i < len(p) - 1:
+            d = p[i + 1] - p[i]
+            out.append(p[i] + length * d / np.linalg.norm(d))
+    return np.array(out)
+
+
+def _rounding():
+    """Paths as exports leave them, not deduplicated: a repeated point 1e-4 mm along the next
+    segment at every vertex of a five-point star and at every 7th point of a rounded rectangle
+    (CAD exports repeat tangent points), and 3e-3 mm steps at every 10th point of a slot
+    (coordinates rounded to 0.01 mm of a 0.3x scaled drawing)."""
+    cam, star = dict(_cam()), dict(_star())
+    return [("star5_vertices_1e-4", _steps(star["star5_vertices"], 1, 1e-4)),
+            ("rounded_rect_r12_1e-4", _steps(cam["rounded_rect_r12"], 7, 1e-4)),
+            ("slot_30deg_3e-3", _steps(cam["slot_30deg"], 10, 3e-3))]
+
+
 # ---------------------------------------------------------------------------- the corpus
 def _reachable(robot, name: str, p: np.ndarray) -> np.ndarray | None:
     """`p`, or `p` shrunk about the centre (x 0.9 at a time, at most 5 times) until the IK
@@ -393,14 +418,15 @@ def corpus(quick: bool = False) -> list[tuple[str, str, np.ndarray]]:
     robot = ct.Robot.paper_arm()
     makers = (("reference", _reference), ("text", _text), ("drawing", _drawing), ("sketch", _sketch),
               ("cam", _cam), ("star", _star), ("spiral", _spiral), ("reach", lambda: _reach(robot)),
-              ("short", _short), ("line", _line))
+              ("short", _short), ("line", _line), ("rounding", _rounding))
     out = []
     for category, make in makers:
         items = make()
         if quick:
             items = items[:QUICK_PER_CATEGORY.get(category, 1)]
         for name, p in items:
-            p = _reachable(robot, f"{category}/{name}", dedupe(np.ascontiguousarray(p, dtype=np.float64)))
+            p = np.ascontiguousarray(p, dtype=np.float64)
+            p = _reachable(robot, f"{category}/{name}", p if category == "rounding" else dedupe(p))
             if p is not None and len(p) >= 2:
                 out.append((category, name, p))
     return out

@@ -20,7 +20,7 @@ import corpus  # noqa: E402
 
 ARM = ct.Robot.paper_arm()
 QUICK = corpus.corpus(quick=True)
-CATEGORIES = ("reference", "text", "drawing", "sketch", "cam", "star", "spiral", "reach", "short", "line")
+CATEGORIES = ("reference", "text", "drawing", "sketch", "cam", "star", "spiral", "reach", "short", "line", "rounding")
 
 
 def _importable(module: str) -> bool:
@@ -50,7 +50,8 @@ def test_every_category_has_a_quick_path(category):
 def test_quick_path_is_clean_and_reachable(category, name, points):
     assert points.dtype == np.float64 and points.ndim == 2 and points.shape[1] == 3 and len(points) >= 2
     assert np.isfinite(points).all()
-    assert np.linalg.norm(np.diff(points, axis=0), axis=1).min() >= corpus.MIN_STEP_MM
+    # "rounding" keeps its short steps on purpose (they are what it measures).
+    assert np.linalg.norm(np.diff(points, axis=0), axis=1).min() >= (1e-5 if category == "rounding" else corpus.MIN_STEP_MM)
     q = ARM.ik(points)  # raises if any point is out of reach or outside the joint ranges
     lo, hi = ARM.joint_ranges.T
     assert ((q >= lo) & (q <= hi)).all()
