@@ -175,6 +175,22 @@ fn piece_integral(p: &Piece, x0: f64, x1: f64, target: f64) -> f64 {
 /// to `1 + t`, s): the step converges quadratically, so the time is then far closer than this.
 const NEWTON_TOL_S: f64 = 1e-12;
 
+/// When [`filtered_times`] of the same law ends (s): the unfiltered law with its dwells, plus
+/// `tau`; without the filter's root finding.
+pub fn filtered_end(segments: &[Segment], v: &[f64], tau: f64) -> f64 {
+    let mut u = 0.0;
+    for (i, seg) in segments.iter().enumerate() {
+        if i > 0 && v[i] == 0.0 {
+            u += tau;
+        }
+        let (h0, h1) = (seg.hold[0].min(seg.length / 3.0), seg.hold[1].min(seg.length / 3.0));
+        let (t0, t1) = (if h0 > 0.0 { h0 / v[i] } else { 0.0 }, if h1 > 0.0 { h1 / v[i + 1] } else { 0.0 });
+        let l = seg.length - h0 - h1;
+        u += t0 + (seg.dt - t0 - t1).max(segment_time(l, v[i], v[i + 1], seg.v_cap.max(v[i]).max(v[i + 1]), seg.accel)) + t1;
+    }
+    u + tau
+}
+
 /// The filtered times (s, from 0) of the points of a path with `segments` and speeds `v` at the
 /// points (mm/s; 0 at both ends), for the box width `tau` (s). Interior points with `v = 0`
 /// get a dwell of `tau`. The last time is the unfiltered law's end plus `tau`.

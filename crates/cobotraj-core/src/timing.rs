@@ -446,20 +446,45 @@ impl Geometry {
             let law = self.segments(cart, &self.joint, &self.cap2, self.tool_accel, None);
             return Ok(Timing { times: cumulative(&law.dt)?, speeds: law.v, joint_bound_segments: law.joint_bound, tau: 0.0 });
         };
-        let mut best = self.filtered(cart, self.tool_accel, tau)?;
+        // The filtered law lasts the law plus `tau` per stop (the end and each dwell,
+        // [`crate::jerk_filter::filtered_times`]): candidates are compared by that, and only
+        // the chosen one is filtered.
+        let mut best = (self.law(cart, self.tool_accel, tau), tau);
+        let mut best_end = self.filtered_end(&best.0, tau);
         for k in 1..=RAMP_HALVINGS {
             let f = 0.5f64.powi(k as i32);
-            let next = self.filtered(cart, f * self.tool_accel, f * tau)?;
-            if next.times[self.n - 1] >= best.times[self.n - 1] {
+            let next = self.law(cart, f * self.tool_accel, f * tau);
+            let end = self.filtered_end(&next, f * tau);
+            if end >= best_end {
                 break;
             }
-            best = next;
+            (best, best_end) = ((next, f * tau), end);
         }
-        Ok(best)
+        self.filter(best.0, best.1)
+    }
+
+    /// When the filtered `law` of width `tau` ends (s).
+    fn filtered_end(&self, law: &SegmentLaw, tau: f64) -> f64 {
+        crate::jerk_filter::filtered_end(&self.filter_segments(law), &law.v, tau)
+    }
+
+    /// What the filter needs of every segment of `law`.
+    fn filter_segments(&self, law: &SegmentLaw) -> Vec<Segment> {
+        let hold = &law.hold;
+        (0..self.n - 1)
+            .map(|i| Segment { length: self.lengths[i], dt: law.dt[i], accel: law.accel[i], v_cap: law.v_cap[i], hold: [hold[i], hold[i + 1]] })
+            .collect()
     }
 
     /// `jerk_limited`'s times with ramps of `accel` (mm/s²) and the filter's width `tau` (s).
+    #[cfg(test)]
     fn filtered(&self, cart: &CartesianLimits, accel: f64, tau: f64) -> Result<Timing> {
+        self.filter(self.law(cart, accel, tau), tau)
+    }
+
+    /// `jerk_limited`'s law with ramps of `accel` (mm/s²) and the filter's width `tau` (s):
+    /// the caps spread over the window, then lowered where a joint set the time (rule 7).
+    fn law(&self, cart: &CartesianLimits, accel: f64, tau: f64) -> SegmentLaw {
         let joint = &self.joint;
         let mut cap2 = crate::jerk_filter::dilate_caps(&self.cap2, &self.s, tau);
         let mut law = self.segments(cart, joint, &cap2, accel, Some(tau));
@@ -481,10 +506,12 @@ impl Geometry {
             }
             law = self.segments(cart, joint, &cap2, accel, Some(tau));
         }
-        let hold = &law.hold;
-        let segments: Vec<Segment> = (0..self.n - 1)
-            .map(|i| Segment { length: self.lengths[i], dt: law.dt[i], accel: law.accel[i], v_cap: law.v_cap[i], hold: [hold[i], hold[i + 1]] })
-            .collect();
+        law
+    }
+
+    /// The times of `law` through the filter of width `tau` (s).
+    fn filter(&self, law: SegmentLaw, tau: f64) -> Result<Timing> {
+        let segments = self.filter_segments(&law);
         let times = crate::jerk_filter::filtered_times(&segments, &law.v, tau)?;
         Ok(Timing { times, speeds: law.v, joint_bound_segments: law.joint_bound, tau })
     }
@@ -654,6 +681,10 @@ mod tests {
             let chosen = g.timing(&cart).unwrap();
             let full = g.filtered(&cart, g.tool_accel, g.tau.unwrap()).unwrap();
             let (t_chosen, t_full) = (chosen.times[g.n - 1], full.times[g.n - 1]);
+            // The end the candidates are compared by is the filtered law's.
+            let law = g.law(&cart, g.tool_accel, g.tau.unwrap());
+            let end = g.filtered_end(&law, g.tau.unwrap());
+            assert!((end - t_full).abs() <= 1e-9 * t_full, "predicted {end}, filtered {t_full}");
             if halved {
                 assert!(chosen.tau < g.tau.unwrap() && t_chosen < t_full, "j_max {j}: {t_chosen} s against {t_full} s");
             } else {
