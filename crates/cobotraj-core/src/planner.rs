@@ -211,7 +211,13 @@ fn smoothed(on_path: &PlannedPath, points: &[Point], tighten: &[f64], opts: &Pla
     if moved.n_points() != n {
         return Ok(None);
     }
-    Ok(Some(PlannedPath { path: moved, ..on_path.clone() }))
+    // The maps only: a clone of the whole would copy the planned polyline too (56 MB at 10⁶ points).
+    Ok(Some(PlannedPath {
+        path: moved,
+        input_to_planned: on_path.input_to_planned.clone(),
+        planned_to_input: on_path.planned_to_input.clone(),
+        slack: on_path.slack,
+    }))
 }
 
 /// Stage 3 on the planned points (row-major `n × p`), with the tool's orientation `aims[k]` at
