@@ -107,17 +107,13 @@ fn middle_speed(l: f64, dt: f64, v0: f64, v1: f64, a: f64) -> Option<f64> {
 /// the timing's duration less the holds' (or longer, if the holds leave too little room); the
 /// time it ends at.
 fn push_segment(out: &mut Vec<Piece>, u0: f64, s0: f64, seg: &Segment, v0: f64, v1: f64) -> f64 {
-    // Hold the end speeds for `hold` mm next to each end (at most a third of the segment each).
-    let (h0, h1) = (seg.hold[0].min(seg.length / 3.0), seg.hold[1].min(seg.length / 3.0));
-    let (t0, t1) = (if h0 > 0.0 { h0 / v0 } else { 0.0 }, if h1 > 0.0 { h1 / v1 } else { 0.0 });
+    let Phases { h0, t0, t1, l, dt } = phases(seg, v0, v1);
     let (mut u, mut s) = (u0, s0);
     if t0 > 0.0 {
         out.push(Piece { u0: u, s0: s, v0, a: 0.0 });
         u += t0;
         s += h0;
     }
-    let l = seg.length - h0 - h1;
-    let dt = (seg.dt - t0 - t1).max(segment_time(l, v0, v1, seg.v_cap.max(v0).max(v1), seg.accel));
     push_ramps(out, u, s, l, dt, v0, v1, seg.accel);
     u += dt;
     s += l;
@@ -126,6 +122,27 @@ fn push_segment(out: &mut Vec<Piece>, u0: f64, s0: f64, seg: &Segment, v0: f64, 
         u += t1;
     }
     u
+}
+
+/// One segment's unfiltered law: the first hold (mm) and the holds' times (s), the ramps'
+/// length (mm) and time (s).
+struct Phases {
+    h0: f64,
+    t0: f64,
+    t1: f64,
+    l: f64,
+    dt: f64,
+}
+
+/// The phases of `seg` from `v0` to `v1` (mm/s): the end speeds held for `hold` mm next to
+/// each end (at most a third of the segment each), the ramps between them in the timing's
+/// duration less the holds' (or longer, if the holds leave too little room).
+fn phases(seg: &Segment, v0: f64, v1: f64) -> Phases {
+    let (h0, h1) = (seg.hold[0].min(seg.length / 3.0), seg.hold[1].min(seg.length / 3.0));
+    let (t0, t1) = (if h0 > 0.0 { h0 / v0 } else { 0.0 }, if h1 > 0.0 { h1 / v1 } else { 0.0 });
+    let l = seg.length - h0 - h1;
+    let dt = (seg.dt - t0 - t1).max(segment_time(l, v0, v1, seg.v_cap.max(v0).max(v1), seg.accel));
+    Phases { h0, t0, t1, l, dt }
 }
 
 /// What [`filtered_times`] needs of one segment: its length (mm), the timing's duration (s),
@@ -183,10 +200,8 @@ pub fn filtered_end(segments: &[Segment], v: &[f64], tau: f64) -> f64 {
         if i > 0 && v[i] == 0.0 {
             u += tau;
         }
-        let (h0, h1) = (seg.hold[0].min(seg.length / 3.0), seg.hold[1].min(seg.length / 3.0));
-        let (t0, t1) = (if h0 > 0.0 { h0 / v[i] } else { 0.0 }, if h1 > 0.0 { h1 / v[i + 1] } else { 0.0 });
-        let l = seg.length - h0 - h1;
-        u += t0 + (seg.dt - t0 - t1).max(segment_time(l, v[i], v[i + 1], seg.v_cap.max(v[i]).max(v[i + 1]), seg.accel)) + t1;
+        let ph = phases(seg, v[i], v[i + 1]);
+        u += ph.t0 + ph.dt + ph.t1;
     }
     u + tau
 }

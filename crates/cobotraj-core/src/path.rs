@@ -261,7 +261,7 @@ impl Polyline {
             } else if i < n - 1 {
                 slack = slack.max(d);
             } else {
-                kept.push(i); // two points only, closer than `within`: nothing to absorb into
+                kept.push(i); // every point within `within` of the first: the path keeps both ends
             }
             to_kept.push(kept.len() - 1);
         }

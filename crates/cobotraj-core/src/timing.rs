@@ -449,23 +449,22 @@ impl Geometry {
         // The filtered law lasts the law plus `tau` per stop (the end and each dwell,
         // [`crate::jerk_filter::filtered_times`]): candidates are compared by that, and only
         // the chosen one is filtered.
-        let mut best = (self.law(cart, self.tool_accel, tau), tau);
-        let mut best_end = self.filtered_end(&best.0, tau);
+        let candidate = |f: f64| {
+            let law = self.law(cart, f * self.tool_accel, f * tau);
+            let segments = self.filter_segments(&law);
+            let end = crate::jerk_filter::filtered_end(&segments, &law.v, f * tau);
+            (law, segments, f * tau, end)
+        };
+        let mut best = candidate(1.0);
         for k in 1..=RAMP_HALVINGS {
-            let f = 0.5f64.powi(k as i32);
-            let next = self.law(cart, f * self.tool_accel, f * tau);
-            let end = self.filtered_end(&next, f * tau);
-            if end >= best_end {
+            let next = candidate(0.5f64.powi(k as i32));
+            if next.3 >= best.3 {
                 break;
             }
-            (best, best_end) = ((next, f * tau), end);
+            best = next;
         }
-        self.filter(best.0, best.1)
-    }
-
-    /// When the filtered `law` of width `tau` ends (s).
-    fn filtered_end(&self, law: &SegmentLaw, tau: f64) -> f64 {
-        crate::jerk_filter::filtered_end(&self.filter_segments(law), &law.v, tau)
+        let (law, segments, tau, _) = best;
+        self.filter(law, &segments, tau)
     }
 
     /// What the filter needs of every segment of `law`.
@@ -479,7 +478,9 @@ impl Geometry {
     /// `jerk_limited`'s times with ramps of `accel` (mm/s²) and the filter's width `tau` (s).
     #[cfg(test)]
     fn filtered(&self, cart: &CartesianLimits, accel: f64, tau: f64) -> Result<Timing> {
-        self.filter(self.law(cart, accel, tau), tau)
+        let law = self.law(cart, accel, tau);
+        let segments = self.filter_segments(&law);
+        self.filter(law, &segments, tau)
     }
 
     /// `jerk_limited`'s law with ramps of `accel` (mm/s²) and the filter's width `tau` (s):
@@ -509,10 +510,9 @@ impl Geometry {
         law
     }
 
-    /// The times of `law` through the filter of width `tau` (s).
-    fn filter(&self, law: SegmentLaw, tau: f64) -> Result<Timing> {
-        let segments = self.filter_segments(&law);
-        let times = crate::jerk_filter::filtered_times(&segments, &law.v, tau)?;
+    /// The times of `law` (whose segments are `segments`) through the filter of width `tau` (s).
+    fn filter(&self, law: SegmentLaw, segments: &[Segment], tau: f64) -> Result<Timing> {
+        let times = crate::jerk_filter::filtered_times(segments, &law.v, tau)?;
         Ok(Timing { times, speeds: law.v, joint_bound_segments: law.joint_bound, tau })
     }
 
@@ -683,7 +683,7 @@ mod tests {
             let (t_chosen, t_full) = (chosen.times[g.n - 1], full.times[g.n - 1]);
             // The end the candidates are compared by is the filtered law's.
             let law = g.law(&cart, g.tool_accel, g.tau.unwrap());
-            let end = g.filtered_end(&law, g.tau.unwrap());
+            let end = crate::jerk_filter::filtered_end(&g.filter_segments(&law), &law.v, g.tau.unwrap());
             assert!((end - t_full).abs() <= 1e-9 * t_full, "predicted {end}, filtered {t_full}");
             if halved {
                 assert!(chosen.tau < g.tau.unwrap() && t_chosen < t_full, "j_max {j}: {t_chosen} s against {t_full} s");
